@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.20)
+project(wri VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Frequency-domain nonlinear response engine for wire rope isolators")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(WRI_BUILD_TESTS "Build the unit and integration tests" ON)
+option(WRI_BUILD_APPS "Build the wri command-line program" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(WriDependencies)   # find_package for every dependency, naming the Debian package if missing
+include(WriTargets)        # wri_add_module(), wri_add_test_file()
+include(GNUInstallDirs)
+
+add_subdirectory(core)
+add_subdirectory(iterative)
+add_subdirectory(hbm)
+add_subdirectory(ruzicka)
+add_subdirectory(validation)
+if(WRI_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(WRI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(benchmark_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)   # Google Benchmark suite, JSON reports (bench/README.md)
+endif()
+
+# ---- install and package config: find_package(wri) then link wri::core etc. ----
+include(CMakePackageConfigHelpers)
+install(EXPORT wriTargets NAMESPACE wri:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wri)
+configure_package_config_file(cmake/wriConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/wriConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wri)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/wriConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/wriConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/wriConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wri)

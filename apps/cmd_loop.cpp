@@ -1,0 +1,72 @@
+// wri loop: one steady force-displacement loop of an isolator model.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <fmt/core.h>
+
+#include "command.hpp"
+#include "plot.hpp"
+#include "wri/core/input_error.hpp"
+#include "wri/core/io.hpp"
+#include "wri/core/steady_loop.hpp"
+
+namespace wri::app {
+namespace {
+
+struct LoopOptions {
+  std::string file, out = "-", plot, amplitudes;
+  double preload = std::numeric_limits<double>::quiet_NaN();
+  int samples = 512;
+};
+
+int run(const LoopOptions& o) {
+  if (o.samples < 8 || o.samples > 10000000 || o.samples % 2)
+    throw CLI::ValidationError("--samples", "must be an even number from 8 to 10^7");
+  const std::vector<double> amps = parse_number_list(o.amplitudes, "--amplitude");
+  for (double a : amps)
+    if (!(a > 0.0)) throw CLI::ValidationError("--amplitude", fmt::format("must be > 0, got {}", a));
+  const System sys = io::read_system(o.file);
+  const HysteresisLaw* law = sys.isolator->hysteresis_law();
+  if (!law)
+    throw InputError(fmt::format("{}: a {} model has no time-domain law, so it has no loop to draw", o.file,
+                                 sys.isolator->kind()));
+  const double preload = std::isnan(o.preload) ? sys.preload_m : o.preload;
+  std::string csv = amps.size() > 1 ? "amplitude_m,displacement_m,force_N\n" : "displacement_m,force_N\n";
+  Plot p{fmt::format("{}: steady loops{}", sys.name, preload != 0.0 ? fmt::format(" about u_s = {:g} m", preload) : ""),
+         "displacement u [m]", "force F [N] (one isolator)", "", false, false, false, {}, 800, 600};
+  for (double a : amps) {
+    const SteadyLoop loop = steady_loop(*law, a, preload, o.samples);
+    if (!loop.periodic) {
+      fmt::print(stderr, "wri loop: the loop at Z = {:g} m did not reach a periodic state; nothing written\n", a);
+      return kNotConverged;
+    }
+    Series s{fmt::format("Z = {:g} m", a), loop.displacement, loop.force};
+    s.x.push_back(loop.displacement.front());  // close the loop
+    s.y.push_back(loop.force.front());
+    for (std::size_t i = 0; i < loop.force.size(); ++i)
+      csv += amps.size() > 1 ? fmt::format("{:.9g},{:.9g},{:.9g}\n", a, loop.displacement[i], loop.force[i])
+                             : fmt::format("{:.9g},{:.9g}\n", loop.displacement[i], loop.force[i]);
+    p.series.push_back(std::move(s));
+  }
+  if (!o.plot.empty()) write_svg(o.plot, {p});
+  if (o.out == "-" || o.out.empty()) std::fputs(csv.c_str(), stdout);
+  else io::write_file_atomically(o.out, csv);
+  return kOk;
+}
+
+const Registration registration{Command{
+    "loop", "one steady force-displacement loop (or several) of an isolator model",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto o = std::make_shared<LoopOptions>();
+      sub.add_option("file", o->file, "system or isolator JSON file")->required();
+      sub.add_option("--amplitude", o->amplitudes, "displacement amplitude Z [m] (a list draws several loops)")->required();
+      sub.add_option("--preload", o->preload, "static operating point u_s [m] (default: the system file's preload_m)");
+      sub.add_option("--samples", o->samples, "samples per period (even)")->capture_default_str();
+      sub.add_option("--out", o->out, "CSV file; - for stdout")->capture_default_str();
+      sub.add_option("--plot", o->plot, "SVG file of the loop(s)");
+      return [o] { return run(*o); };
+    }}};
+
+}  // namespace
+}  // namespace wri::app

@@ -1,0 +1,264 @@
+// wri sweep: steady-state response of a system over a frequency grid at one or more excitation
+// levels (thesis §3.4, Fig. 3.14). The solver is chosen with --solver; the parsing, the CSV, the
+// picture and the report are shared by all solvers (sweep_common.hpp).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "command.hpp"
+#include "sweep_common.hpp"
+#include "wri/core/io.hpp"
+#include "wri/iterative/iterative.hpp"
+
+namespace wri::app {
+namespace {
+
+using namespace wri::app::sweep;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct SweepCli {
+  std::string system_path;
+  std::string solver = "iterative";
+  std::string method = "robust";
+  std::string base_amplitude, base_accel, force;
+  std::string freq;
+  std::string definition = "auto";
+  std::string out = "-";
+  std::string plot;
+  bool summary = false;
+  // iterative solver
+  std::string start = "previous";
+  double relaxation = 1.0;
+  double step_tolerance = iterative::Options{}.step_tolerance;
+  int max_iterations = iterative::Options{}.max_iterations;
+  double residual_tolerance = iterative::Options{}.residual_tolerance;
+  double z_min = 0.0, z_max = 0.0;
+  int nodes_per_decade = iterative::Options{}.nodes_per_decade;
+};
+
+ExcitationSpec excitation_of(const SweepCli& o) {
+  const int given = !o.base_amplitude.empty() + !o.base_accel.empty() + !o.force.empty();
+  if (given != 1)
+    throw CLI::ValidationError("excitation", "give exactly one of --base-amplitude, --base-accel, --force");
+  if (!o.base_amplitude.empty())
+    return {ExcitationKind::BaseDisplacement, parse_positive_list(o.base_amplitude, "--base-amplitude")};
+  if (!o.base_accel.empty())
+    return {ExcitationKind::BaseAcceleration, parse_acceleration_list(o.base_accel, "--base-accel")};
+  return {ExcitationKind::Force, parse_positive_list(o.force, "--force")};
+}
+
+/// What a solver hands back to the command: rows, one report per level, a subtitle.
+struct SolverOutput {
+  std::vector<SweepRow> rows;
+  std::vector<LevelReport> reports;
+  std::size_t converged = 0;  ///< converged solutions over all levels
+  std::size_t points = 0;     ///< (frequency, level) points
+  std::string subtitle;
+};
+
+// ------------------------------------------------------------------------------------------
+// --solver iterative
+
+iterative::Excitation to_iterative(ExcitationKind kind, double level) {
+  switch (kind) {
+    case ExcitationKind::BaseDisplacement: return iterative::Excitation::base_displacement(level);
+    case ExcitationKind::BaseAcceleration: return iterative::Excitation::base_acceleration(level);
+    case ExcitationKind::Force: return iterative::Excitation::force(level);
+  }
+  return {};
+}
+
+std::string band_list(const std::vector<iterative::FrequencyBand>& bands) {
+  std::string s;
+  for (const auto& b : bands)
+    s += fmt::format("{}{}", s.empty() ? "" : ", ",
+                     b.from_hz == b.to_hz ? fmt::format("{:.5g} Hz", b.from_hz)
+                                          : fmt::format("{:.5g}–{:.5g} Hz", b.from_hz, b.to_hz));
+  return s;
+}
+
+std::string solution_status(const iterative::PointResult& p, const iterative::Solution& x) {
+  std::string s(iterative::to_string(x.status));
+  if (x.range != RangeStatus::Inside) s += ";" + std::string(to_string(x.range));  // as wri describe
+  if (p.status == iterative::PointStatus::AboveAmplitudeRange) s += ";more_above_z_max";
+  if (p.status == iterative::PointStatus::TooManySolutions) s += ";too_many_solutions";
+  return s;
+}
+
+SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                           const SweepCli& o) {
+  Definition definition = Definition::FirstHarmonic;
+  if (o.definition == "auto") {
+    if (auto native = system.isolator->native_definition()) definition = *native;
+  } else if (!parse_definition(o.definition, definition)) {
+    throw CLI::ValidationError("--definition", fmt::format("'{}' is not auto, first-harmonic or secant", o.definition));
+  }
+  iterative::SweepOptions so;
+  if (o.method == "robust") so.method = iterative::Method::Robust;
+  else if (o.method == "fixed-point" || o.method == "fixed_point") so.method = iterative::Method::FixedPoint;
+  else throw CLI::ValidationError("--method", fmt::format("'{}' is not robust or fixed-point", o.method));
+  if (o.start == "previous") so.start = iterative::FixedPointStart::Previous;
+  else if (o.start == "linear") so.start = iterative::FixedPointStart::SmallAmplitude;
+  else throw CLI::ValidationError("--start", fmt::format("'{}' is not previous or linear", o.start));
+
+  iterative::Options opt;
+  opt.relaxation = o.relaxation;
+  opt.step_tolerance = o.step_tolerance;
+  opt.max_iterations = o.max_iterations;
+  opt.residual_tolerance = o.residual_tolerance;
+  opt.z_min_m = o.z_min;
+  opt.z_max_m = o.z_max;
+  opt.nodes_per_decade = o.nodes_per_decade;
+  std::string why;
+  if (!opt.is_valid(&why)) throw CLI::ValidationError("options", why);
+  const iterative::IterativeSolver solver(system, definition, opt);
+
+  SolverOutput out;
+  out.subtitle = fmt::format("iterative, {}, {} k(Z)", iterative::to_string(so.method), to_string(definition));
+  Progress progress(grid.size() * spec.levels.size());
+  std::size_t level_index = 0;
+  so.progress = [&](std::size_t done, std::size_t) {
+    progress.update(level_index * grid.size() + done);
+    return true;
+  };
+  for (double level : spec.levels) {
+    const iterative::Excitation e = to_iterative(spec.kind, level);
+    const iterative::LevelSweep sw = iterative::sweep(solver, e, grid, so);
+    const iterative::LevelSummary sum = iterative::summarize(solver, sw);
+    ++level_index;
+    for (const iterative::PointResult& p : sw.points) {
+      ++out.points;
+      if (p.count == 0) {
+        SweepRow r{"iterative", spec.kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
+                   p.status == iterative::PointStatus::AboveAmplitudeRange ? "no_solution_below_z_max"
+                                                                          : std::string(iterative::to_string(p.status))};
+        out.rows.push_back(std::move(r));
+        continue;
+      }
+      for (const iterative::Solution& x : p) {
+        if (x.converged()) ++out.converged;
+        out.rows.push_back({"iterative", spec.kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(),
+                            x.phase_deg(), x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(),
+                            x.iterations, x.stable, solution_status(p, x)});
+      }
+    }
+    LevelReport rep;
+    rep.kind = spec.kind;
+    rep.level = level;
+    rep.frequencies = sum.frequencies;
+    rep.solved = sum.solved_points;
+    if (sum.has_peak) {
+      rep.peak_hz = sum.peak_frequency_hz;
+      rep.peak_value = sum.peak_response;
+      rep.peak_z_m = sum.peak_z_m;
+      rep.peak_unbounded = sum.peak_unbounded;
+    }
+    if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
+    rep.isolation_at_start = sum.isolation_at_start;
+    if (!sum.multiple_solution_bands.empty())
+      rep.notes.push_back("several solutions (a fold; its middle branch is unstable) at " +
+                          band_list(sum.multiple_solution_bands));
+    if (!sum.unconverged_bands.empty())
+      rep.notes.push_back("NOT converged at " + band_list(sum.unconverged_bands) +
+                          (so.method == iterative::Method::FixedPoint
+                               ? " (the plain iteration oscillates or diverges there; try --method robust)"
+                               : ""));
+    if (!sum.above_range_bands.empty())
+      rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m) at {}", solver.z_max(),
+                                      band_list(sum.above_range_bands)));
+    if (!sum.outside_table_bands.empty())
+      rep.notes.push_back("amplitudes outside the table's data (end values held) at " +
+                          band_list(sum.outside_table_bands));
+    if (!sum.slip.empty()) {
+      std::string line;
+      int branch = -1;
+      for (const iterative::SlipRun& run : sum.slip) {
+        if (run.branch != branch) {
+          if (!line.empty()) rep.notes.push_back(line);
+          line = sw.branches > 1 ? fmt::format("branch {}: ", run.branch) : std::string();
+          branch = run.branch;
+        } else {
+          line += ", ";
+        }
+        std::string state(iterative::to_string(run.state));
+        std::replace(state.begin(), state.end(), '_', ' ');
+        line += fmt::format("{} {:.5g}–{:.5g} Hz", state, run.from_hz, run.to_hz);
+      }
+      if (!line.empty()) rep.notes.push_back(line);
+    }
+    out.reports.push_back(std::move(rep));
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------
+
+int run(const SweepCli& o) {
+  if (o.solver != "iterative")
+    throw CLI::ValidationError("--solver", fmt::format("'{}' is not available in wri sweep yet; use --solver iterative",
+                                                       o.solver));
+  const ExcitationSpec spec = excitation_of(o);
+  const std::vector<double> grid = parse_frequency_grid(o.freq, "--freq");
+  const System system = io::read_system(o.system_path);
+
+  const SolverOutput res = run_iterative(system, spec, grid, o);
+
+  write_csv(o.out, res.rows);
+  if (!o.plot.empty())
+    write_plot(o.plot, fmt::format("{}: {}", system.name.empty() ? o.system_path : system.name, res.subtitle),
+               spec.kind, res.rows);
+  if (o.summary) {
+    const std::string text = format_reports(res.reports);
+    std::FILE* to = (o.out.empty() || o.out == "-") ? stderr : stdout;  // never mixed into the CSV
+    std::fputs(text.c_str(), to);
+  }
+  const std::size_t missing = std::count_if(res.rows.begin(), res.rows.end(), [](const SweepRow& r) { return !r.converged; });
+  if (res.converged == 0) {
+    fmt::print(stderr, "wri sweep: error: no point converged ({} points); see the status column\n", res.points);
+    return kNotConverged;
+  }
+  if (missing > 0)
+    fmt::print(stderr, "wri sweep: warning: {} of {} rows have converged=false; see the status column\n", missing,
+               res.rows.size());
+  return kOk;
+}
+
+const Registration registration{Command{
+    "sweep", "steady-state response over frequency at several excitation levels (thesis Fig. 3.14)",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto o = std::make_shared<SweepCli>();
+      sub.add_option("system", o->system_path, "system JSON file (mass, isolators, isolator model)")->required();
+      sub.add_option("--solver", o->solver, "iterative (hbm and ruzicka: later)")->capture_default_str();
+      sub.add_option("--method", o->method, "robust (every solution, default) or fixed-point (thesis Table 3.3)")
+          ->capture_default_str();
+      auto* ya = sub.add_option("--base-amplitude", o->base_amplitude, "base displacement amplitudes Y [m], e.g. 0.01e-3,0.075e-3");
+      auto* aa = sub.add_option("--base-accel", o->base_accel, "base acceleration levels [m/s^2] or with g: 0.5g,1g");
+      auto* fa = sub.add_option("--force", o->force, "force amplitudes on the mass [N], e.g. 1,5");
+      ya->excludes(aa)->excludes(fa);
+      aa->excludes(fa);
+      sub.add_option("--freq", o->freq, "frequency grid START:STOP:COUNT[:log] in Hz, e.g. 2:120:1000:log")->required();
+      sub.add_option("--definition", o->definition, "k(Z) definition: auto (a table's own, else first-harmonic), "
+                                                    "first-harmonic or secant")->capture_default_str();
+      sub.add_option("--out", o->out, "CSV output file; - for stdout")->capture_default_str();
+      sub.add_option("--plot", o->plot, "SVG picture of the family of curves (log-log)");
+      sub.add_flag("--summary", o->summary, "print per level: resonance, isolation onset, folds, slip state");
+      sub.add_option("--start", o->start, "fixed point: initial estimate previous (the last converged Z) or linear")
+          ->capture_default_str();
+      sub.add_option("--relaxation", o->relaxation, "fixed point: under-relaxation 0 < lambda <= 1")->capture_default_str();
+      sub.add_option("--tolerance", o->step_tolerance, "fixed point: relative step tolerance")->capture_default_str();
+      sub.add_option("--max-iterations", o->max_iterations, "fixed point: iteration cap")->capture_default_str();
+      sub.add_option("--residual-tolerance", o->residual_tolerance, "robust: |Z |D| / R - 1| at every solution")
+          ->capture_default_str();
+      sub.add_option("--z-min", o->z_min, "amplitude grid start [m] (0: 1e-2 x the model's characteristic displacement)");
+      sub.add_option("--z-max", o->z_max, "amplitude grid end [m] (0: 1e4 x the characteristic displacement)");
+      sub.add_option("--nodes-per-decade", o->nodes_per_decade, "amplitude grid density")->capture_default_str();
+      return [o] { return run(*o); };
+    }}};
+
+}  // namespace
+}  // namespace wri::app

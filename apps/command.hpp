@@ -1,0 +1,39 @@
+#pragma once
+// The wri program is a set of subcommands, one source file each. A file registers its command
+// with a static `Registration`; main() builds the CLI11 parser from the registry, so adding a
+// command never touches main.cpp.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace wri::app {
+
+/// Exit codes (documented in README.md).
+enum ExitCode : int {
+  kOk = 0,
+  kUsage = 2,         ///< bad command line
+  kBadInput = 3,      ///< malformed file, impossible parameter, NaN
+  kNotConverged = 4,  ///< a solve that converged at no point
+  kInternal = 5,      ///< a bug: please report
+};
+
+/// `setup` adds the command's options to `sub` and returns the function that runs it.
+struct Command {
+  std::string name;
+  std::string description;
+  std::function<std::function<int()>(CLI::App& sub)> setup;
+};
+
+std::vector<Command>& command_registry();
+
+struct Registration {
+  explicit Registration(Command c) { command_registry().push_back(std::move(c)); }
+};
+
+/// Parses "1,2,3e-3" into numbers; throws CLI::ValidationError naming `option`.
+std::vector<double> parse_number_list(const std::string& text, const std::string& option);
+
+}  // namespace wri::app

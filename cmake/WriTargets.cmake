@@ -1,0 +1,37 @@
+# wri_add_module(NAME name SOURCES ... DEPENDS ...): one library per module, aliased wri::name,
+# public headers under <module>/include/wri/<module>/, exported for find_package(wri).
+function(wri_add_module)
+  cmake_parse_arguments(M "" "NAME" "SOURCES;PUBLIC_DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  add_library(wri_${M_NAME} ${M_SOURCES})
+  add_library(wri::${M_NAME} ALIAS wri_${M_NAME})
+  set_target_properties(wri_${M_NAME} PROPERTIES EXPORT_NAME ${M_NAME} OUTPUT_NAME wri_${M_NAME}
+                                                POSITION_INDEPENDENT_CODE ON)
+  target_compile_features(wri_${M_NAME} PUBLIC cxx_std_17)
+  target_compile_options(wri_${M_NAME} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+  target_include_directories(wri_${M_NAME} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(wri_${M_NAME} PUBLIC ${M_PUBLIC_DEPENDS} PRIVATE ${M_PRIVATE_DEPENDS})
+  install(TARGETS wri_${M_NAME} EXPORT wriTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+# wri_add_test_file(file.cpp LIBS ...): one executable and one CTest entry per test file.
+function(wri_add_test_file file)
+  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  get_filename_component(name ${file} NAME_WE)
+  add_executable(${name} ${file})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  add_test(NAME ${name} COMMAND ${name})
+  set(env "WRI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(TARGET wri)
+    list(APPEND env "WRI_BINARY=$<TARGET_FILE:wri>")
+  endif()
+  set_tests_properties(${name} PROPERTIES WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                       ENVIRONMENT "${env}")
+  if(T_LABELS)
+    set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
+  endif()
+endfunction()

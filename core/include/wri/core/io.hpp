@@ -1,0 +1,76 @@
+#pragma once
+/// \file io.hpp
+/// Reading and writing the DESIGN.md file formats. Every reader validates physics as well as
+/// syntax and throws InputError naming the file and the JSON path or CSV line and column.
+
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "wri/core/identification.hpp"
+#include "wri/core/system.hpp"
+#include "wri/core/table_model.hpp"
+
+namespace wri::io {
+
+/// A CSV file with a header row; values converted to SI from units given in the header, either as
+/// a suffix (`amplitude_m`, `k_dyn_N_per_m`, `frequency_hz`) or in brackets (`amplitude[mm]`,
+/// `k_dyn[N/mm]`). Column lookup is by base name (`amplitude`, `k_dyn`, ...).
+struct CsvColumn {
+  std::string header;  ///< as written
+  std::string base;    ///< lower-case name without unit
+  int index = 0;       ///< 0-based
+  std::vector<double> values;        ///< SI; NaN where the cell is text (see `text`)
+  std::vector<std::string> text;     ///< raw cells, for text columns (`definition`)
+};
+
+struct CsvTable {
+  std::string path;
+  std::vector<CsvColumn> columns;
+  std::vector<int> lines;  ///< 1-based file line of each data row
+  std::size_t rows() const noexcept { return lines.size(); }
+  bool has(const std::string& base) const noexcept;
+  const CsvColumn& column(const std::string& base) const;  ///< InputError if absent
+};
+
+/// Reads a CSV file. `numeric` lists the base names that must parse as finite numbers in every
+/// row; `required` those that must be present.
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
+                  const std::vector<std::string>& numeric);
+
+/// Characterisation table (DESIGN.md): amplitude, k_dyn, loss_factor [, frequency, preload,
+/// definition]. `select_frequency`/`select_preload` pick one group where the file holds several
+/// (NaN: the file must hold only one).
+struct CharacterisationData {
+  std::vector<CharacterisationPoint> points;
+  Definition definition = Definition::Secant;
+};
+CharacterisationData read_characterisation(const std::string& path,
+                                           double select_frequency_hz = std::numeric_limits<double>::quiet_NaN(),
+                                           double select_preload_m = std::numeric_limits<double>::quiet_NaN());
+
+/// Backbone CSV: displacement_m, force_N.
+std::vector<BreakPoint> read_backbone(const std::string& path);
+
+/// An isolator object ({"model": ...}); `where` is the JSON path prefix for messages and
+/// `base_dir` resolves table file names.
+IsolatorModelPtr isolator_from_json(const nlohmann::json& j, const std::string& file,
+                                    const std::string& where, const std::string& base_dir);
+
+/// A system file, or a bare isolator file (then mass 0 and one isolator: usable wherever only a
+/// model is needed; System::validate() rejects it for solvers).
+System read_system(const std::string& path);
+IsolatorModelPtr read_isolator(const std::string& path);  ///< either kind of file
+
+/// The model file of a Masing-family model (what `wri identify` writes).
+nlohmann::json masing_to_json(const MasingParameters& p);
+nlohmann::json isolator_to_json(const IsolatorModel& m);
+
+/// Writes `content` to `path` atomically: a temporary file in the same folder, renamed into place
+/// when complete. Throws InputError when it cannot.
+void write_file_atomically(const std::string& path, const std::string& content);
+
+}  // namespace wri::io

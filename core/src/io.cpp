@@ -1,0 +1,531 @@
+#include "wri/core/io.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <unistd.h>
+
+#include <fmt/core.h>
+
+#include "wri/core/bouc_wen.hpp"
+#include "wri/core/dahl.hpp"
+#include "wri/core/input_error.hpp"
+#include "wri/core/masing.hpp"
+
+namespace wri::io {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: is a folder, not a file", path));
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(fmt::format("{}: cannot open the file (does it exist?)", path));
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// ----------------------------------------------------------------------------- CSV
+struct UnitSpec {
+  const char* name;
+  double factor;
+};
+constexpr UnitSpec kUnits[] = {
+    {"m", 1.0},     {"mm", 1e-3},     {"um", 1e-6},      {"µm", 1e-6},      {"cm", 1e-2},
+    {"n/m", 1.0},   {"n/mm", 1e3},    {"kn/m", 1e3},     {"kn/mm", 1e6},    {"n/um", 1e6},
+    {"hz", 1.0},    {"khz", 1e3},     {"s", 1.0},        {"ms", 1e-3},      {"n", 1.0},
+    {"kn", 1e3},    {"deg", 1.0},     {"-", 1.0},        {"", 1.0},         {"kg", 1.0},
+    {"g", 1e-3},    {"m/s^2/n", 1.0}, {"(m/s^2)/n", 1.0}, {"n*s/m", 1.0},
+};
+// Suffix units written into the name (DESIGN.md): amplitude_m, k_dyn_N_per_m, frequency_hz ...
+constexpr std::pair<const char*, const char*> kSuffixes[] = {
+    {"_n_per_m", "n/m"}, {"_n_per_mm", "n/mm"}, {"_hz", "hz"}, {"_deg", "deg"}, {"_mm", "mm"},
+    {"_m", "m"},         {"_n", "n"},           {"_s", "s"},   {"_kg", "kg"},
+};
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  std::string t = s.substr(a, b - a);
+  if (t.size() >= 2 && t.front() == '"' && t.back() == '"') t = t.substr(1, t.size() - 2);
+  return t;
+}
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    if (c == ',' && !quoted) {
+      out.push_back(trim(cur));
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(trim(cur));
+  return out;
+}
+
+void parse_header(const std::string& path, const std::string& token, int col, CsvColumn& c, double& factor) {
+  c.header = token;
+  std::string base = token, unit;
+  const auto lb = token.find('[');
+  if (lb != std::string::npos) {
+    const auto rb = token.find(']', lb);
+    if (rb == std::string::npos)
+      throw InputError(fmt::format("{}:1:{}: header '{}' opens a unit bracket but does not close it", path, col, token));
+    base = trim(token.substr(0, lb));
+    unit = lower(trim(token.substr(lb + 1, rb - lb - 1)));
+  } else {
+    const std::string l = lower(token);
+    for (const auto& [suffix, u] : kSuffixes) {
+      const std::string s = suffix;
+      if (l.size() > s.size() && l.compare(l.size() - s.size(), s.size(), s) == 0) {
+        base = token.substr(0, token.size() - s.size());
+        unit = u;
+        break;
+      }
+    }
+  }
+  c.base = lower(base);
+  for (const auto& u : kUnits)
+    if (unit == u.name) {
+      factor = u.factor;
+      return;
+    }
+  throw InputError(fmt::format("{}:1:{}: header '{}': unknown unit '{}'", path, col, token, unit));
+}
+
+bool parse_number(const std::string& s, double& v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(v);
+}
+
+// ----------------------------------------------------------------------------- JSON
+std::string join_path(const std::string& where, const std::string& key) {
+  if (where.empty()) return key;
+  if (!key.empty() && key.front() == '[') return where + key;
+  return where + "." + key;
+}
+
+enum class Sign { Any, Positive, NonNegative };
+
+struct JsonContext {
+  const std::string& file;
+  [[noreturn]] void fail(const std::string& where, const std::string& msg) const {
+    if (where.empty()) throw InputError(fmt::format("{}: {}", file, msg));
+    throw InputError(fmt::format("{}: at {}: {}", file, where, msg));
+  }
+  void only_keys(const json& obj, const std::string& where, std::initializer_list<const char*> allowed) const {
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      bool ok = it.key() == "name" || it.key() == "description" || it.key() == "comment";
+      for (const char* a : allowed) ok = ok || it.key() == a;
+      if (!ok) {
+        std::string list;
+        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+        fail(join_path(where, it.key()), fmt::format("unknown key '{}' (expected one of: {})", it.key(), list));
+      }
+    }
+  }
+  double number(const json& obj, const std::string& where, const char* key, Sign sign, bool required = true,
+                double fallback = 0.0) const {
+    const std::string path = join_path(where, key);
+    if (!obj.contains(key)) {
+      if (required) fail(where, fmt::format("missing key '{}'", key));
+      return fallback;
+    }
+    return value(obj.at(key), path, sign);
+  }
+  double value(const json& v, const std::string& path, Sign sign) const {
+    if (!v.is_number()) fail(path, fmt::format("expected a number, got {}", v.dump()));
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(path, "expected a finite number");
+    if (sign == Sign::Positive && !(x > 0.0)) fail(path, fmt::format("must be > 0, got {}", x));
+    if (sign == Sign::NonNegative && !(x >= 0.0)) fail(path, fmt::format("must be >= 0, got {}", x));
+    return x;
+  }
+  std::array<double, 3> poly(const json& obj, const std::string& where) const {
+    const std::string path = join_path(where, "poly");
+    if (!obj.contains("poly")) fail(where, "missing key 'poly' ([g1, g2, g3])");
+    const json& p = obj.at("poly");
+    if (!p.is_array() || p.empty() || p.size() > 3)
+      fail(path, "expected an array of 1 to 3 numbers [g1, g2, g3]");
+    std::array<double, 3> g{0.0, 0.0, 0.0};
+    for (std::size_t i = 0; i < p.size(); ++i) g[i] = value(p[i], fmt::format("{}[{}]", path, i), Sign::Any);
+    return g;
+  }
+  std::vector<JenkinsElement> elements(const json& obj, const std::string& where, bool required) const {
+    std::vector<JenkinsElement> out;
+    if (!obj.contains("elements")) {
+      if (required) fail(where, "missing key 'elements' (a list of {\"k\": ..., \"slip_force\": ...})");
+      return out;
+    }
+    const json& e = obj.at("elements");
+    const std::string path = join_path(where, "elements");
+    if (!e.is_array()) fail(path, "expected an array of Jenkins elements");
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      const std::string ep = fmt::format("{}[{}]", path, i);
+      if (!e[i].is_object()) fail(ep, "expected an object {\"k\": ..., \"slip_force\": ...}");
+      only_keys(e[i], ep, {"k", "slip_force"});
+      out.push_back({number(e[i], ep, "k", Sign::Positive), number(e[i], ep, "slip_force", Sign::NonNegative)});
+    }
+    return out;
+  }
+  BoucWenParameters bouc_wen(const json& obj, const std::string& where) const {
+    BoucWenParameters p;
+    p.alpha = number(obj, where, "alpha", Sign::Positive);
+    p.beta = number(obj, where, "beta", Sign::Any);
+    p.gamma = number(obj, where, "gamma", Sign::Any);
+    p.n = number(obj, where, "n", Sign::Positive);
+    return p;
+  }
+};
+
+std::string position_of(const std::string& text, std::size_t byte) {
+  int line = 1, col = 1;
+  for (std::size_t i = 0; i < text.size() && i + 1 < byte; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return fmt::format("{}:{}", line, col);
+}
+
+json parse_json_file(const std::string& path) {
+  const std::string text = read_text(path);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    std::string what = e.what();
+    const auto p = what.find("parse error");
+    throw InputError(fmt::format("{}:{}: not valid JSON: {}", path, position_of(text, e.byte),
+                                 p == std::string::npos ? what : what.substr(p)));
+  }
+}
+
+}  // namespace
+
+// ============================================================================= CSV
+bool CsvTable::has(const std::string& base) const noexcept {
+  return std::any_of(columns.begin(), columns.end(), [&](const CsvColumn& c) { return c.base == base; });
+}
+
+const CsvColumn& CsvTable::column(const std::string& base) const {
+  for (const auto& c : columns)
+    if (c.base == base) return c;
+  throw InputError(fmt::format("{}: no column '{}'", path, base));
+}
+
+CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
+                  const std::vector<std::string>& numeric) {
+  const std::string text = read_text(path);
+  CsvTable t;
+  t.path = path;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  std::vector<double> factors;
+  bool header_done = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line_no == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line = line.substr(3);
+    if (trim(line).empty() || trim(line)[0] == '#') continue;
+    const auto fields = split_fields(line);
+    if (!header_done) {
+      std::set<std::string> seen;
+      for (std::size_t i = 0; i < fields.size(); ++i) {
+        CsvColumn c;
+        double f = 1.0;
+        c.index = static_cast<int>(i);
+        if (fields[i].empty()) throw InputError(fmt::format("{}:{}:{}: empty column name in the header", path, line_no, i + 1));
+        parse_header(path, fields[i], static_cast<int>(i + 1), c, f);
+        if (!seen.insert(c.base).second)
+          throw InputError(fmt::format("{}:{}:{}: column '{}' appears twice", path, line_no, i + 1, c.base));
+        t.columns.push_back(c);
+        factors.push_back(f);
+      }
+      for (const auto& r : required)
+        if (!t.has(r)) {
+          std::string cols;
+          for (const auto& c : t.columns) cols += (cols.empty() ? "" : ", ") + c.header;
+          throw InputError(fmt::format("{}:{}: missing column '{}' (header has: {})", path, line_no, r, cols));
+        }
+      header_done = true;
+      continue;
+    }
+    if (fields.size() != t.columns.size())
+      throw InputError(fmt::format("{}:{}: expected {} fields as in the header, found {}", path, line_no,
+                                   t.columns.size(), fields.size()));
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      CsvColumn& c = t.columns[i];
+      double v = std::numeric_limits<double>::quiet_NaN();
+      const bool must = std::find(numeric.begin(), numeric.end(), c.base) != numeric.end();
+      if (parse_number(fields[i], v)) {
+        v *= factors[i];
+      } else if (must) {
+        throw InputError(fmt::format("{}:{}:{}: column '{}': '{}' is not a finite number", path, line_no, i + 1,
+                                     c.header, fields[i]));
+      } else {
+        v = std::numeric_limits<double>::quiet_NaN();
+      }
+      c.values.push_back(v);
+      c.text.push_back(fields[i]);
+    }
+    t.lines.push_back(line_no);
+  }
+  if (!header_done) throw InputError(fmt::format("{}: the file is empty (no header row)", path));
+  if (t.rows() == 0) throw InputError(fmt::format("{}: no data rows after the header", path));
+  return t;
+}
+
+CharacterisationData read_characterisation(const std::string& path, double sel_f, double sel_p) {
+  const CsvTable t = read_csv(path, {"amplitude", "k_dyn", "loss_factor"},
+                              {"amplitude", "k_dyn", "loss_factor", "frequency", "preload"});
+  const auto& amp = t.column("amplitude");
+  const auto& k = t.column("k_dyn");
+  const auto& eta = t.column("loss_factor");
+  const CsvColumn* freq = t.has("frequency") ? &t.column("frequency") : nullptr;
+  const CsvColumn* pre = t.has("preload") ? &t.column("preload") : nullptr;
+  const CsvColumn* def = t.has("definition") ? &t.column("definition") : nullptr;
+  // Groups of (frequency, preload).
+  std::set<std::pair<double, double>> groups;
+  for (std::size_t r = 0; r < t.rows(); ++r)
+    groups.insert({freq ? freq->values[r] : 0.0, pre ? pre->values[r] : 0.0});
+  std::pair<double, double> chosen = *groups.begin();
+  if (groups.size() > 1 || !std::isnan(sel_f) || !std::isnan(sel_p)) {
+    bool found = false;
+    for (const auto& g : groups) {
+      const bool fm = std::isnan(sel_f) || std::abs(g.first - sel_f) <= 1e-9 * std::max(1.0, std::abs(sel_f));
+      const bool pm = std::isnan(sel_p) || std::abs(g.second - sel_p) <= 1e-12 + 1e-9 * std::abs(sel_p);
+      if (fm && pm) {
+        if (found) {
+          found = false;
+          break;
+        }
+        chosen = g;
+        found = true;
+      }
+    }
+    if (!found) {
+      std::string list;
+      for (const auto& g : groups) list += fmt::format("{}(frequency {} Hz, preload {} m)", list.empty() ? "" : ", ", g.first, g.second);
+      throw InputError(fmt::format(
+          "{}: holds several test conditions: {}; choose one with \"frequency_hz\"/\"preload_m\" in the model file",
+          path, list));
+    }
+  }
+  CharacterisationData out;
+  bool def_seen = false;
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    const double f = freq ? freq->values[r] : 0.0, p = pre ? pre->values[r] : 0.0;
+    if (f != chosen.first || p != chosen.second) continue;
+    const int line = t.lines[r];
+    if (!(amp.values[r] > 0.0))
+      throw InputError(fmt::format("{}:{}:{}: amplitude must be > 0, got {}", path, line, amp.index + 1, amp.text[r]));
+    if (!(k.values[r] > 0.0))
+      throw InputError(fmt::format("{}:{}:{}: k_dyn must be > 0, got {}", path, line, k.index + 1, k.text[r]));
+    if (!(eta.values[r] >= 0.0))
+      throw InputError(fmt::format("{}:{}:{}: loss factor must be >= 0, got {}", path, line, eta.index + 1, eta.text[r]));
+    if (!out.points.empty() && !(amp.values[r] > out.points.back().amplitude_m))
+      throw InputError(fmt::format("{}:{}:{}: amplitudes must increase strictly down the file ({} after {} m)", path,
+                                   line, amp.index + 1, amp.text[r], out.points.back().amplitude_m));
+    if (def) {
+      Definition d;
+      if (!parse_definition(lower(def->text[r]), d))
+        throw InputError(fmt::format("{}:{}:{}: definition must be 'secant' or 'first_harmonic', got '{}'", path, line,
+                                     def->index + 1, def->text[r]));
+      if (def_seen && d != out.definition)
+        throw InputError(fmt::format("{}:{}:{}: the definition changes within one table", path, line, def->index + 1));
+      out.definition = d;
+      def_seen = true;
+    }
+    out.points.push_back({amp.values[r], k.values[r], eta.values[r]});
+  }
+  return out;
+}
+
+std::vector<BreakPoint> read_backbone(const std::string& path) {
+  const CsvTable t = read_csv(path, {"displacement", "force"}, {"displacement", "force"});
+  const auto& u = t.column("displacement");
+  const auto& f = t.column("force");
+  std::vector<BreakPoint> out;
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    const double prev = out.empty() ? 0.0 : out.back().displacement_m;
+    if (!(u.values[r] > prev))
+      throw InputError(fmt::format("{}:{}:{}: displacements must increase strictly from 0 (got {} after {} m)", path,
+                                   t.lines[r], u.index + 1, u.text[r], prev));
+    if (!(f.values[r] > 0.0))
+      throw InputError(fmt::format("{}:{}:{}: a backbone force must be > 0, got {}", path, t.lines[r], f.index + 1, f.text[r]));
+    out.push_back({u.values[r], f.values[r]});
+  }
+  return out;
+}
+
+// ============================================================================= JSON
+IsolatorModelPtr isolator_from_json(const json& j, const std::string& file, const std::string& where,
+                                    const std::string& base_dir) {
+  const JsonContext cx{file};
+  if (!j.is_object()) cx.fail(where, "expected an isolator object {\"model\": ...}");
+  if (!j.contains("model")) cx.fail(where, "missing key 'model' (masing, bilinear, jenkins, modified_masing, bouc_wen, modified_bouc_wen, dahl, table)");
+  if (!j.at("model").is_string()) cx.fail(join_path(where, "model"), "expected a string");
+  const std::string model = j.at("model").get<std::string>();
+  try {
+    if (model == "masing") {
+      cx.only_keys(j, where, {"model", "k_inf", "elements"});
+      return std::make_shared<MasingModel>(cx.number(j, where, "k_inf", Sign::NonNegative), cx.elements(j, where, true));
+    }
+    if (model == "bilinear") {
+      cx.only_keys(j, where, {"model", "k_inf", "k", "slip_force"});
+      return std::make_shared<MasingModel>(
+          cx.number(j, where, "k_inf", Sign::NonNegative),
+          std::vector<JenkinsElement>{{cx.number(j, where, "k", Sign::Positive),
+                                       cx.number(j, where, "slip_force", Sign::NonNegative)}});
+    }
+    if (model == "jenkins") {
+      cx.only_keys(j, where, {"model", "k", "slip_force"});
+      return std::make_shared<MasingModel>(
+          0.0, std::vector<JenkinsElement>{{cx.number(j, where, "k", Sign::Positive),
+                                            cx.number(j, where, "slip_force", Sign::NonNegative)}});
+    }
+    if (model == "modified_masing") {
+      cx.only_keys(j, where, {"model", "poly", "elements"});
+      return std::make_shared<MasingModel>(cx.poly(j, where), cx.elements(j, where, false));
+    }
+    if (model == "bouc_wen") {
+      cx.only_keys(j, where, {"model", "k_inf", "alpha", "beta", "gamma", "n"});
+      return std::make_shared<BoucWenModel>(cx.number(j, where, "k_inf", Sign::NonNegative), cx.bouc_wen(j, where));
+    }
+    if (model == "modified_bouc_wen") {
+      cx.only_keys(j, where, {"model", "poly", "b", "c", "alpha", "beta", "gamma", "n"});
+      return std::make_shared<BoucWenModel>(cx.poly(j, where), cx.number(j, where, "b", Sign::Positive),
+                                            cx.number(j, where, "c", Sign::Any), cx.bouc_wen(j, where));
+    }
+    if (model == "dahl") {
+      cx.only_keys(j, where, {"model", "k", "slip_force", "u_c"});
+      return std::make_shared<DahlModel>(cx.number(j, where, "k", Sign::NonNegative),
+                                         cx.number(j, where, "slip_force", Sign::NonNegative),
+                                         cx.number(j, where, "u_c", Sign::Positive));
+    }
+    if (model == "table") {
+      cx.only_keys(j, where, {"model", "file", "frequency_hz", "preload_m"});
+      if (!j.contains("file")) cx.fail(where, "missing key 'file' (a characterisation CSV, relative to this file)");
+      if (!j.at("file").is_string()) cx.fail(join_path(where, "file"), "expected a string");
+      fs::path csv = j.at("file").get<std::string>();
+      if (csv.is_relative()) csv = fs::path(base_dir) / csv;
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const double f = j.contains("frequency_hz") ? cx.number(j, where, "frequency_hz", Sign::NonNegative) : nan;
+      const double p = j.contains("preload_m") ? cx.number(j, where, "preload_m", Sign::Any) : nan;
+      const CharacterisationData data = read_characterisation(csv.string(), f, p);
+      return std::make_shared<TableModel>(data.points, data.definition, csv.string());
+    }
+  } catch (const std::invalid_argument& e) {
+    cx.fail(where, e.what());
+  }
+  cx.fail(join_path(where, "model"),
+          fmt::format("unknown model '{}' (expected masing, bilinear, jenkins, modified_masing, bouc_wen, "
+                      "modified_bouc_wen, dahl or table)",
+                      model));
+}
+
+System read_system(const std::string& path) {
+  const json j = parse_json_file(path);
+  const JsonContext cx{path};
+  if (!j.is_object()) cx.fail("", "expected a JSON object (a system or an isolator)");
+  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() : ".";
+  System s;
+  s.name = j.contains("name") && j.at("name").is_string() ? j.at("name").get<std::string>()
+                                                           : fs::path(path).stem().string();
+  if (j.contains("model")) {  // a bare isolator file
+    s.mass_kg = 0.0;
+    s.isolators = 1;
+    s.isolator = isolator_from_json(j, path, "", base_dir);
+    return s;
+  }
+  cx.only_keys(j, "", {"mass_kg", "isolators", "isolator", "viscous_Ns_per_m", "preload_m"});
+  s.mass_kg = cx.number(j, "", "mass_kg", Sign::Positive);
+  const double n = cx.number(j, "", "isolators", Sign::Positive, false, 1.0);
+  if (n != std::floor(n) || n > 1e6) cx.fail("isolators", fmt::format("must be a whole number >= 1, got {}", n));
+  s.isolators = static_cast<int>(n);
+  s.viscous_Ns_per_m = cx.number(j, "", "viscous_Ns_per_m", Sign::NonNegative, false, 0.0);
+  s.preload_m = cx.number(j, "", "preload_m", Sign::Any, false, 0.0);
+  if (!j.contains("isolator")) cx.fail("", "missing key 'isolator' (the model of one isolator)");
+  s.isolator = isolator_from_json(j.at("isolator"), path, "isolator", base_dir);
+  return s;
+}
+
+IsolatorModelPtr read_isolator(const std::string& path) { return read_system(path).isolator; }
+
+json masing_to_json(const MasingParameters& p) {
+  json e = json::array();
+  for (const auto& el : p.elements) e.push_back({{"k", el.k}, {"slip_force", el.slip_force}});
+  return {{"model", "masing"}, {"k_inf", p.k_inf}, {"elements", e}};
+}
+
+json isolator_to_json(const IsolatorModel& m) {
+  if (const auto* ms = dynamic_cast<const MasingModel*>(&m)) {
+    json e = json::array();
+    for (const auto& el : ms->elements()) e.push_back({{"k", el.k}, {"slip_force", el.slip_force}});
+    if (ms->is_modified())
+      return {{"model", "modified_masing"}, {"poly", {ms->poly()[0], ms->poly()[1], ms->poly()[2]}}, {"elements", e}};
+    return {{"model", "masing"}, {"k_inf", ms->k_inf()}, {"elements", e}};
+  }
+  if (const auto* bw = dynamic_cast<const BoucWenModel*>(&m)) {
+    const auto& p = bw->parameters();
+    if (bw->is_modified())
+      return {{"model", "modified_bouc_wen"}, {"poly", {bw->poly()[0], bw->poly()[1], bw->poly()[2]}},
+              {"b", bw->b()}, {"c", bw->c()}, {"alpha", p.alpha}, {"beta", p.beta}, {"gamma", p.gamma}, {"n", p.n}};
+    return {{"model", "bouc_wen"}, {"k_inf", bw->poly()[0]}, {"alpha", p.alpha}, {"beta", p.beta},
+            {"gamma", p.gamma}, {"n", p.n}};
+  }
+  if (const auto* d = dynamic_cast<const DahlModel*>(&m))
+    return {{"model", "dahl"}, {"k", d->k()}, {"slip_force", d->slip_force()}, {"u_c", d->u_c()}};
+  if (const auto* t = dynamic_cast<const TableModel*>(&m)) return {{"model", "table"}, {"file", t->source()}};
+  throw std::invalid_argument("isolator_to_json: unknown model kind " + m.kind());
+}
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("cannot write {}: folder {} does not exist", path, dir.string()));
+  const fs::path tmp = dir / fmt::format(".{}.{}.tmp", target.filename().string(), ::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw InputError(fmt::format("cannot write {}: folder {} is not writable", path, dir.string()));
+    f << content;
+    f.flush();
+    if (!f) {
+      fs::remove(tmp, ec);
+      throw InputError(fmt::format("cannot write {}: write failed (disk full?)", path));
+    }
+  }
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError(fmt::format("cannot write {}: {}", path, ec.message()));
+  }
+}
+
+}  // namespace wri::io

@@ -1,0 +1,212 @@
+#pragma once
+// Internal: tools for smooth one-state rate-independent laws (Bouc-Wen family, Dahl).
+//
+// A RateLaw provides
+//   double rate(double z, double u, int s) const   // dz/du on a move in direction s = +-1
+//   double force(double z, double u) const          // F(z, u)
+//   double z_scale() const                          // magnitude of z near yield, > 0
+//   bool kink_at_zero() const                       // rate has sgn(z) terms (kink at z = 0)
+// advance() integrates z along a monotone move with an adaptive Dormand-Prince 5(4) pair;
+// first_harmonic() solves for the periodic state and integrates the Fourier integrals along theta.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "wri/core/complex_stiffness.hpp"
+
+namespace wri::detail {
+
+constexpr double kPi = 3.14159265358979323846;
+/// Relative tolerance of the loop integration along theta (describing functions to ~1e-10).
+constexpr double kLoopRtol = 1e-11;
+
+/// Adaptive Dormand-Prince 5(4) from t0 to t1 for an N-vector; error per component
+/// |e_i| <= atol_i + rtol |y_i|. Returns false when the step size underflows.
+template <std::size_t N, class Rhs>
+bool dopri5(const Rhs& f, double t0, double t1, std::array<double, N>& y, double rtol,
+            const std::array<double, N>& atol) {
+  using V = std::array<double, N>;
+  const double span = t1 - t0;
+  if (span == 0.0) return true;
+  const double dir = span > 0.0 ? 1.0 : -1.0;
+  double t = t0;
+  double h = span / 16.0;
+  V k1, k2, k3, k4, k5, k6, k7, yt, y5;
+  f(t, y, k1);
+  int guard = 0;
+  while (dir * (t1 - t) > 0.0) {
+    if (dir * (t + h - t1) > 0.0) h = t1 - t;
+    auto comb = [&](const V& base, std::initializer_list<std::pair<double, const V*>> terms) {
+      V out = base;
+      for (const auto& [c, k] : terms)
+        for (std::size_t i = 0; i < N; ++i) out[i] += h * c * (*k)[i];
+      return out;
+    };
+    yt = comb(y, {{1.0 / 5, &k1}});
+    f(t + h / 5, yt, k2);
+    yt = comb(y, {{3.0 / 40, &k1}, {9.0 / 40, &k2}});
+    f(t + 3 * h / 10, yt, k3);
+    yt = comb(y, {{44.0 / 45, &k1}, {-56.0 / 15, &k2}, {32.0 / 9, &k3}});
+    f(t + 4 * h / 5, yt, k4);
+    yt = comb(y, {{19372.0 / 6561, &k1}, {-25360.0 / 2187, &k2}, {64448.0 / 6561, &k3}, {-212.0 / 729, &k4}});
+    f(t + 8 * h / 9, yt, k5);
+    yt = comb(y, {{9017.0 / 3168, &k1}, {-355.0 / 33, &k2}, {46732.0 / 5247, &k3}, {49.0 / 176, &k4},
+                  {-5103.0 / 18656, &k5}});
+    f(t + h, yt, k6);
+    y5 = comb(y, {{35.0 / 384, &k1}, {500.0 / 1113, &k3}, {125.0 / 192, &k4}, {-2187.0 / 6784, &k5},
+                  {11.0 / 84, &k6}});
+    f(t + h, y5, k7);
+    double err = 0.0;
+    for (std::size_t i = 0; i < N; ++i) {
+      const double e = h * (71.0 / 57600 * k1[i] - 71.0 / 16695 * k3[i] + 71.0 / 1920 * k4[i] -
+                            17253.0 / 339200 * k5[i] + 22.0 / 525 * k6[i] - 1.0 / 40 * k7[i]);
+      const double sc = atol[i] + rtol * std::max(std::abs(y[i]), std::abs(y5[i]));
+      // A stage that overflowed (|z|^n -> inf, inf - inf = NaN) must reject the step, not slip
+      // through std::max, which ignores NaN.
+      if (!std::isfinite(e) || !std::isfinite(y5[i])) err = 1e10;
+      else err = std::max(err, std::abs(e) / sc);
+    }
+    if (err <= 1.0) {
+      t += h;
+      y = y5;
+      k1 = k7;  // first same as last
+    }
+    const double factor = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
+    h *= factor;
+    if (std::abs(h) < 1e-15 * std::max(std::abs(t), std::abs(span)) || ++guard > 2000000) return false;
+  }
+  return true;
+}
+
+/// `z_abs` is the magnitude below which differences in z do not matter (absolute tolerance
+/// rtol * z_abs); by default the law's yield scale.
+template <class Law>
+double advance(const Law& law, double z, double u0, double u1, double rtol, double z_abs = 0.0) {
+  if (u1 == u0) return z;
+  const int s = u1 > u0 ? 1 : -1;
+  std::array<double, 1> y{z};
+  const std::array<double, 1> atol{rtol * (z_abs > 0.0 ? z_abs : law.z_scale())};
+  dopri5<1>([&](double u, const std::array<double, 1>& v, std::array<double, 1>& dv) { dv[0] = law.rate(v[0], u, s); },
+            u0, u1, y, rtol, atol);
+  return y[0];
+}
+
+/// The steady loop under u = u_s + a cos(theta), integrated along theta.
+///
+/// At small amplitude the hysteretic part of z is a tiny fraction of z, and the loss is a small
+/// difference of large integrals. So z is split into a line and a deviation,
+///   z = z_top + alpha_ref (u - u_top) + delta,   alpha_ref = dz/du at z = 0,
+/// and delta (zero at the upper reversal) is what is integrated, with tolerances relative to the
+/// elastic force a alpha_ref. The periodic state is the z_top for which delta returns to zero
+/// after a full cycle (secant iteration). The line's own Fourier sine integral vanishes (it is a
+/// function of u alone), so the loss comes from delta only.
+template <class Law>
+struct RateLoop {
+  const Law& law;
+  double a, u_s;
+  double u_top() const { return u_s + a; }
+  double alpha_ref() const { return law.rate(0.0, u_top(), 1); }
+  double z_bottom_of(double z_top, double delta) const { return z_top + alpha_ref() * (-2.0 * a) + delta; }
+
+  /// Integrates one cycle from z_top; out = {delta(2 pi), int F_line cos, int dF cos, int dF sin,
+  /// z at the lower reversal, delta at the lower reversal}.
+  std::array<double, 6> cycle(double z_top) const {
+    const double al = alpha_ref();
+    const double f_el = std::abs(al * a) + std::abs(law.force(z_top, u_top()) - law.force(z_top, u_s));
+    std::array<double, 4> y{0.0, 0.0, 0.0, 0.0};
+    const std::array<double, 4> atol{1e-14 * std::abs(al * a) + 1e-300, 1e-14 * f_el, 1e-14 * f_el, 1e-14 * f_el};
+    double z_bottom = 0.0, delta_bottom = 0.0;
+    for (int half = 0; half < 2; ++half) {
+      const int s = half == 0 ? -1 : 1;
+      auto rhs = [&](double th, const std::array<double, 4>& v, std::array<double, 4>& dv) {
+        const double c = std::cos(th), sn = std::sin(th);
+        const double u = u_s + a * c;
+        const double z_line = z_top + al * (u - u_top());
+        const double z = z_line + v[0];
+        dv[0] = (law.rate(z, u, s) - al) * (-a * sn);
+        const double f_line = law.force(z_line, u);
+        const double df = law.force(z, u) - f_line;
+        dv[1] = f_line * c;
+        dv[2] = df * c;
+        dv[3] = df * sn;
+      };
+      // Laws with sgn(z) in their rate have a kink where z crosses zero; integrating across it
+      // would cost the integrator its order. The crossing is found by integrating the inverse
+      // function u(z), smooth up to z = 0, and the half cycle is split there.
+      const double th0 = half * kPi, th1 = (half + 1) * kPi;
+      const double u_start = half == 0 ? u_top() : u_s - a;
+      const double z_start = half == 0 ? z_top : z_bottom_of(z_top, y[0]);
+      double th_split = th0;
+      if (law.kink_at_zero() && z_start != 0.0 && law.rate(z_start, u_start, s) * s * z_start < 0.0) {
+        std::array<double, 1> uu{u_start};
+        const std::array<double, 1> atol_u{1e-15 * a};
+        bool finite = true;
+        dopri5<1>([&](double z, const std::array<double, 1>& v, std::array<double, 1>& dv) {
+                    const double r = law.rate(z, v[0], s);
+                    if (!(r * s > 0.0)) finite = false;
+                    dv[0] = finite ? 1.0 / r : 0.0;
+                  },
+                  z_start, 0.0, uu, 1e-13, atol_u);
+        const double c = (uu[0] - u_s) / a;
+        if (finite && c > -1.0 && c < 1.0) th_split = half == 0 ? std::acos(c) : 2.0 * kPi - std::acos(c);
+      }
+      if (th_split > th0 && th_split < th1) {
+        dopri5<4>(rhs, th0, th_split, y, kLoopRtol, atol);
+        dopri5<4>(rhs, th_split, th1, y, kLoopRtol, atol);
+      } else {
+        dopri5<4>(rhs, th0, th1, y, kLoopRtol, atol);
+      }
+      if (half == 0) {
+        z_bottom = z_bottom_of(z_top, y[0]);
+        delta_bottom = y[0];
+      }
+    }
+    return {y[0], y[1], y[2], y[3], z_bottom, delta_bottom};
+  }
+};
+
+/// z at the upper reversal of the steady loop about u_s with amplitude a.
+template <class Law>
+double periodic_top_state(const Law& law, double a, double u_s, double rtol, bool* converged) {
+  const RateLoop<Law> loop{law, a, u_s};
+  double z = advance(law, 0.0, 0.0, u_s, rtol);  // the preload, from rest
+  z = advance(law, z, u_s, u_s + a, rtol);       // first loading to the upper reversal
+  // Secant iteration on g(z_top) = delta(2 pi): monotone in z_top for dissipative laws. It stops
+  // at the tolerance or where the iterates stop moving (the integration noise floor).
+  const auto c0 = loop.cycle(z);
+  const double tol = 1e-13 * std::abs(loop.alpha_ref() * a);
+  double z0 = z, g0 = c0[0];
+  double z1 = z0 + g0, g1 = loop.cycle(z1)[0];
+  bool ok = false;
+  for (int it = 0; it < 100; ++it) {
+    if (std::abs(g1) <= tol) {
+      ok = true;
+      break;
+    }
+    if (std::abs(z1 - z0) <= 1e-15 * std::abs(z1)) break;  // no progress: noise floor reached
+    double z2 = (g1 != g0) ? z1 - g1 * (z1 - z0) / (g1 - g0) : z1 + g1;
+    if (!std::isfinite(z2)) z2 = z1 + g1;
+    z0 = z1;
+    g0 = g1;
+    z1 = z2;
+    g1 = loop.cycle(z1)[0];
+  }
+  if (converged) *converged = ok;
+  return z1;
+}
+
+/// Complex stiffness of the steady loop (first-harmonic or secant).
+template <class Law>
+ComplexStiffness rate_law_complex_stiffness(const Law& law, double a, double u_s, Definition def,
+                                            bool* converged = nullptr) {
+  constexpr double rtol = 1e-12;
+  const double z_top = periodic_top_state(law, a, u_s, rtol, converged);
+  const RateLoop<Law> loop{law, a, u_s};
+  const auto r = loop.cycle(z_top);
+  const double loss = -r[3] / (kPi * a);
+  if (def == Definition::FirstHarmonic) return {(r[1] + r[2]) / (kPi * a), loss};
+  return {(law.force(z_top, u_s + a) - law.force(r[4], u_s - a)) / (2.0 * a), loss};
+}
+
+}  // namespace wri::detail

@@ -1,0 +1,3 @@
+file(GLOB WRI_HBM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+wri_add_module(NAME hbm SOURCES ${WRI_HBM_SOURCES}
+               PUBLIC_DEPENDS wri::core PRIVATE_DEPENDS PkgConfig::FFTW3 Spectra::Spectra fmt::fmt)

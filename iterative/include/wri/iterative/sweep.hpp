@@ -1,0 +1,115 @@
+#pragma once
+/// \file sweep.hpp
+/// Frequency sweeps at one excitation level, branch labelling, and the per-level summary
+/// (resonance, isolation onset, fold bands, slip state along the curve).
+///
+/// Branches: sweep() numbers the continuous pieces of the response curve of one level 0, 1, 2, ...
+/// in order of appearance with rising frequency. Solutions at neighbouring frequencies are joined
+/// by an order-preserving matching in ln Z (stable to stable preferred); a solution left unmatched
+/// starts a new branch, so entering a fold band creates two new branches (the unstable middle one
+/// and the one on the far side of the fold). In fixed-point mode there is one solution per
+/// frequency and it is always branch 0; a jump of the iteration between branches shows as a jump.
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+#include "wri/iterative/solver.hpp"
+
+namespace wri::iterative {
+
+enum class Method {
+  Robust,      ///< IterativeSolver::solve: every solution
+  FixedPoint,  ///< IterativeSolver::solve_fixed_point: thesis Table 3.3
+};
+
+/// "robust", "fixed-point".
+std::string_view to_string(Method m) noexcept;
+
+/// Where the fixed-point iteration starts at each frequency of a sweep.
+enum class FixedPointStart {
+  Previous,        ///< the converged Z of the previous frequency (the first: linear estimate)
+  SmallAmplitude,  ///< always the linear solution with the small-amplitude stiffness
+};
+
+struct SweepOptions {
+  Method method = Method::Robust;
+  FixedPointStart start = FixedPointStart::Previous;
+  /// Called after every `progress_every` frequencies with (done, total); return false to stop.
+  std::function<bool(std::size_t done, std::size_t total)> progress;
+  std::size_t progress_every = 50;
+};
+
+/// The results of one level over a frequency grid, one PointResult per frequency, in grid order.
+struct LevelSweep {
+  Excitation excitation;
+  Method method = Method::Robust;
+  std::vector<PointResult> points;
+  int branches = 0;        ///< number of branch labels used
+  bool cancelled = false;  ///< the progress callback stopped the sweep (points is shorter)
+};
+
+/// Solves every frequency (any order; Previous start follows the given order) and labels branches.
+LevelSweep sweep(const IterativeSolver& solver, const Excitation& excitation,
+                 const std::vector<double>& frequencies_hz, const SweepOptions& options = {});
+
+struct FrequencyBand {
+  double from_hz = 0.0, to_hz = 0.0;  ///< grid frequencies of the first and last point
+};
+
+/// A run of grid points on one branch with the same slip state.
+struct SlipRun {
+  int branch = 0;
+  SlipState state = SlipState::Unknown;
+  double from_hz = 0.0, to_hz = 0.0;
+};
+
+struct LevelSummary {
+  Excitation excitation;
+  Method method = Method::Robust;
+  std::size_t frequencies = 0;      ///< grid points
+  std::size_t solutions = 0;        ///< solutions listed over all grid points
+  std::size_t converged = 0;        ///< of which converged
+  std::size_t solved_points = 0;    ///< grid points with at least one converged solution
+
+  /// Largest |T| (|X/F| for force) over the converged stable solutions; in robust mode refined
+  /// between grid points along its branch (peak_refined).
+  bool has_peak = false;
+  double peak_frequency_hz = 0.0, peak_response = 0.0, peak_z_m = 0.0;
+  int peak_branch = 0;
+  bool peak_refined = false;
+  /// The response curve reaches z_max at a frequency inside the grid (IterativeSolver::
+  /// frequencies_at(z_max)): it is unbounded there or continues above the amplitude grid, and the
+  /// peak given is a lower bound.
+  bool peak_unbounded = false;
+  double unbounded_near_hz = 0.0;  ///< where the curve reaches z_max (the first such frequency)
+
+  /// Base excitation: the frequency above which every converged solution has |T| < 1 up to the
+  /// end of the grid (robust mode: refined between grid points). isolation_at_start: |T| < 1
+  /// already at the first grid point, so the onset lies at or below it.
+  bool has_isolation_onset = false;
+  double isolation_onset_hz = 0.0;
+  bool isolation_at_start = false;
+
+  std::vector<FrequencyBand> multiple_solution_bands;  ///< grid runs with more than one solution
+  std::vector<FrequencyBand> unconverged_bands;        ///< grid runs with an unconverged solution
+  std::vector<FrequencyBand> above_range_bands;        ///< grid runs flagged AboveAmplitudeRange
+  std::vector<FrequencyBand> outside_table_bands;      ///< runs evaluated outside a table's data
+  std::vector<SlipRun> slip;                           ///< empty when the model does not know
+};
+
+/// A point of the response curve: a frequency at which the amplitude is exactly Z.
+struct CurvePoint {
+  double z_m = 0.0;
+  double frequency_hz = 0.0;
+};
+
+/// The response curve traced exactly in Z: for every amplitude grid node, the frequencies of
+/// IterativeSolver::frequencies_at(). Grouped by Z (ascending), not ordered along the curve.
+std::vector<CurvePoint> trace_curve(const IterativeSolver& solver, const Excitation& excitation);
+
+/// Summarises one level (the grid must be monotone; ascending or descending). In robust mode the
+/// peak and the isolation onset are refined with further solves of `solver` between grid points.
+LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& sweep);
+
+}  // namespace wri::iterative

@@ -1,0 +1,306 @@
+#include "wri/iterative/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "brent.hpp"
+
+namespace wri::iterative {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Matching costs of the branch labelling: leaving a solution unmatched costs kUnmatched, more
+/// than any plausible |ln Z| step, so the matching first maximises the pairs; pairing a stable
+/// with an unstable solution costs kStabilityMismatch on top of the distance.
+constexpr double kUnmatched = 1e3;
+constexpr double kStabilityMismatch = 10.0;
+/// A refinement between grid points follows a branch only within this distance in ln Z.
+constexpr double kFollowReach = 0.5;
+
+/// Order-preserving matching of `prev` to `cur` (both sorted by Z); match[j] = index in prev or -1.
+void match_solutions(const PointResult& prev, const PointResult& cur, int* match) {
+  constexpr int K = PointResult::kMaxSolutions + 1;
+  double cost[K][K];
+  int move[K][K];  // 0 match, 1 skip prev, 2 skip cur
+  const int n = prev.count, m = cur.count;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= m; ++j) {
+      if (i == 0 && j == 0) {
+        cost[0][0] = 0.0;
+        continue;
+      }
+      double best = kInf;
+      int how = 0;
+      if (i > 0 && j > 0) {
+        const Solution& a = prev.solutions[static_cast<std::size_t>(i - 1)];
+        const Solution& b = cur.solutions[static_cast<std::size_t>(j - 1)];
+        const double c = cost[i - 1][j - 1] + std::abs(std::log(a.z_m / b.z_m)) +
+                         (a.stable != b.stable ? kStabilityMismatch : 0.0);
+        if (c < best) best = c, how = 0;
+      }
+      if (i > 0 && cost[i - 1][j] + kUnmatched < best) best = cost[i - 1][j] + kUnmatched, how = 1;
+      if (j > 0 && cost[i][j - 1] + kUnmatched < best) best = cost[i][j - 1] + kUnmatched, how = 2;
+      cost[i][j] = best;
+      move[i][j] = how;
+    }
+  for (int j = 0; j < m; ++j) match[j] = -1;
+  int i = n, j = m;
+  while (i > 0 || j > 0) {
+    const int how = move[i][j];
+    if (how == 0) {
+      match[j - 1] = i - 1;
+      --i, --j;
+    } else if (how == 1) {
+      --i;
+    } else {
+      --j;
+    }
+  }
+}
+
+void label_branches(LevelSweep& s) {
+  int next = 0;
+  if (s.method == Method::FixedPoint) {
+    for (PointResult& p : s.points)
+      for (Solution& x : p) x.branch = 0;
+    s.branches = s.points.empty() ? 0 : 1;
+    return;
+  }
+  const PointResult* prev = nullptr;
+  for (PointResult& p : s.points) {
+    int match[PointResult::kMaxSolutions];
+    if (prev && prev->count > 0 && p.count > 0) {
+      match_solutions(*prev, p, match);
+    } else {
+      for (int j = 0; j < p.count; ++j) match[j] = -1;
+    }
+    for (int j = 0; j < p.count; ++j) {
+      Solution& x = p.solutions[static_cast<std::size_t>(j)];
+      x.branch = match[j] >= 0 ? prev->solutions[static_cast<std::size_t>(match[j])].branch : next++;
+    }
+    prev = &p;
+  }
+  s.branches = next;
+}
+
+double response_of(const Solution& s) { return s.transmissibility(); }
+
+/// The converged stable solution at `r` closest to ln Z = ref within kFollowReach, or nullptr.
+const Solution* follow(const PointResult& r, double ref_ln_z) {
+  const Solution* best = nullptr;
+  double best_d = kFollowReach;
+  for (const Solution& s : r) {
+    if (!s.converged() || !s.stable) continue;
+    const double d = std::abs(std::log(s.z_m) - ref_ln_z);
+    if (d <= best_d) best = &s, best_d = d;
+  }
+  return best;
+}
+
+void add_run(std::vector<FrequencyBand>& bands, bool flag, bool& open, double f) {
+  if (flag) {
+    if (!open) bands.push_back({f, f});
+    bands.back().to_hz = f;
+  }
+  open = flag;
+}
+
+}  // namespace
+
+std::vector<CurvePoint> trace_curve(const IterativeSolver& solver, const Excitation& excitation) {
+  std::vector<CurvePoint> out;
+  const std::size_t nodes = solver.node_count();
+  const double z0 = solver.z_min(), z1 = solver.z_max();
+  for (std::size_t j = 0; j < nodes; ++j) {
+    const double z = j + 1 == nodes ? z1 : z0 * std::pow(z1 / z0, double(j) / double(nodes - 1));
+    double f[4];
+    const int n = solver.frequencies_at(excitation, z, f);
+    for (int k = 0; k < n; ++k) out.push_back({z, f[k]});
+  }
+  return out;
+}
+
+std::string_view to_string(Method m) noexcept {
+  return m == Method::Robust ? "robust" : "fixed-point";
+}
+
+LevelSweep sweep(const IterativeSolver& solver, const Excitation& excitation,
+                 const std::vector<double>& frequencies_hz, const SweepOptions& options) {
+  LevelSweep out;
+  out.excitation = excitation;
+  out.method = options.method;
+  out.points.reserve(frequencies_hz.size());
+  double previous_z = 0.0;
+  for (std::size_t i = 0; i < frequencies_hz.size(); ++i) {
+    const double f = frequencies_hz[i];
+    if (options.method == Method::Robust) {
+      out.points.push_back(solver.solve(excitation, f));
+    } else {
+      const double z0 = options.start == FixedPointStart::Previous ? previous_z : 0.0;
+      out.points.push_back(solver.solve_fixed_point(excitation, f, z0));
+      const PointResult& r = out.points.back();
+      if (r.count > 0 && r.solutions[0].converged()) previous_z = r.solutions[0].z_m;
+    }
+    const std::size_t done = i + 1;
+    if (options.progress && (done % std::max<std::size_t>(1, options.progress_every) == 0 ||
+                             done == frequencies_hz.size())) {
+      if (!options.progress(done, frequencies_hz.size())) {
+        out.cancelled = done < frequencies_hz.size();
+        break;
+      }
+    }
+  }
+  label_branches(out);
+  return out;
+}
+
+LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
+  LevelSummary sum;
+  sum.excitation = s.excitation;
+  sum.method = s.method;
+  sum.frequencies = s.points.size();
+  const bool robust = s.method == Method::Robust;
+
+  // --- counts and bands ---
+  bool open_multi = false, open_unconv = false, open_above = false, open_table = false;
+  int peak_i = -1, peak_j = -1;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    const PointResult& p = s.points[i];
+    bool unconverged = p.status == PointStatus::InvalidArgument;
+    bool outside = false;
+    for (int j = 0; j < p.count; ++j) {
+      const Solution& x = p.solutions[static_cast<std::size_t>(j)];
+      ++sum.solutions;
+      if (x.converged()) ++sum.converged;
+      else unconverged = true;
+      if (x.range != RangeStatus::Inside) outside = true;
+      if (x.converged() && x.stable &&
+          (peak_i < 0 || response_of(x) > response_of(s.points[peak_i].solutions[peak_j])))
+        peak_i = static_cast<int>(i), peak_j = j;
+    }
+    if (p.any_converged()) ++sum.solved_points;
+    add_run(sum.multiple_solution_bands, p.count > 1, open_multi, p.frequency_hz);
+    add_run(sum.unconverged_bands, unconverged, open_unconv, p.frequency_hz);
+    add_run(sum.above_range_bands, p.status == PointStatus::AboveAmplitudeRange, open_above, p.frequency_hz);
+    add_run(sum.outside_table_bands, outside, open_table, p.frequency_hz);
+  }
+
+  // --- resonance peak ---
+  if (peak_i >= 0) {
+    const Solution& x = s.points[peak_i].solutions[peak_j];
+    sum.has_peak = true;
+    sum.peak_frequency_hz = s.points[peak_i].frequency_hz;
+    sum.peak_response = response_of(x);
+    sum.peak_z_m = x.z_m;
+    sum.peak_branch = x.branch;
+    const int n = static_cast<int>(s.points.size());
+    if (robust && n >= 3) {
+      const int lo = std::max(0, peak_i - 1), hi = std::min(n - 1, peak_i + 1);
+      const double x_a = std::log(s.points[lo].frequency_hz), x_b = std::log(s.points[hi].frequency_hz);
+      const double x_lo = std::min(x_a, x_b), x_hi = std::max(x_a, x_b);  // either grid direction
+      const double x0 = std::log(sum.peak_frequency_hz), ln_z0 = std::log(x.z_m);
+      double best_f = sum.peak_frequency_hz, best_t = sum.peak_response, best_z = x.z_m;
+      // Follow the branch by continuation: a trial's reference is the solution found at the
+      // nearest frequency tried so far (the grid point to start with).
+      constexpr int kTrials = 128;
+      double tried_lf[kTrials], tried_lz[kTrials];
+      int tried = 0;
+      tried_lf[tried] = x0, tried_lz[tried++] = ln_z0;
+      for (int k : {lo, hi})
+        if (k != peak_i)
+          for (const Solution& y : s.points[k])
+            if (y.branch == x.branch) tried_lf[tried] = std::log(s.points[k].frequency_hz), tried_lz[tried++] = std::log(y.z_m);
+      auto objective = [&](double lf) {
+        const double f = std::exp(lf);
+        const PointResult r = solver.solve(s.excitation, f);
+        int near = 0;
+        for (int k = 1; k < tried; ++k)
+          if (std::abs(tried_lf[k] - lf) < std::abs(tried_lf[near] - lf)) near = k;
+        const Solution* y = follow(r, tried_lz[near]);
+        if (!y) return kInf;
+        if (tried < kTrials) tried_lf[tried] = lf, tried_lz[tried++] = std::log(y->z_m);
+        if (response_of(*y) > best_t) best_f = f, best_t = response_of(*y), best_z = y->z_m;
+        return -response_of(*y);
+      };
+
+      if (x_hi > x_lo && x0 > x_lo && x0 < x_hi) {
+        detail::brent_min(objective, x_lo, x_hi, x0, -sum.peak_response, 1e-9, -kInf, 100);
+        sum.peak_refined = true;
+        sum.peak_frequency_hz = best_f, sum.peak_response = best_t, sum.peak_z_m = best_z;
+      }
+    }
+  }
+
+  // --- does the curve reach the top of the amplitude grid inside the frequency range? ---
+  if (!s.points.empty()) {
+    double f_lo = kInf, f_hi = -kInf;
+    for (const PointResult& p : s.points) f_lo = std::min(f_lo, p.frequency_hz), f_hi = std::max(f_hi, p.frequency_hz);
+    double f_top[4];
+    const int n_top = solver.frequencies_at(s.excitation, solver.z_max(), f_top);
+    for (int k = 0; k < n_top && !sum.peak_unbounded; ++k)
+      if (f_top[k] >= f_lo && f_top[k] <= f_hi) sum.peak_unbounded = true, sum.unbounded_near_hz = f_top[k];
+  }
+
+  // --- isolation onset (in ascending frequency; a descending grid is read backwards) ---
+  if (s.excitation.is_base() && !s.points.empty()) {
+    const int n = static_cast<int>(s.points.size());
+    const bool descending = n > 1 && s.points.front().frequency_hz > s.points.back().frequency_hz;
+    auto at = [&](int k) -> const PointResult& { return s.points[static_cast<std::size_t>(descending ? n - 1 - k : k)]; };
+    auto max_t = [](const PointResult& p) {
+      double t = -kInf;
+      for (const Solution& x : p)
+        if (x.converged()) t = std::max(t, x.transmissibility());
+      return t;
+    };
+    int last = -1;  // last grid point with a converged |T| >= 1
+    for (int k = 0; k < n; ++k)
+      if (max_t(at(k)) >= 1.0) last = k;
+    if (last < 0) {
+      sum.has_isolation_onset = at(0).any_converged();
+      sum.isolation_at_start = sum.has_isolation_onset;
+      sum.isolation_onset_hz = at(0).frequency_hz;
+    } else if (last < n - 1 && at(last + 1).any_converged()) {
+      sum.has_isolation_onset = true;
+      const double f0 = at(last).frequency_hz, f1 = at(last + 1).frequency_hz;
+      const double t0 = max_t(at(last)), t1 = max_t(at(last + 1));
+      const double x0 = std::log(f0), x1 = std::log(f1);
+      if (robust) {
+        auto phi = [&](double lf) {
+          const double t = max_t(solver.solve(s.excitation, std::exp(lf)));
+          return std::isfinite(t) ? std::log(t) : -1.0;
+        };
+        const detail::RootSearch rs =
+            detail::brent_root(phi, x0, std::log(t0), x1, std::log(t1), 1e-12, 100);
+        sum.isolation_onset_hz = std::exp(rs.x);
+      } else {  // fixed point: interpolate ln|T| linearly in ln f between the grid points
+        const double a = std::log(t0), b = std::log(t1);
+        sum.isolation_onset_hz = std::exp(x0 + (x1 - x0) * a / (a - b));
+      }
+    }
+  }
+
+  // --- slip state along every branch ---
+  if (!solver.slip_displacements().empty()) {
+    for (int b = 0; b < std::max(1, s.branches); ++b) {
+      bool open = false;
+      std::size_t last_i = 0;
+      for (std::size_t i = 0; i < s.points.size(); ++i) {
+        for (const Solution& x : s.points[i]) {
+          if (x.branch != b || !x.converged()) continue;
+          const double f = s.points[i].frequency_hz;
+          if (open && sum.slip.back().state == x.slip && last_i + 1 == i) {
+            sum.slip.back().to_hz = f;
+          } else {
+            sum.slip.push_back({b, x.slip, f, f});
+            open = true;
+          }
+          last_i = i;
+        }
+      }
+    }
+  }
+  return sum;
+}
+
+}  // namespace wri::iterative

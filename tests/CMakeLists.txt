@@ -1,0 +1,10 @@
+# One executable and one CTest entry per test_*.cpp file.
+file(GLOB WRI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(file ${WRI_TEST_SOURCES})
+  wri_add_test_file(${file} LIBS wri::core wri::iterative wri::hbm wri::ruzicka wri::validation fmt::fmt)
+endforeach()
+
+# find_package(wri) from an installed tree, linking wri::core.
+add_test(NAME package_config
+         COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
