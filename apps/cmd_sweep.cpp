@@ -14,6 +14,7 @@
 #include "sweep_common.hpp"
 #include "wri/core/io.hpp"
 #include "wri/iterative/iterative.hpp"
+#include "wri/ruzicka/solver.hpp"
 
 namespace wri::app {
 namespace {
@@ -197,16 +198,92 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
 }
 
 // ------------------------------------------------------------------------------------------
+// --solver ruzicka: the closed form of thesis §3.3 on a bilinear system (ruzicka/solver.hpp).
+// Every point is computed in closed form (converged, 0 iterations) except where the resonance is
+// unbounded: that row carries no numbers and converged = false.
+
+SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid) {
+  if (spec.kind == ExcitationKind::Force)
+    throw CLI::ValidationError("--force", "Ruzicka's form is a base-excitation transmissibility; use --base-amplitude "
+                                          "or --base-accel");
+  const ruzicka::Solver solver(system);  // says why when the isolator is not bilinear
+  SolverOutput out;
+  out.subtitle = "Ruzicka's closed form (equivalent viscous damper)";
+  for (double level : spec.levels) {
+    const ruzicka::Excitation e = spec.kind == ExcitationKind::BaseDisplacement
+                                      ? ruzicka::Excitation::displacement(level)
+                                      : ruzicka::Excitation::acceleration(level);
+    LevelReport rep;
+    rep.kind = spec.kind;
+    rep.level = level;
+    rep.frequencies = grid.size();
+    std::size_t i_peak = grid.size();
+    std::vector<double> t(grid.size(), kNaN);
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      const ruzicka::Response r = solver.solve(e, grid[i]);
+      SweepRow row;
+      row.solver = "ruzicka";
+      row.excitation = spec.kind;
+      row.level = level;
+      row.frequency_hz = grid[i];
+      row.status = std::string(ruzicka::to_string(r.regime));
+      ++out.points;
+      if (r.regime == ruzicka::Regime::Unbounded) {
+        row.branch = -1;
+        row.z_amplitude_m = row.transmissibility = row.phase_deg = row.storage_N_per_m = row.loss_factor = kNaN;
+        row.converged = false;
+      } else {
+        row.branch = 0;
+        row.z_amplitude_m = r.relative_amplitude_m;
+        row.transmissibility = r.transmissibility;
+        row.phase_deg = r.phase_deg;
+        row.storage_N_per_m = r.storage_N_per_m;
+        row.loss_factor = r.loss_factor;
+        row.converged = true;
+        row.stable = true;  // a damped linear equivalent system
+        ++out.converged;
+        ++rep.solved;
+        t[i] = r.transmissibility;
+        if (i_peak == grid.size() || t[i] > t[i_peak]) i_peak = i;
+      }
+      out.rows.push_back(std::move(row));
+    }
+    if (i_peak < grid.size()) {
+      rep.peak_hz = grid[i_peak];
+      rep.peak_value = t[i_peak];
+      rep.peak_z_m = out.rows[out.rows.size() - grid.size() + i_peak].z_amplitude_m;
+    }
+    for (std::size_t i = i_peak < grid.size() ? i_peak : 0; i < grid.size(); ++i)
+      if (std::isfinite(t[i]) && t[i] < 1.0) {
+        rep.isolation_onset_hz = grid[i];  // first grid point above the peak with |T| < 1
+        rep.isolation_at_start = i == 0;
+        break;
+      }
+    const ruzicka::FrequencyBand band = solver.band(e);
+    if (band.unbounded)
+      rep.notes.push_back(fmt::format("unbounded resonance at f0 = {:.5g} Hz (r = 4 Psi / pi <= 1): no finite "
+                                      "steady state there, so the peak on this grid is a lower bound",
+                                      solver.natural_frequency_hz()));
+    rep.notes.push_back(fmt::format("damper slips {} to {} (Ruzicka's break-loose and lock-in, eq. 3.35)",
+                                    band.break_loose_hz ? fmt::format("from {:.5g} Hz", *band.break_loose_hz) : "from 0 Hz",
+                                    band.lock_in_hz ? fmt::format("{:.5g} Hz", *band.lock_in_hz) : "every higher frequency"));
+    out.reports.push_back(std::move(rep));
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------
 
 int run(const SweepCli& o) {
-  if (o.solver != "iterative")
-    throw CLI::ValidationError("--solver", fmt::format("'{}' is not available in wri sweep yet; use --solver iterative",
+  if (o.solver != "iterative" && o.solver != "ruzicka")
+    throw CLI::ValidationError("--solver", fmt::format("'{}' is not available in wri sweep yet; use --solver iterative "
+                                                       "or ruzicka",
                                                        o.solver));
   const ExcitationSpec spec = excitation_of(o);
   const std::vector<double> grid = parse_frequency_grid(o.freq, "--freq");
   const System system = io::read_system(o.system_path);
 
-  const SolverOutput res = run_iterative(system, spec, grid, o);
+  const SolverOutput res = o.solver == "ruzicka" ? run_ruzicka(system, spec, grid) : run_iterative(system, spec, grid, o);
 
   write_csv(o.out, res.rows);
   if (!o.plot.empty())
@@ -233,7 +310,7 @@ const Registration registration{Command{
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<SweepCli>();
       sub.add_option("system", o->system_path, "system JSON file (mass, isolators, isolator model)")->required();
-      sub.add_option("--solver", o->solver, "iterative (hbm and ruzicka: later)")->capture_default_str();
+      sub.add_option("--solver", o->solver, "iterative (thesis Table 3.3) or ruzicka (closed form, bilinear systems only)")->capture_default_str();
       sub.add_option("--method", o->method, "robust (every solution, default) or fixed-point (thesis Table 3.3)")
           ->capture_default_str();
       auto* ya = sub.add_option("--base-amplitude", o->base_amplitude, "base displacement amplitudes Y [m], e.g. 0.01e-3,0.075e-3");

@@ -1,0 +1,185 @@
+#pragma once
+/// \file solver.hpp
+/// Multi-harmonic balance (HBM) of the isolated mass with alternating frequency-time (AFT)
+/// evaluation of the hysteretic restoring force, an analytic Jacobian, and Newton's method.
+///
+/// Equation (DESIGN.md "Base excitation"), in the isolator deflection z = x - y (base excitation)
+/// or z = x (force on the mass, base fixed):
+///
+///   m z'' + c z' + n [f(u_s + z, history) - f_s] = R(w) cos(w t)
+///
+/// with f_s = IsolatorModel::static_force(u_s) (the preload's static force, balanced by the
+/// payload's weight) and R(w) = m w^2 Y, m A or F (iterative/excitation.hpp, reused here). The
+/// unknowns are the Fourier coefficients q = [a_0, a_1, b_1, ..., a_H, b_H] of z (fourier.hpp
+/// convention, theta = w t). Each harmonic of the residual is
+///
+///   r_0   = n (F_0 - f_s)
+///   r_a,h = -m (h w)^2 a_h + c h w b_h + n F_a,h - R(w) [h = 1]
+///   r_b,h = -m (h w)^2 b_h - c h w a_h + n F_b,h
+///
+/// where F_h are the harmonics of f over one steady period, obtained by AFT: z(theta_j) at N
+/// samples by an inverse real FFT, the law marched over the sampled period from a consistent
+/// periodic state, and a forward FFT back (fourier.hpp, planned once per solver).
+///
+/// Consistent periodic state (no transient is ever integrated):
+/// - Masing family: each Jenkins element that slips over the period (k_i (u_max - u_min) > 2 Y_i)
+///   is at +Y_i at the sample of the global maximum of u (Masing's rule); the march starts there
+///   and is periodic after one pass. An element that never slips sits on the line
+///   H = clamp(k_i u_s) + k_i (u - u_s) left by the preload, shifted by the least amount that
+///   keeps it within +-Y_i (the shakedown of a transient that pushed it to its limit).
+/// - Bouc-Wen family and Dahl: the one internal state is found by Newton's method on the cycle
+///   map z_0 = Phi_N(z_0) (scalar, warm-started), started at the sample of the global maximum.
+///   Between samples u is interpolated linearly (the law is rate independent, so only the path
+///   matters); each interval is integrated exactly (Dahl; Bouc-Wen with n = 1: piecewise
+///   exponential, split where z crosses 0) or by classical RK4 with 2^k sub-steps chosen per
+///   evaluation from the largest sample increment (Bouc-Wen with n != 1).
+///
+/// Jacobian: the exact derivative of this discrete AFT map, dF/dq = P (df/du) Q, with Q the
+/// synthesis and P the analysis matrix. For a Jenkins element the force at sample j is either
+/// clamped at +-Y (derivative 0) or H_r + k (u_j - u_r) with r the sample where it last left the
+/// limit (its reversal), so df_j/du has a diagonal term and reversal columns. For the smooth laws
+/// the sensitivity of the state is carried along the march and the periodicity condition is
+/// differentiated: dz_0/du = (dPhi_N/du) / (1 - dPhi_N/dz_0). No finite differences are used.
+/// The derivative is undefined only where a slip onset or a reversal moves across a sample,
+/// a set of measure zero.
+///
+/// Scaling: Newton works on x = q / L and on r / (K_0 L), with K_0 = n k_small(u_s) (the
+/// small-amplitude stiffness, `HysteresisLaw::small_amplitude_stiffness`) and L a displacement
+/// set by the excitation (Y, A / w_0^2 or F / K_0, w_0 = sqrt(K_0 / m)).
+///
+/// AFT accuracy: the force of a non-smooth law (Jenkins elements) has corners at slip onset, so
+/// the discrete harmonics converge like 1/N^2 in the number of samples N; smooth laws converge
+/// like the integrator. Options::samples sets N.
+///
+/// A HarmonicBalance object owns its FFT plans and work arrays: one object per thread. Invalid
+/// construction throws std::invalid_argument (a model without a time-domain law, bad options);
+/// everything else is reported as a status.
+
+#include <complex>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "wri/core/system.hpp"
+#include "wri/iterative/excitation.hpp"
+
+namespace wri::hbm {
+
+using iterative::Excitation;
+using iterative::ExcitationKind;
+
+struct Options {
+  /// H, the highest harmonic kept.
+  int harmonics = 1;
+  /// N, time samples per period for AFT; 0 chooses max(64, next power of two >= 16 (H + 1)).
+  int samples = 0;
+  /// Keep only odd harmonics (no constant term). Allowed only when the law is odd-symmetric and
+  /// the preload is zero; then the even harmonics of the steady state vanish by symmetry.
+  bool odd_only = false;
+  /// Newton stops when max_h |r_h| <= residual_tolerance R(w): the balance residual relative to
+  /// the amplitude of the excitation force.
+  double residual_tolerance = 1e-10;
+  /// Newton iteration cap at one point.
+  int max_iterations = 40;
+
+  /// False (with the reason in *why) when a value is out of range.
+  bool is_valid(std::string* why) const;
+};
+
+/// Why the solver stopped at one point.
+enum class PointStatus {
+  Converged,            ///< balance residual within Options::residual_tolerance
+  NotConverged,         ///< iteration cap or no residual decrease along the Newton direction
+  SingularJacobian,     ///< the (bordered) Jacobian could not be factorised
+  PeriodicStateFailed,  ///< smooth law: the cycle map of the internal state did not converge
+  InvalidArgument,      ///< frequency or level not finite and > 0
+};
+
+/// "converged", "not_converged", "singular_jacobian", "periodic_state_failed", "invalid_argument".
+std::string_view to_string(PointStatus s) noexcept;
+
+/// Hill's method (Options of HarmonicBalance::stability): see HarmonicBalance::stability().
+enum class Stability { Unknown, Stable, Unstable };
+
+/// "unknown", "stable", "unstable".
+std::string_view to_string(Stability s) noexcept;
+
+/// One periodic steady state.
+struct Point {
+  double frequency_hz = 0.0;
+  Excitation excitation;  ///< the level at this point (changes along level continuation)
+  /// Fourier coefficients of z [m], always the full [a_0, a_1, b_1, ..., a_H, b_H].
+  std::vector<double> coefficients;
+  /// First harmonic: X_1 / Y (base excitation; x = z + y) or X_1 / F [m/N] (force), with
+  /// X_1 = a_1 - j b_1 (phase positive when the response leads).
+  std::complex<double> response{0.0, 0.0};
+  /// Amplitude of every harmonic of z, sqrt(a_h^2 + b_h^2), h = 0..H (h = 0: |a_0|) [m].
+  std::vector<double> amplitudes;
+  /// max |x''(t)| / max |y''(t)| (base) or max |x''(t)| / F [m/s^2 per N] (force), from N samples
+  /// of the truncated series.
+  double peak_acceleration_ratio = 0.0;
+  double residual = 0.0;  ///< max_h |r_h| / R(w) at the returned coefficients
+  int iterations = 0;     ///< Newton iterations
+  PointStatus status = PointStatus::InvalidArgument;
+  Stability stability = Stability::Unknown;
+  /// Largest real part of the Hill exponents kept (Stable when <= 0 within tolerance) [1/s].
+  double max_exponent_real = 0.0;
+
+  bool converged() const noexcept { return status == PointStatus::Converged; }
+  /// |X_1 / Y| (base) or |X_1 / F| (force).
+  double transmissibility() const noexcept { return std::abs(response); }
+  /// |z_1| = sqrt(a_1^2 + b_1^2) [m].
+  double first_harmonic_amplitude() const noexcept;
+};
+
+class HarmonicBalance {
+ public:
+  /// Throws std::invalid_argument for an invalid system or options, a model without a
+  /// time-domain law (measured tables), or odd_only where the steady state is not odd-symmetric.
+  HarmonicBalance(const System& system, Options options = {});
+  ~HarmonicBalance();
+  HarmonicBalance(HarmonicBalance&&) noexcept;
+  HarmonicBalance& operator=(HarmonicBalance&&) noexcept;
+  HarmonicBalance(const HarmonicBalance&) = delete;
+  HarmonicBalance& operator=(const HarmonicBalance&) = delete;
+
+  const Options& options() const noexcept;
+  const System& system() const noexcept;
+  int harmonics() const noexcept;
+  int samples() const noexcept;
+  /// Number of unknowns: 2H + 1, or H + 1 (rounded to the odd pairs) with odd_only.
+  int unknowns() const noexcept;
+  /// K_0 = n k_small(u_s) [N/m] and w_0 = sqrt(K_0 / m) [rad/s] (scales).
+  double reference_stiffness() const noexcept;
+  double reference_omega() const noexcept;
+
+  /// Newton's method at one frequency. `initial` (full coefficient vector of z, size 2H + 1)
+  /// is the start; empty means the linear solution with K_0 and c.
+  Point solve(const Excitation& excitation, double frequency_hz,
+              const std::vector<double>& initial = {});
+
+  /// Hill's method on a converged point; sets point.stability and point.max_exponent_real.
+  /// Exponents lambda solve det(lambda^2 m I + lambda (2 m D + c I) + J) = 0, J the balance
+  /// Jacobian and D the harmonic derivative matrix; of the 2 n_q eigenvalues the n_q with the
+  /// smallest |Im lambda| are kept (the others are copies shifted by multiples of w). For laws
+  /// with Jenkins elements J is the derivative of the piecewise-linear AFT map including the
+  /// reversal columns: a linearisation of a non-smooth system, so the verdict is indicative
+  /// near slip transitions (see docs/hbm.md).
+  void stability(Point& point);
+
+  /// The dimensional balance residual r (size 2H + 1, harmonics as above, excitation included)
+  /// at full coefficients q [m] and angular frequency w; optionally the full Jacobian dr/dq
+  /// (column-major (2H+1)^2 [N/m]). Returns false when the AFT state could not be made periodic.
+  /// For tests and diagnostics; not allocation-free.
+  bool residual(const Excitation& excitation, double omega_rad_per_s, const std::vector<double>& q,
+                std::vector<double>& r, std::vector<double>* jacobian = nullptr);
+
+  struct Impl;  // (src/solver_impl.hpp)
+  Impl& impl() noexcept { return *m_impl; }
+
+ private:
+  std::unique_ptr<Impl> m_impl;
+};
+
+}  // namespace wri::hbm
