@@ -161,7 +161,8 @@ void write_plot(const std::string& path, const std::string& title, ExcitationKin
   std::vector<double> levels;
   for (const SweepRow& r : rows)
     if (std::find(levels.begin(), levels.end(), r.level) == levels.end()) levels.push_back(r.level);
-  for (double level : levels) {
+  for (std::size_t li = 0; li < levels.size(); ++li) {
+    const double level = levels[li];
     std::vector<const SweepRow*> mine;
     for (const SweepRow& r : rows)
       if (r.level == level && r.branch >= 0) mine.push_back(&r);
@@ -172,6 +173,7 @@ void write_plot(const std::string& path, const std::string& title, ExcitationKin
     stable.title = describe_level(kind, level);
     unstable.title = describe_level(kind, level) + ", unstable";
     unstable.dashed = true;
+    stable.color = unstable.color = static_cast<int>(li);  // one colour per level
     // A run is a stretch of one branch, converged, with one stability; runs are separated by gaps.
     Series* current = nullptr;
     int branch = -2;

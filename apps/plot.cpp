@@ -78,9 +78,13 @@ void write_svg(const std::string& path, const std::vector<Plot>& plots) {
     for (std::size_t si = 0; si < p.series.size(); ++si) {
       const Series& s = p.series[si];
       if (si) gp << ", \\\n     ";
-      gp << fmt::format("$D{}_{} using 1:2 axes x1y{} with {} lw 2 {} title {}", pi, si, s.axis,
-                        s.points ? "points pt 7 ps 0.6" : "lines",
-                        s.dashed ? "dt 2" : "dt 1", quoted(s.title));
+      // A fixed palette of 12 distinguishable colours (gnuplot's default repeats after 8).
+      static const char* kPalette[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
+                                       "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#000000", "#aec7e8"};
+      const int c = (s.color >= 0 ? s.color : static_cast<int>(si)) % 12;
+      gp << fmt::format("$D{}_{} using 1:2 axes x1y{} with {} lw 2 {} lc rgb '{}' title {}", pi, si, s.axis,
+                        s.points ? "points pt 7 ps 0.6" : "lines", s.dashed ? "dt 2" : "dt 1", kPalette[c],
+                        quoted(s.title));
     }
     if (p.series.empty()) gp << "NaN notitle";
     gp << "\n";

@@ -13,6 +13,7 @@ struct Series {
   bool dashed = false;
   bool points = false;   ///< markers instead of a line
   int axis = 1;          ///< 1: left y axis, 2: right y axis
+  int color = -1;        ///< index into a 12-colour palette; -1: the next colour in turn
 };
 
 struct Plot {
