@@ -2,6 +2,8 @@
 // the library, and every bad input answered with a message, an exit code and no output file.
 #include <gtest/gtest.h>
 
+#include "cli_support.hpp"
+
 #include <sys/wait.h>
 
 #include <array>
@@ -23,29 +25,10 @@ namespace {
 constexpr int kOk = 0, kUsage = 2, kBadInput = 3;
 constexpr double kPrinted = 1e-8;  // relative: the CSV prints 9 significant digits
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using wri::test::CliRun;
+using wri::test::run_wri;
 
-std::string source(const std::string& rel) { return std::string(std::getenv("WRI_SOURCE_DIR")) + "/" + rel; }
-
-CliRun run_wri(const std::string& args) {
-  const fs::path err = fs::temp_directory_path() / ("wri_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(std::getenv("WRI_BINARY")) + " " + args + " 2>" + err.string();
-  CliRun r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  fs::remove(err);
-  return r;
-}
+std::string source(const std::string& rel) { return wri::test::source_path(rel); }
 
 class Cli : public ::testing::Test {
  protected:

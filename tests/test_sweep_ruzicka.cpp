@@ -2,6 +2,8 @@
 // numbers, and systems or excitations outside Ruzicka's form are refused with a reason.
 #include <gtest/gtest.h>
 
+#include "cli_support.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,29 +26,11 @@ namespace {
 
 constexpr double kPrinted = 1e-8;  // the CSV prints 10 significant digits
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using wri::test::CliRun;
 
-std::string source(const std::string& rel) { return std::string(std::getenv("WRI_SOURCE_DIR")) + "/" + rel; }
+std::string source(const std::string& rel) { return wri::test::source_path(rel); }
 
-CliRun sweep(const std::string& args) {
-  const fs::path err = fs::temp_directory_path() / ("wri_sweep_ruzicka_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(std::getenv("WRI_BINARY")) + " sweep " + args + " 2>" + err.string();
-  CliRun r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  const int status = ::pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  fs::remove(err);
-  return r;
-}
+CliRun sweep(const std::string& args) { return wri::test::run_wri("sweep " + args); }
 
 std::vector<std::vector<std::string>> rows_of(const std::string& csv) {
   std::istringstream in(csv);
