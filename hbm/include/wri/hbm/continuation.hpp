@@ -4,12 +4,13 @@
 /// excitation level (at a fixed frequency).
 ///
 /// Variables y = (x, p): x = q / L the scaled harmonics (solver.hpp) and p = w / w_0 or
-/// level / level_start. From a converged point with unit tangent t (solution of
+/// level / max(level_from, level_to) (L then from the larger level). From a converged point with unit tangent t (solution of
 /// [dr/dx  dr/dp; t_prev^T] t = [0; 1], normalised), the predictor y + ds t is corrected by Newton
 /// on the bordered system {r(y) = 0, t^T (y - y_pred) = 0}. The step ds adapts: it grows by
 /// `growth` after a corrector that took <= target_iterations, shrinks by half after a failed one
-/// (the step is then retried), never below min_step. The first point is solved by Newton at the
-/// start from the linear solution.
+/// (the step is then retried), never below min_step. The first point of a frequency curve is
+/// HarmonicBalance::solve() at the start (Newton from the linear solution, else continuation in
+/// the level from the linear regime); of a level curve, Newton from the linear solution.
 ///
 /// Folds: the p-component of the tangent changes sign between two points. The fold is then
 /// located by secant iteration on that component along the arclength (each iterate a corrected
@@ -31,14 +32,19 @@ namespace wri::hbm {
 struct ContinuationOptions {
   double initial_step = 0.02;  ///< ds of the first step (scaled arclength)
   double min_step = 1e-7;
-  double max_step = 0.25;
+  /// Largest ds, relative to max(1, |y|): far up a resonance the step grows with the solution.
+  double max_step = 0.1;
   double growth = 1.5;         ///< ds multiplier after an easy corrector
   int target_iterations = 4;   ///< corrector iterations counted as easy
   int max_corrector_iterations = 12;
   std::size_t max_points = 5000;
-  bool stability = true;       ///< Hill's method at every stored point
+  /// Stop (CurveStatus::AmplitudeLimit) when |x|, the scaled harmonics' norm (|z| / L: L = Y, A /
+  /// w_0^2 or F / K_0), exceeds this: an unbounded resonance (e.g. a friction damper with
+  /// 4 Psi / pi < 1, DESIGN.md Ruzicka).
+  double max_scaled_amplitude = 1e4;
+  bool stability = true;       ///< HarmonicBalance::stability() at every stored point
   bool locate_folds = true;
-  double fold_tolerance = 1e-8;  ///< |t_p| at a located fold
+  double fold_tolerance = 1e-10;  ///< |t_p| at a located fold
   /// Called after each stored point with the number of points; return false to stop.
   std::function<bool(std::size_t)> progress;
 
@@ -50,11 +56,14 @@ enum class CurveStatus {
   StartFailed,    ///< Newton did not converge at the start (points holds the failed start)
   StepTooSmall,   ///< the corrector failed down to min_step
   PointLimit,     ///< max_points stored
+  AmplitudeLimit, ///< the response exceeded max_scaled_amplitude (unbounded resonance)
+  TurnedBack,     ///< the branch turned back past the start of the range (never reached the end)
   Cancelled,      ///< the progress callback returned false
   InvalidArgument,
 };
 
-/// "completed", "start_failed", "step_too_small", "point_limit", "cancelled", "invalid_argument".
+/// "completed", "start_failed", "step_too_small", "point_limit", "amplitude_limit", "turned_back",
+/// "cancelled", "invalid_argument".
 std::string_view to_string(CurveStatus s) noexcept;
 
 struct Fold {

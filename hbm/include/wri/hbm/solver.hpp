@@ -32,7 +32,8 @@
 ///   Between samples u is interpolated linearly (the law is rate independent, so only the path
 ///   matters); each interval is integrated exactly (Dahl; Bouc-Wen with n = 1: piecewise
 ///   exponential, split where z crosses 0) or by classical RK4 with 2^k sub-steps chosen per
-///   evaluation from the largest sample increment (Bouc-Wen with n != 1).
+///   evaluation from the largest sample increment, h |dg/dz| <= 0.2 at the yield force (Bouc-Wen
+///   with n != 1).
 ///
 /// Jacobian: the exact derivative of this discrete AFT map, dF/dq = P (df/du) Q, with Q the
 /// synthesis and P the analysis matrix. For a Jenkins element the force at sample j is either
@@ -48,8 +49,9 @@
 /// set by the excitation (Y, A / w_0^2 or F / K_0, w_0 = sqrt(K_0 / m)).
 ///
 /// AFT accuracy: the force of a non-smooth law (Jenkins elements) has corners at slip onset, so
-/// the discrete harmonics converge like 1/N^2 in the number of samples N; smooth laws converge
-/// like the integrator. Options::samples sets N.
+/// the discrete harmonics converge like 1/N^2 in the number of samples N. For the smooth laws the
+/// linear path between samples clips each reversal peak (also O(1/N^2)), plus the integrator's
+/// error for Bouc-Wen with n != 1. Options::samples sets N.
 ///
 /// A HarmonicBalance object owns its FFT plans and work arrays: one object per thread. Invalid
 /// construction throws std::invalid_argument (a model without a time-domain law, bad options);
@@ -69,10 +71,15 @@ namespace wri::hbm {
 using iterative::Excitation;
 using iterative::ExcitationKind;
 
+struct Curve;                // continuation.hpp
+struct ContinuationOptions;  // continuation.hpp
+
 struct Options {
   /// H, the highest harmonic kept.
   int harmonics = 1;
-  /// N, time samples per period for AFT; 0 chooses max(64, next power of two >= 16 (H + 1)).
+  /// N, time samples per period for AFT; 0 chooses the next power of two >= 16 (H + 1), at
+  /// least 1024 for laws with Jenkins elements (their AFT map has a kink wherever a slip onset
+  /// crosses a sample) and 256 otherwise.
   int samples = 0;
   /// Keep only odd harmonics (no constant term). Allowed only when the law is odd-symmetric and
   /// the preload is zero; then the even harmonics of the steady state vanish by symmetry.
@@ -99,7 +106,7 @@ enum class PointStatus {
 /// "converged", "not_converged", "singular_jacobian", "periodic_state_failed", "invalid_argument".
 std::string_view to_string(PointStatus s) noexcept;
 
-/// Hill's method (Options of HarmonicBalance::stability): see HarmonicBalance::stability().
+/// Verdict of HarmonicBalance::stability().
 enum class Stability { Unknown, Stable, Unstable };
 
 /// "unknown", "stable", "unstable".
@@ -123,7 +130,7 @@ struct Point {
   int iterations = 0;     ///< Newton iterations
   PointStatus status = PointStatus::InvalidArgument;
   Stability stability = Stability::Unknown;
-  /// Largest real part of the Hill exponents kept (Stable when <= 0 within tolerance) [1/s].
+  /// Largest real part of the Floquet exponents (Hill's method, or ln max|mu| / T) [1/s].
   double max_exponent_real = 0.0;
 
   bool converged() const noexcept { return status == PointStatus::Converged; }
@@ -155,30 +162,43 @@ class HarmonicBalance {
   double reference_omega() const noexcept;
 
   /// Newton's method at one frequency. `initial` (full coefficient vector of z, size 2H + 1)
-  /// is the start; empty means the linear solution with K_0 and c.
+  /// is the start; empty means the linear solution with K_0 and c, and when Newton fails from
+  /// there, continuation in the level at this frequency from 1e-4 of the level (linear) up to
+  /// it (continuation.hpp): a solution is then found on the branch connected to the linear one.
   Point solve(const Excitation& excitation, double frequency_hz,
               const std::vector<double>& initial = {});
 
-  /// Hill's method on a converged point; sets point.stability and point.max_exponent_real.
-  /// Exponents lambda solve det(lambda^2 m I + lambda (2 m D + c I) + J) = 0, J the balance
-  /// Jacobian and D the harmonic derivative matrix; of the 2 n_q eigenvalues the n_q with the
-  /// smallest |Im lambda| are kept (the others are copies shifted by multiples of w). For laws
-  /// with Jenkins elements J is the derivative of the piecewise-linear AFT map including the
-  /// reversal columns: a linearisation of a non-smooth system, so the verdict is indicative
-  /// near slip transitions (see docs/hbm.md).
+  /// Stability of a converged point; sets point.stability and point.max_exponent_real.
+  /// - Laws without memory (polynomial springs): Hill's method. The exponents lambda solve
+  ///   det(lambda^2 m I + lambda (2 m D + c I) + J) = 0, J the balance Jacobian and D the harmonic
+  ///   derivative matrix; of the 2 n_q eigenvalues the n_q with the smallest |Im lambda| are kept
+  ///   (the others are copies shifted by multiples of w). Stable when max Re lambda <= 1e-6 w.
+  /// - Laws with memory (Jenkins elements, Bouc-Wen, Dahl): Hill's method does not apply, because
+  ///   the force depends on the displacement at the last reversal, and the Hill ansatz e^{lambda t}
+  ///   gets that term wrong (it gave +55 to +93 1/s on a dissipative slipping branch). The Floquet
+  ///   multipliers mu of the exact perturbation map of the sampled period are used instead. The law
+  ///   is linearised as the AFT march, and (dz, dz') is advanced by the trapezoidal rule on the
+  ///   sample grid. Stable when max |mu| <= 1 + 1e-6 (an element that never slips is neutral,
+  ///   mu = 1). The exponent is ln max|mu| / T, and slip-onset timing is resolved to one sample
+  ///   (docs/hbm.md).
   void stability(Point& point);
 
-  /// The dimensional balance residual r (size 2H + 1, harmonics as above, excitation included)
-  /// at full coefficients q [m] and angular frequency w; optionally the full Jacobian dr/dq
-  /// (column-major (2H+1)^2 [N/m]). Returns false when the AFT state could not be made periodic.
+  /// The dimensional balance residual r (harmonics as above, excitation included) at the
+  /// unknowns q [m] (size unknowns(): the coefficients in use in ascending order, all 2H + 1
+  /// unless odd_only; a full vector of 2H + 1 coefficients is also accepted) and angular frequency w; optionally the Jacobian dr/dq (column-major
+  /// unknowns()^2 [N/m]). Returns false when the AFT state could not be made periodic.
   /// For tests and diagnostics; not allocation-free.
   bool residual(const Excitation& excitation, double omega_rad_per_s, const std::vector<double>& q,
                 std::vector<double>& r, std::vector<double>* jacobian = nullptr);
 
   struct Impl;  // (src/solver_impl.hpp)
-  Impl& impl() noexcept { return *m_impl; }
 
  private:
+  // The continuation (continuation.hpp) drives the same problem through the internals.
+  friend Curve continue_in_frequency(HarmonicBalance&, const Excitation&, double, double,
+                                     const ContinuationOptions&);
+  friend Curve continue_in_level(HarmonicBalance&, const Excitation&, double, double,
+                                 const ContinuationOptions&);
   std::unique_ptr<Impl> m_impl;
 };
 

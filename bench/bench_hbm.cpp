@@ -1,0 +1,53 @@
+// Speed of harmonic balance: one pseudo-arclength continuation curve over 5-100 Hz at H = 15,
+// from the linear solution, with and without Hill stability at every point. Goals (issue 5, on
+// the 2-core reference machine): typeB-masing23 (base displacement 0.1 mm) at most 100 ms,
+// bouc-wen-benchmark (force 2 N) at most 200 ms per curve. Counters: points on the curve, folds,
+// and the time per point.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "wri/core/io.hpp"
+#include "wri/hbm/continuation.hpp"
+#include "wri/hbm/solver.hpp"
+
+namespace {
+
+using namespace wri;
+
+void curve(benchmark::State& state, const std::string& name, hbm::Excitation e, bool stability) {
+  const System system = io::read_system(std::string(WRI_SOURCE_DIR) + "/validation/cases/" + name + ".json");
+  hbm::Options o;
+  o.harmonics = 15;
+  hbm::HarmonicBalance solver(system, o);
+  hbm::ContinuationOptions co;
+  co.stability = stability;
+  std::size_t points = 0, folds = 0;
+  bool completed = true;
+  for (auto _ : state) {
+    const hbm::Curve c = hbm::continue_in_frequency(solver, e, 5.0, 100.0, co);
+    points = c.points.size();
+    folds = c.folds.size();
+    completed = completed && c.status == hbm::CurveStatus::Completed;
+    benchmark::DoNotOptimize(c.points.data());
+  }
+  state.counters["points"] = double(points);
+  state.counters["folds"] = double(folds);
+  state.counters["completed"] = completed ? 1.0 : 0.0;
+  state.counters["point_time"] = benchmark::Counter(double(points), benchmark::Counter::kIsIterationInvariantRate |
+                                                                        benchmark::Counter::kInvert);
+  state.SetLabel(name + " H=15 " + (stability ? "with stability" : "no stability"));
+}
+
+BENCHMARK_CAPTURE(curve, typeB_masing23, std::string("typeB-masing23"), hbm::Excitation::base_displacement(1e-4), false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(curve, typeB_masing23_stability, std::string("typeB-masing23"), hbm::Excitation::base_displacement(1e-4), true)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(curve, bouc_wen_benchmark, std::string("bouc-wen-benchmark"), hbm::Excitation::force(2.0), false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(curve, bouc_wen_benchmark_stability, std::string("bouc-wen-benchmark"), hbm::Excitation::force(2.0), true)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,570 @@
+#include "aft.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/core.h>
+
+#include "wri/core/bouc_wen.hpp"
+#include "wri/core/dahl.hpp"
+#include "wri/core/masing.hpp"
+
+namespace wri::hbm::detail {
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr double kPiAft = 3.14159265358979323846;
+
+void extremes(const double* u, int n, int& i_max, int& i_min) {
+  i_max = i_min = 0;
+  for (int j = 1; j < n; ++j) {
+    if (u[j] > u[i_max]) i_max = j;
+    if (u[j] < u[i_min]) i_min = j;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Masing family: polynomial spring + Jenkins elements, exact on the samples.
+class MasingAft final : public AftLaw {
+ public:
+  MasingAft(const MasingModel& m, double u_s, int n)
+      : m_model(m), m_us(u_s), m_n(n), m_h(m.elements().size()), m_c0(m.elements().size()),
+        m_anchor(m.elements().size()), m_slips(m.elements().size()), m_clamped(m.elements().size()),
+        m_slot(static_cast<std::size_t>(n), -1) {
+    m_sparse.d.assign(static_cast<std::size_t>(n), 0.0);
+    m_sparse.anchors.reserve(SparseTangent::kMaxAnchors);
+    m_sparse.a.resize(n, SparseTangent::kMaxAnchors);
+  }
+
+  const SparseTangent* sparse() const noexcept override { return m_sparse_valid ? &m_sparse : nullptr; }
+
+  bool evaluate(const double* u, double* f, const RowMat* q, RowMat* g) override {
+    m_sparse_valid = false;
+    if (g && evaluate_sparse(u, f)) {
+      m_sparse_valid = true;
+      return true;
+    }
+    return evaluate_dense(u, f, q, g);
+  }
+
+  // The march with the derivative kept as d and reversal columns; false when more than
+  // kMaxAnchors distinct reversal samples occur (then the dense path is used).
+  bool evaluate_sparse(const double* u, double* f) {
+    const auto& el = m_model.elements();
+    const std::size_t ne = el.size();
+    int p = 0, pm = 0;
+    extremes(u, m_n, p, pm);
+    setup(u, p, pm);
+    for (int r : m_sparse.anchors) m_slot[static_cast<std::size_t>(r)] = -1;
+    m_sparse.anchors.clear();
+    for (int step = 0; step < m_n; ++step) {
+      const int j = (p + step) % m_n;
+      const int jp = (j + m_n - 1) % m_n;
+      double fj = m_model.spring_force(u[j]);
+      double dj = m_model.spring_slope(u[j]);
+      for (std::size_t i = 0; i < ne; ++i) {
+        const double k = el[i].k;
+        bool clamped = false;
+        const double h = march_element(i, step, u[j], u[jp], j, clamped);
+        fj += h;
+        if (clamped) continue;
+        dj += k;
+        const int r = m_anchor[i];
+        if (r < 0) continue;
+        int& slot = m_slot[static_cast<std::size_t>(r)];
+        if (slot < 0) {
+          if (static_cast<int>(m_sparse.anchors.size()) == SparseTangent::kMaxAnchors) return false;
+          slot = static_cast<int>(m_sparse.anchors.size());
+          m_sparse.anchors.push_back(r);
+          m_sparse.a.col(slot).setZero();
+        }
+        m_sparse.a(j, slot) += k;
+      }
+      f[j] = fj;
+      m_sparse.d[static_cast<std::size_t>(j)] = dj;
+    }
+    return true;
+  }
+
+  bool evaluate_dense(const double* u, double* f, const RowMat* q, RowMat* g) {
+    const auto& el = m_model.elements();
+    const std::size_t ne = el.size();
+    int p = 0, pm = 0;
+    extremes(u, m_n, p, pm);
+    setup(u, p, pm);
+    constexpr int kSlots = 16;
+    int slot_r[kSlots];
+    double slot_c[kSlots];
+    for (int step = 0; step < m_n; ++step) {
+      const int j = (p + step) % m_n;
+      const int jp = (j + m_n - 1) % m_n;
+      double fj = m_model.spring_force(u[j]);
+      double dj = g ? m_model.spring_slope(u[j]) : 0.0;
+      if (g) g->row(j).setZero();
+      int slots = 0;
+      for (std::size_t i = 0; i < ne; ++i) {
+        const double k = el[i].k;
+        bool clamped = false;
+        const double h = march_element(i, step, u[j], u[jp], j, clamped);
+        fj += h;
+        if (!g || clamped) continue;
+        dj += k;
+        const int r = m_anchor[i];
+        if (r < 0) continue;
+        int s = 0;
+        while (s < slots && slot_r[s] != r) ++s;
+        if (s < slots) {
+          slot_c[s] += k;
+        } else if (slots < kSlots) {
+          slot_r[slots] = r;
+          slot_c[slots++] = k;
+        } else {
+          g->row(j) -= k * q->row(r);  // overflow: rare (many inner reversals)
+        }
+      }
+      f[j] = fj;
+      if (!g) continue;
+      g->row(j) += dj * q->row(j);
+      for (int s = 0; s < slots; ++s) g->row(j) -= slot_c[s] * q->row(slot_r[s]);
+    }
+    return true;
+  }
+
+  // Per element: slips over the period or not; the never-slipping line and its anchor.
+  void setup(const double* u, int p, int pm) {
+    const auto& el = m_model.elements();
+    const double u_max = u[p], u_min = u[pm], span = u_max - u_min;
+    for (std::size_t i = 0; i < el.size(); ++i) {
+      const double k = el[i].k, y = el[i].slip_force;
+      m_slips[i] = k * span > 2.0 * y;
+      if (m_slips[i]) {
+        m_h[i] = y;       // Masing's rule: at +Y at the global maximum
+        m_anchor[i] = p;  // clamped there
+        continue;
+      }
+      // Never slips: the line left by the preload, shifted just enough to stay within +-Y.
+      const double hs = std::clamp(k * m_us, -y, y);
+      if (hs + k * (u_max - m_us) > y) {
+        m_c0[i] = y - k * u_max;
+        m_anchor[i] = p;
+      } else if (hs + k * (u_min - m_us) < -y) {
+        m_c0[i] = -y - k * u_min;
+        m_anchor[i] = pm;
+      } else {
+        m_c0[i] = hs - k * m_us;
+        m_anchor[i] = -1;
+      }
+    }
+  }
+
+  // H of element i at march step `step` (sample j, previous sample value u_prev).
+  double march_element(std::size_t i, int step, double u_j, double u_prev, int j, bool& clamped) {
+    const auto& e = m_model.elements()[i];
+    clamped = false;
+    if (!m_slips[i]) return m_c0[i] + e.k * u_j;
+    double h;
+    if (step == 0) {
+      h = e.slip_force;
+      clamped = true;
+    } else {
+      h = m_h[i] + e.k * (u_j - u_prev);
+      if (h >= e.slip_force) {
+        h = e.slip_force;
+        clamped = true;
+      } else if (h <= -e.slip_force) {
+        h = -e.slip_force;
+        clamped = true;
+      }
+    }
+    m_h[i] = h;
+    if (clamped) m_anchor[i] = j;
+    return h;
+  }
+
+  bool has_memory() const noexcept override { return !m_model.elements().empty(); }
+
+  void monodromy(const double* u, double omega, double mass, double damping, double iso,
+                 Eigen::MatrixXd& mono) override {
+    const auto& el = m_model.elements();
+    const Eigen::Index ne = static_cast<Eigen::Index>(el.size()), d = 2 + ne;
+    int p = 0, pm = 0;
+    extremes(u, m_n, p, pm);
+    const double span = u[p] - u[pm];
+    const double dt = 2.0 * kPiAft / (omega * m_n);
+    const double c1 = 4.0 / (dt * dt), c2 = 4.0 / dt, c3 = 2.0 / dt;
+    // Rows: 0 dz, 1 dz', 2.. dH_i; columns: the perturbations at the start (sample p).
+    mono = Eigen::MatrixXd::Identity(d, d);
+    for (Eigen::Index i = 0; i < ne; ++i) {
+      m_slips[static_cast<std::size_t>(i)] = el[static_cast<std::size_t>(i)].k * span > 2.0 * el[static_cast<std::size_t>(i)].slip_force;
+      m_h[static_cast<std::size_t>(i)] = el[static_cast<std::size_t>(i)].slip_force;
+      if (m_slips[static_cast<std::size_t>(i)]) mono.row(2 + i).setZero();  // clamped at the maximum
+    }
+    Eigen::RowVectorXd acc(d), rho(d), u_new(d);
+    {
+      double kt = m_model.spring_slope(u[p]);
+      rho.setZero();
+      for (Eigen::Index i = 0; i < ne; ++i) rho += mono.row(2 + i);
+      acc = (-damping * mono.row(1) - iso * (kt * mono.row(0) + rho)) / mass;
+    }
+    for (int step = 0; step < m_n; ++step) {
+      const int j = (p + step) % m_n, jn = (p + step + 1) % m_n;
+      double kt = m_model.spring_slope(u[jn]);
+      rho.setZero();
+      for (Eigen::Index i = 0; i < ne; ++i) {
+        const auto si = static_cast<std::size_t>(i);
+        const double k = el[si].k, y = el[si].slip_force;
+        bool clamped = false;
+        if (m_slips[si]) {
+          double h = m_h[si] + k * (u[jn] - u[j]);
+          if (h >= y) { h = y; clamped = true; }
+          else if (h <= -y) { h = -y; clamped = true; }
+          m_h[si] = h;
+          if (jn == p) clamped = true;
+        }
+        m_clamped[si] = clamped;
+        if (clamped) continue;
+        kt += k;
+        rho += mono.row(2 + i) - k * mono.row(0);
+      }
+      const double keff = iso * kt + c3 * damping + c1 * mass;
+      u_new = (mass * (c1 * mono.row(0) + c2 * mono.row(1) + acc) + damping * (c3 * mono.row(0) + mono.row(1)) - iso * rho) / keff;
+      const Eigen::RowVectorXd acc_new = c1 * (u_new - mono.row(0)) - c2 * mono.row(1) - acc;
+      mono.row(1) += 0.5 * dt * (acc + acc_new);
+      for (Eigen::Index i = 0; i < ne; ++i) {
+        if (m_clamped[static_cast<std::size_t>(i)]) mono.row(2 + i).setZero();
+        else mono.row(2 + i) += el[static_cast<std::size_t>(i)].k * (u_new - mono.row(0));
+      }
+      mono.row(0) = u_new;
+      acc = acc_new;
+    }
+  }
+
+ private:
+  const MasingModel& m_model;
+  double m_us;
+  int m_n;
+  std::vector<double> m_h, m_c0;
+  std::vector<int> m_anchor;
+  std::vector<char> m_slips, m_clamped;
+  std::vector<int> m_slot;  // anchor sample -> column of m_sparse.a, -1 when unused
+  SparseTangent m_sparse;
+  bool m_sparse_valid = false;
+};
+
+// ---------------------------------------------------------------------------------------------
+// One-state smooth laws. A Flow maps the state across one monotone sample interval:
+//   step(z0, u0, u1, d): d = {z1, dz1/dz0, dz1/du0, dz1/du1}
+// and gives the force F(z, u) with its partials.
+struct StepDerivs {
+  double z1 = 0.0, a = 1.0, b = 0.0, c = 0.0;
+};
+
+/// Bouc-Wen with n = 1: dz/du = alpha - kappa z on each side of z = 0, kappa = sigma gamma +
+/// beta s (sigma = sgn z, s = sgn du). Exact exponential flow, split where z crosses 0.
+struct BoucWenExactFlow {
+  const BoucWenModel& m;
+  double alpha, beta, gamma;
+  explicit BoucWenExactFlow(const BoucWenModel& model)
+      : m(model), alpha(model.parameters().alpha), beta(model.parameters().beta),
+        gamma(model.parameters().gamma) {}
+  void prepare(const double*, int) {}
+  static void flow(double z0, double kappa, double alpha, double du, double& z, double& e) {
+    if (kappa != 0.0) {
+      e = std::exp(-kappa * du);
+      const double zs = alpha / kappa;
+      z = zs + (z0 - zs) * e;
+    } else {
+      e = 1.0;
+      z = z0 + alpha * du;
+    }
+  }
+  void step(double z0, double u0, double u1, StepDerivs& d) const {
+    const double du = u1 - u0;
+    if (du == 0.0) {
+      d = {z0, 1.0, 0.0, 0.0};
+      return;
+    }
+    const int s = du > 0.0 ? 1 : -1;
+    const double sigma = z0 > 0.0 ? 1.0 : (z0 < 0.0 ? -1.0 : double(s));
+    const double kap = sigma * gamma + beta * s;
+    double z1, e1;
+    flow(z0, kap, alpha, du, z1, e1);
+    double a = e1;
+    if (z0 != 0.0 && z1 * sigma < 0.0) {
+      // z reaches 0 after du1 (same sign as du), then continues on the other side.
+      double du1 = kap != 0.0 ? -std::log((-alpha / kap) / (z0 - alpha / kap)) / kap : -z0 / alpha;
+      if (!(du1 * s >= 0.0)) du1 = 0.0;
+      if (du1 * s > du * s) du1 = du;
+      const double kap2 = -sigma * gamma + beta * s;
+      double e2, e0;
+      flow(0.0, kap2, alpha, du - du1, z1, e2);
+      e0 = kap != 0.0 ? std::exp(-kap * du1) : 1.0;
+      a = e0 * e2;
+    }
+    d.z1 = z1;
+    d.a = a;
+    d.c = m.z_rate(z1, s);       // exact flow of an autonomous ODE in u:
+    d.b = -m.z_rate(z0, s) * a;  // dz1/du0 = -g(z0) dz1/dz0
+  }
+  double force(double z, double u) const { return m.force_of(z, u); }
+  double fz(double, double u) const { return m.dforce_dz(u); }
+  double fu(double z, double u) const { return m.dforce_du(z, u); }
+};
+
+/// Bouc-Wen with any n: classical RK4 in u with M = 2^k equal sub-steps per interval, M chosen
+/// per evaluation from the largest interval (h |dg/dz| <= 0.2 at the yield force); the
+/// derivatives are those of the discrete RK4 map (forward mode in z0 and h).
+struct BoucWenRk4Flow {
+  const BoucWenModel& m;
+  double alpha, beta, gamma, n, h_max;
+  int sub = 1;
+  explicit BoucWenRk4Flow(const BoucWenModel& model)
+      : m(model), alpha(model.parameters().alpha), beta(model.parameters().beta),
+        gamma(model.parameters().gamma), n(model.parameters().n) {
+    const double z_y = model.parameters().alpha * model.characteristic_displacement();
+    const double c_ref = n * std::pow(z_y, n - 1.0) * (std::abs(gamma) + std::abs(beta));
+    // RK4's local error (h c)^5 / 120 ~ 3e-6 at h c = 0.2, below the AFT's own sampling error
+    // (the reversal peak clipped between samples, ~ (2 pi / N)^2 / 8 = 7.5e-5 at N = 256).
+    h_max = 0.2 / c_ref;
+  }
+  void prepare(const double* u, int nn) {
+    double big = 0.0;
+    for (int j = 0; j < nn; ++j) big = std::max(big, std::abs(u[(j + 1) % nn] - u[j]));
+    sub = 1;
+    while (sub < 4096 && big / sub > h_max) sub *= 2;
+  }
+  // g and dg/dz on a move in direction s
+  void rate(double z, int s, double& g, double& gp) const {
+    const double az = std::abs(z);
+    const double sg = (z == 0.0) ? 0.0 : ((z > 0.0) == (s > 0) ? 1.0 : -1.0);
+    const double coef = gamma + beta * sg;
+    double p1;  // |z|^(n-1)
+    if (n == 2.0) p1 = az;
+    else if (n == 3.0) p1 = az * az;
+    else p1 = std::pow(az, n - 1.0);
+    g = alpha - p1 * az * coef;
+    const double sz = z > 0.0 ? 1.0 : (z < 0.0 ? -1.0 : 0.0);
+    gp = -n * p1 * sz * coef;
+  }
+  void step(double z0, double u0, double u1, StepDerivs& d) const {
+    const double du = u1 - u0;
+    if (du == 0.0) {
+      d = {z0, 1.0, 0.0, 0.0};
+      return;
+    }
+    const int s = du > 0.0 ? 1 : -1;
+    const double h = du / sub;
+    // (value, d/dz0, d/dh)
+    double z = z0, zz = 1.0, zh = 0.0;
+    for (int k = 0; k < sub; ++k) {
+      double g1, p1, g2, p2, g3, p3, g4, p4;
+      rate(z, s, g1, p1);
+      const double k1 = g1, k1z = p1 * zz, k1h = p1 * zh;
+      const double y2 = z + 0.5 * h * k1;
+      rate(y2, s, g2, p2);
+      const double y2z = zz + 0.5 * h * k1z, y2h = zh + 0.5 * k1 + 0.5 * h * k1h;
+      const double k2 = g2, k2z = p2 * y2z, k2h = p2 * y2h;
+      const double y3 = z + 0.5 * h * k2;
+      rate(y3, s, g3, p3);
+      const double y3z = zz + 0.5 * h * k2z, y3h = zh + 0.5 * k2 + 0.5 * h * k2h;
+      const double k3 = g3, k3z = p3 * y3z, k3h = p3 * y3h;
+      const double y4 = z + h * k3;
+      rate(y4, s, g4, p4);
+      const double y4z = zz + h * k3z, y4h = zh + k3 + h * k3h;
+      const double k4 = g4, k4z = p4 * y4z, k4h = p4 * y4h;
+      const double sum = k1 + 2.0 * k2 + 2.0 * k3 + k4;
+      z += h / 6.0 * sum;
+      zz += h / 6.0 * (k1z + 2.0 * k2z + 2.0 * k3z + k4z);
+      zh += sum / 6.0 + h / 6.0 * (k1h + 2.0 * k2h + 2.0 * k3h + k4h);
+    }
+    d.z1 = z;
+    d.a = zz;
+    d.c = zh / sub;  // h = (u1 - u0) / sub
+    d.b = -d.c;
+  }
+  double force(double z, double u) const { return m.force_of(z, u); }
+  double fz(double, double u) const { return m.dforce_dz(u); }
+  double fu(double z, double u) const { return m.dforce_du(z, u); }
+};
+
+/// Dahl: F_d relaxes exponentially to d sgn(du) over u_c; exact.
+struct DahlFlow {
+  const DahlModel& m;
+  void prepare(const double*, int) {}
+  void step(double z0, double u0, double u1, StepDerivs& d) const {
+    const double du = u1 - u0;
+    if (du == 0.0) {
+      d = {z0, 1.0, 0.0, 0.0};
+      return;
+    }
+    const double s = du > 0.0 ? 1.0 : -1.0;
+    const double target = s * m.slip_force();
+    const double e = std::exp(-std::abs(du) / m.u_c());
+    d.z1 = target + (z0 - target) * e;
+    d.a = e;
+    d.c = (m.slip_force() - s * d.z1) / m.u_c();
+    d.b = -(m.slip_force() - s * z0) / m.u_c() * e;
+  }
+  double force(double z, double u) const { return m.k() * u + z; }
+  double fz(double, double) const { return 1.0; }
+  double fu(double, double) const { return m.k(); }
+};
+
+template <class Flow>
+class OneStateAft final : public AftLaw {
+ public:
+  OneStateAft(Flow flow, int n)
+      : m_flow(std::move(flow)), m_n(n), m_z(static_cast<std::size_t>(n) + 1), m_a(static_cast<std::size_t>(n)),
+        m_b(static_cast<std::size_t>(n)), m_c(static_cast<std::size_t>(n)) {}
+
+  void reset() noexcept override { m_has_guess = false; }
+
+  bool evaluate(const double* u, double* f, const RowMat* q, RowMat* g) override {
+    int p = 0, pm = 0;
+    extremes(u, m_n, p, pm);
+    m_flow.prepare(u, m_n);
+    double z0 = m_has_guess ? m_guess : 0.0;
+    bool ok = false;
+    double best = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < 60; ++it) {
+      const double phi = march(u, p, z0);
+      const double gap = m_z[static_cast<std::size_t>(m_n)] - z0;
+      if (!std::isfinite(gap) || !std::isfinite(phi)) break;
+      // Newton on z0 = Phi_N(z0); the plain cycle map where Phi_N' ~ 1. At small amplitude the
+      // loop is nearly elastic, 1 - Phi_N' is small and a small gap still means a large error in
+      // z0, so the test is on the Newton step, relative to the range of z over the period.
+      double zr = std::abs(z0);
+      for (int step = 0; step <= m_n; ++step) zr = std::max(zr, std::abs(m_z[static_cast<std::size_t>(step)]));
+      const double denom = 1.0 - phi;
+      const bool newton = std::abs(denom) > 1e-12;
+      const double dz = newton ? gap / denom : gap;
+      const double tol = std::max(1e-14, 4.0 * m_n * kEps) * std::max(zr, 1e-300);
+      if (std::abs(dz) <= tol) {
+        ok = true;
+        break;
+      }
+      if (it > 8 && std::abs(dz) >= best && std::abs(dz) <= 1e4 * tol) {  // rounding floor
+        ok = true;
+        break;
+      }
+      best = std::min(best, std::abs(dz));
+      z0 += dz;
+    }
+    if (!ok) {
+      m_has_guess = false;
+      return false;
+    }
+    m_guess = z0;
+    m_has_guess = true;
+    for (int step = 0; step < m_n; ++step) {
+      const int j = (p + step) % m_n;
+      f[j] = m_flow.force(m_z[static_cast<std::size_t>(step)], u[j]);
+    }
+    if (g) jacobian(u, p, *q, *g);
+    m_p = p;
+    return true;
+  }
+
+  bool has_memory() const noexcept override { return true; }
+
+  void monodromy(const double* u, double omega, double mass, double damping, double iso,
+                 Eigen::MatrixXd& mono) override {
+    const int p = m_p;
+    const double dt = 2.0 * kPiAft / (omega * m_n);
+    const double c1 = 4.0 / (dt * dt), c2 = 4.0 / dt, c3 = 2.0 / dt;
+    mono = Eigen::MatrixXd::Identity(3, 3);  // rows: dz, dz', dw (internal state)
+    Eigen::RowVector3d acc = (-damping * mono.row(1) -
+                              iso * (m_flow.fu(m_z[0], u[p]) * mono.row(0) + m_flow.fz(m_z[0], u[p]) * mono.row(2))) / mass;
+    for (int step = 0; step < m_n; ++step) {
+      const int jn = (p + step + 1) % m_n;
+      const auto s = static_cast<std::size_t>(step);
+      const double z1 = m_z[s + 1];
+      const double fu = m_flow.fu(z1, u[jn]), fz = m_flow.fz(z1, u[jn]);
+      // dw1 = a dw + b du0 + c du1; df1 = (fu + fz c) du1 + fz (a dw + b du0)
+      const Eigen::RowVector3d rho = fz * (m_a[s] * mono.row(2) + m_b[s] * mono.row(0));
+      const double kt = fu + fz * m_c[s];
+      const double keff = iso * kt + c3 * damping + c1 * mass;
+      const Eigen::RowVector3d u_new =
+          (mass * (c1 * mono.row(0) + c2 * mono.row(1) + acc) + damping * (c3 * mono.row(0) + mono.row(1)) - iso * rho) / keff;
+      const Eigen::RowVector3d acc_new = c1 * (u_new - mono.row(0)) - c2 * mono.row(1) - acc;
+      mono.row(1) += 0.5 * dt * (acc + acc_new);
+      mono.row(2) = m_a[s] * mono.row(2) + m_b[s] * mono.row(0) + m_c[s] * u_new;
+      mono.row(0) = u_new;
+      acc = acc_new;
+    }
+  }
+
+ private:
+  // March one period from sample p with state z0; returns dz_N/dz0.
+  double march(const double* u, int p, double z0) {
+    m_z[0] = z0;
+    double phi = 1.0;
+    StepDerivs d;
+    for (int step = 0; step < m_n; ++step) {
+      const int j = (p + step) % m_n, jn = (p + step + 1) % m_n;
+      m_flow.step(m_z[static_cast<std::size_t>(step)], u[j], u[jn], d);
+      m_z[static_cast<std::size_t>(step) + 1] = d.z1;
+      m_a[static_cast<std::size_t>(step)] = d.a;
+      m_b[static_cast<std::size_t>(step)] = d.b;
+      m_c[static_cast<std::size_t>(step)] = d.c;
+      phi *= d.a;
+    }
+    return phi;
+  }
+
+  // dz_m/dq along the march: w_(m+1) = a_m w_m + b_m Q_j + c_m Q_jn from w_0 = dz_0/dq, with
+  // dz_0/dq = w_N(w_0 = 0) / (1 - Phi) from the periodicity z_0 = z_N.
+  void jacobian(const double* u, int p, const RowMat& q, RowMat& g) {
+    const Eigen::Index nq = q.cols();
+    m_w.resize(nq);
+    m_w0.resize(nq);
+    m_w.setZero();
+    double phi = 1.0;
+    for (int step = 0; step < m_n; ++step) {
+      const int j = (p + step) % m_n, jn = (p + step + 1) % m_n;
+      const auto s = static_cast<std::size_t>(step);
+      m_w = m_a[s] * m_w + m_b[s] * q.row(j).transpose() + m_c[s] * q.row(jn).transpose();
+      phi *= m_a[s];
+    }
+    m_w0 = m_w / (1.0 - phi);
+    m_w = m_w0;
+    for (int step = 0; step < m_n; ++step) {
+      const int j = (p + step) % m_n, jn = (p + step + 1) % m_n;
+      const auto s = static_cast<std::size_t>(step);
+      const double z = m_z[s];
+      g.row(j) = m_flow.fz(z, u[j]) * m_w.transpose() + m_flow.fu(z, u[j]) * q.row(j);
+      m_w = m_a[s] * m_w + m_b[s] * q.row(j).transpose() + m_c[s] * q.row(jn).transpose();
+    }
+  }
+
+  Flow m_flow;
+  int m_n;
+  std::vector<double> m_z, m_a, m_b, m_c;
+  Eigen::VectorXd m_w, m_w0;
+  double m_guess = 0.0;
+  bool m_has_guess = false;
+  int m_p = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<AftLaw> make_aft_law(const IsolatorModel& model, double preload_m, int samples) {
+  if (const auto* ms = dynamic_cast<const MasingModel*>(&model))
+    return std::make_unique<MasingAft>(*ms, preload_m, samples);
+  if (const auto* bw = dynamic_cast<const BoucWenModel*>(&model)) {
+    if (bw->parameters().n == 1.0)
+      return std::make_unique<OneStateAft<BoucWenExactFlow>>(BoucWenExactFlow(*bw), samples);
+    return std::make_unique<OneStateAft<BoucWenRk4Flow>>(BoucWenRk4Flow(*bw), samples);
+  }
+  if (const auto* dahl = dynamic_cast<const DahlModel*>(&model))
+    return std::make_unique<OneStateAft<DahlFlow>>(DahlFlow{*dahl}, samples);
+  if (!model.hysteresis_law())
+    throw std::invalid_argument(fmt::format(
+        "isolator model '{}' has no time-domain law (a measured k(Z), eta(Z) table?): harmonic balance "
+        "needs a hysteresis law; use the iterative solver or fit a model first", model.kind()));
+  throw std::invalid_argument(fmt::format("isolator model '{}': harmonic balance does not know this law", model.kind()));
+}
+
+}  // namespace wri::hbm::detail

@@ -1,0 +1,52 @@
+#pragma once
+// Internal: the time half of AFT. An AftLaw evaluates the steady periodic force of one isolator at
+// N samples of its displacement and, optionally, the product G = (df/du) Q of the exact
+// derivative of the sampled force with respect to the samples and a given N x n_q matrix Q (the
+// synthesis matrix: row j holds the basis functions at theta_j). solver.hpp documents the
+// periodic states and the derivatives.
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "wri/core/isolator_model.hpp"
+
+namespace wri::hbm::detail {
+
+using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// The derivative of a law whose sampled force depends on u at its own sample and at a few
+/// reversal samples only (Jenkins elements): df_j/du_k = d_j [k = j] - sum_s a(j, s) [k = r_s].
+/// Then P (df/du) Q needs one FFT of d and one product per reversal instead of an N n_q^2 GEMM.
+struct SparseTangent {
+  static constexpr int kMaxAnchors = 16;
+  std::vector<double> d;       ///< N
+  std::vector<int> anchors;    ///< r_s, distinct
+  Eigen::MatrixXd a;           ///< N x kMaxAnchors, column s belongs to anchors[s]
+};
+
+class AftLaw {
+ public:
+  virtual ~AftLaw() = default;
+  /// After evaluate() with a Jacobian request: the structured derivative if the law produced one
+  /// (then g was not written), else nullptr (g holds (df/du) Q).
+  virtual const SparseTangent* sparse() const noexcept { return nullptr; }
+  /// u, f: N samples. Returns false when no periodic state was found.
+  virtual bool evaluate(const double* u, double* f, const RowMat* q, RowMat* g) = 0;
+  /// Forget warm starts (smooth laws keep the last periodic state as the next start).
+  virtual void reset() noexcept {}
+  /// True when the law has internal state (hysteresis memory); false for a plain spring.
+  virtual bool has_memory() const noexcept = 0;
+  /// Floquet: the monodromy matrix of the perturbation equation m dz'' + c dz' + n df = 0 over
+  /// the period of the last evaluate(u) (same u), with the law linearised as the exact discrete
+  /// map of the AFT march and (dz, dz') advanced by the trapezoidal rule (Newmark, average
+  /// acceleration) on the sample grid, dt = 2 pi / (w N). State (dz, dz', law perturbations).
+  virtual void monodromy(const double* u, double omega, double mass, double damping, double iso,
+                         Eigen::MatrixXd& m) = 0;
+};
+
+/// Throws std::invalid_argument when the model has no time-domain law HBM knows.
+std::unique_ptr<AftLaw> make_aft_law(const IsolatorModel& model, double preload_m, int samples);
+
+}  // namespace wri::hbm::detail

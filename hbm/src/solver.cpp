@@ -1,0 +1,498 @@
+#include "wri/hbm/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Eigenvalues>
+#include <fmt/core.h>
+
+#include "solver_impl.hpp"
+#include "wri/core/masing.hpp"
+
+namespace wri::hbm {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+/// A Floquet multiplier counts as on the unit circle up to this (neutral memory modes: the
+/// offset of a Jenkins element that never slips is kept exactly, |mu| = 1).
+constexpr double kFloquetTol = 1e-6;
+
+/// Jenkins elements make the discrete AFT map piecewise smooth with a kink wherever a slip onset
+/// crosses a sample; at N = 256 those kinks showed as spurious fold pairs (26.3889 Hz on
+/// thesis-bilinear at 0.035 mm, 1e-5 Hz apart) and isolated "unstable" points, gone at N = 1024.
+int default_samples(int h, const IsolatorModel& model) {
+  const auto* ms = dynamic_cast<const MasingModel*>(&model);
+  int n = (ms && !ms->elements().empty()) ? 1024 : 256;
+  while (n < 16 * (h + 1)) n *= 2;
+  return n;
+}
+
+}  // namespace
+
+std::string_view to_string(PointStatus s) noexcept {
+  switch (s) {
+    case PointStatus::Converged: return "converged";
+    case PointStatus::NotConverged: return "not_converged";
+    case PointStatus::SingularJacobian: return "singular_jacobian";
+    case PointStatus::PeriodicStateFailed: return "periodic_state_failed";
+    case PointStatus::InvalidArgument: return "invalid_argument";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(Stability s) noexcept {
+  switch (s) {
+    case Stability::Unknown: return "unknown";
+    case Stability::Stable: return "stable";
+    case Stability::Unstable: return "unstable";
+  }
+  return "unknown";
+}
+
+bool Options::is_valid(std::string* why) const {
+  auto fail = [&](std::string m) {
+    if (why) *why = std::move(m);
+    return false;
+  };
+  if (harmonics < 1 || harmonics > 512) return fail(fmt::format("harmonics must be in [1, 512], got {}", harmonics));
+  if (samples != 0 && samples <= 2 * harmonics)
+    return fail(fmt::format("samples must exceed 2 * harmonics = {} (aliasing), got {}", 2 * harmonics, samples));
+  if (!(residual_tolerance > 0.0 && residual_tolerance < 1.0))
+    return fail(fmt::format("residual_tolerance must be in (0, 1), got {}", residual_tolerance));
+  if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  return true;
+}
+
+double Point::first_harmonic_amplitude() const noexcept {
+  return coefficients.size() >= 3 ? std::hypot(coefficients[1], coefficients[2]) : 0.0;
+}
+
+// ---------------------------------------------------------------------------------------------
+HarmonicBalance::Impl::Impl(const System& s, Options o)
+    : system(s), options(o), h(o.harmonics),
+      n(o.samples > 0 ? o.samples : default_samples(o.harmonics, *s.isolator)),
+      n_full(2 * o.harmonics + 1), fft(o.harmonics, n) {
+  const IsolatorModel& model = *system.isolator;
+  const HysteresisLaw* hl = model.hysteresis_law();
+  law = detail::make_aft_law(model, system.preload_m, n);  // throws for tables
+  iso = system.isolators;
+  mass = system.mass_kg;
+  damping = system.viscous_Ns_per_m;
+  u_s = system.preload_m;
+  f_s = model.static_force(u_s);
+  k0 = iso * hl->small_amplitude_stiffness(u_s);
+  if (!(std::isfinite(k0) && k0 > 0.0))
+    throw std::invalid_argument(fmt::format("the small-amplitude stiffness n k(u_s) must be > 0, got {}", k0));
+  w0 = std::sqrt(k0 / mass);
+  if (options.odd_only) {
+    if (!hl->is_odd_symmetric() || u_s != 0.0)
+      throw std::invalid_argument("odd_only needs an odd-symmetric law and zero preload (even harmonics do not vanish)");
+    for (int hh = 1; hh <= h; hh += 2) {
+      active.push_back(2 * hh - 1);
+      active.push_back(2 * hh);
+    }
+  } else {
+    for (int i = 0; i < n_full; ++i) active.push_back(i);
+  }
+  n_q = static_cast<int>(active.size());
+  for (int i : active) harmonic_of.push_back((i + 1) / 2);
+  q_mat.resize(n, n_q);
+  p_mat.resize(n_q, n);
+  for (int j = 0; j < n; ++j) {
+    const double th = 2.0 * kPi * j / n;
+    for (int k = 0; k < n_q; ++k) {
+      const int i = active[static_cast<std::size_t>(k)], hh = harmonic_of[static_cast<std::size_t>(k)];
+      double b, w;
+      if (i == 0) {
+        b = 1.0;
+        w = 1.0 / n;
+      } else if (i % 2 == 1) {
+        b = std::cos(hh * th);
+        w = 2.0 / n * b;
+      } else {
+        b = std::sin(hh * th);
+        w = 2.0 / n * b;
+      }
+      q_mat(j, k) = b;
+      p_mat(k, j) = w;
+    }
+  }
+  g_mat.resize(n, n_q);
+  if (n > 4 * h) {
+    fft2 = std::make_unique<RealFourier>(2 * h, n);
+    d_hat.assign(static_cast<std::size_t>(4 * h + 1), 0.0);
+  }
+  q_full.assign(static_cast<std::size_t>(n_full), 0.0);
+  r_full.assign(static_cast<std::size_t>(n_full), 0.0);
+  f_hat.assign(static_cast<std::size_t>(n_full), 0.0);
+  u.assign(static_cast<std::size_t>(n), 0.0);
+  f.assign(static_cast<std::size_t>(n), 0.0);
+  t_work.assign(static_cast<std::size_t>(n), 0.0);
+  jac.resize(n_q, n_q);
+  q_work.resize(n_q);
+  anchor_hat.resize(n_q);
+  for (Eigen::VectorXd* v : {&nw_r, &nw_r_try, &nw_dx, &nw_x_try}) v->resize(n_q);
+  nw_j.resize(n_q, n_q);
+  nw_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n_q);
+  r_act.resize(n_q);
+  drdw.resize(n_q);
+}
+
+double HarmonicBalance::Impl::rhs(const Excitation& e, double w, double m) noexcept {
+  switch (e.kind) {
+    case ExcitationKind::BaseDisplacement: return m * w * w * e.level;
+    case ExcitationKind::BaseAcceleration: return m * e.level;
+    case ExcitationKind::Force: return e.level;
+  }
+  return 0.0;
+}
+
+double HarmonicBalance::Impl::rhs_domega(const Excitation& e, double w, double m) noexcept {
+  return e.kind == ExcitationKind::BaseDisplacement ? 2.0 * m * w * e.level : 0.0;
+}
+
+double HarmonicBalance::Impl::length_scale(const Excitation& e) const noexcept {
+  switch (e.kind) {
+    case ExcitationKind::BaseDisplacement: return e.level;
+    case ExcitationKind::BaseAcceleration: return e.level / (w0 * w0);
+    case ExcitationKind::Force: return e.level / k0;
+  }
+  return 1.0;
+}
+
+void HarmonicBalance::Impl::add_diagonal_part(const std::vector<double>& d) {
+  if (!fft2) {  // N <= 4H: the sums are not all below the Nyquist index; plain product
+    const Eigen::Map<const Eigen::VectorXd> dv(d.data(), n);
+    jac.noalias() += p_mat * (dv.asDiagonal() * q_mat);
+    return;
+  }
+  fft2->to_coefficients(d.data(), d_hat.data());
+  // S_c(m) = sum_j d_j cos(m theta_j), S_s(m) = sum_j d_j sin(m theta_j), m = -2H..2H
+  const double half_n = 0.5 * n;
+  auto sc = [&](int m) {
+    m = std::abs(m);
+    return m == 0 ? d_hat[0] * n : d_hat[static_cast<std::size_t>(2 * m - 1)] * half_n;
+  };
+  auto ss = [&](int m) {
+    if (m == 0) return 0.0;
+    const double v = d_hat[static_cast<std::size_t>(2 * std::abs(m))] * half_n;
+    return m > 0 ? v : -v;
+  };
+  for (int k = 0; k < n_q; ++k) {
+    const int ik = active[static_cast<std::size_t>(k)], hk = harmonic_of[static_cast<std::size_t>(k)];
+    const bool row_sin = ik != 0 && ik % 2 == 0;
+    const double w = ik == 0 ? 1.0 / n : 2.0 / n;
+    for (int l = 0; l < n_q; ++l) {
+      const int il = active[static_cast<std::size_t>(l)], hl = harmonic_of[static_cast<std::size_t>(l)];
+      const bool col_sin = il != 0 && il % 2 == 0;
+      double v;
+      if (!row_sin && !col_sin) v = sc(hk - hl) + sc(hk + hl);       // cos cos
+      else if (!row_sin && col_sin) v = ss(hk + hl) - ss(hk - hl);   // cos sin
+      else if (row_sin && !col_sin) v = ss(hk + hl) + ss(hk - hl);   // sin cos
+      else v = sc(hk - hl) - sc(hk + hl);                            // sin sin
+      jac(k, l) += 0.5 * w * v;
+    }
+  }
+}
+
+bool HarmonicBalance::Impl::eval(const Excitation& e, double w, const double* q, bool with_jacobian) {
+  std::fill(q_full.begin(), q_full.end(), 0.0);
+  for (int k = 0; k < n_q; ++k) q_full[static_cast<std::size_t>(active[static_cast<std::size_t>(k)])] = q[k];
+  fft.to_time(q_full.data(), u.data());
+  for (double& v : u) v += u_s;
+  if (!law->evaluate(u.data(), f.data(), with_jacobian ? &q_mat : nullptr, with_jacobian ? &g_mat : nullptr))
+    return false;
+  fft.to_coefficients(f.data(), f_hat.data());
+  const double big_r = rhs(e, w, mass), dr = rhs_domega(e, w, mass);
+  r_full[0] = iso * (f_hat[0] - f_s);
+  for (int hh = 1; hh <= h; ++hh) {
+    const std::size_t ia = static_cast<std::size_t>(2 * hh - 1), ib = ia + 1;
+    const double a = q_full[ia], b = q_full[ib], kd = -mass * hh * hh * w * w, cd = damping * hh * w;
+    r_full[ia] = kd * a + cd * b + iso * f_hat[ia] - (hh == 1 ? big_r : 0.0);
+    r_full[ib] = kd * b - cd * a + iso * f_hat[ib];
+  }
+  for (int k = 0; k < n_q; ++k) r_act[k] = r_full[static_cast<std::size_t>(active[static_cast<std::size_t>(k)])];
+  if (!r_act.allFinite()) return false;
+  if (!with_jacobian) return true;
+  if (const detail::SparseTangent* sp = law->sparse()) {
+    // df_j/du_k = d_j [k = j] - sum_s a(j, s) [k = r_s]
+    jac.setZero();
+    add_diagonal_part(sp->d);
+    for (std::size_t s = 0; s < sp->anchors.size(); ++s) {
+      const Eigen::Index c = static_cast<Eigen::Index>(s);
+      anchor_hat.noalias() = p_mat * sp->a.col(c);
+      jac.noalias() -= anchor_hat * q_mat.row(sp->anchors[s]);
+    }
+    jac *= iso;
+  } else {
+    jac.noalias() = iso * (p_mat * g_mat);
+  }
+  for (int k = 0; k < n_q; ++k) {
+    const int i = active[static_cast<std::size_t>(k)], hh = harmonic_of[static_cast<std::size_t>(k)];
+    if (i == 0) {
+      drdw[k] = 0.0;
+      continue;
+    }
+    jac(k, k) += -mass * hh * hh * w * w;
+    const double a = q_full[static_cast<std::size_t>(i % 2 == 1 ? i : i - 1)];
+    const double b = q_full[static_cast<std::size_t>(i % 2 == 1 ? i + 1 : i)];
+    if (i % 2 == 1) {  // a_h row; b_h is the next unknown
+      jac(k, k + 1) += damping * hh * w;
+      drdw[k] = -2.0 * mass * hh * hh * w * a + damping * hh * b - (hh == 1 ? dr : 0.0);
+    } else {
+      jac(k, k - 1) -= damping * hh * w;
+      drdw[k] = -2.0 * mass * hh * hh * w * b - damping * hh * a;
+    }
+  }
+  return jac.allFinite();
+}
+
+Excitation HarmonicBalance::Impl::excitation_at(double p) const noexcept {
+  Excitation e = exc;
+  if (param == Parameter::Level) e.level = p * level0;
+  return e;
+}
+
+double HarmonicBalance::Impl::omega_at(double p) const noexcept {
+  return param == Parameter::Frequency ? p * w0 : omega;
+}
+
+bool HarmonicBalance::Impl::eval_scaled(const Eigen::Ref<const Eigen::VectorXd>& x, double p,
+                                        Eigen::VectorXd& r, Eigen::MatrixXd* j, Eigen::VectorXd* rp) {
+  const Excitation e = excitation_at(p);
+  const double w = omega_at(p);
+  q_work = x * length;
+  if (!eval(e, w, q_work.data(), j != nullptr || rp != nullptr)) return false;
+  const double sc = 1.0 / (k0 * length);
+  r = r_act * sc;
+  if (j) *j = jac / k0;
+  if (rp) {
+    if (param == Parameter::Frequency) {
+      *rp = drdw * (w0 * sc);
+    } else {
+      rp->setZero();
+      // r contains -R(level) on the a_1 row; R is proportional to the level.
+      for (int k = 0; k < n_q; ++k)
+        if (active[static_cast<std::size_t>(k)] == 1) (*rp)[k] = -rhs(e, w, mass) / e.level * level0 * sc;
+    }
+  }
+  return true;
+}
+
+double HarmonicBalance::Impl::relative_residual(const Eigen::VectorXd& r, double p) const noexcept {
+  const Excitation e = excitation_at(p);
+  const double big_r = rhs(e, omega_at(p), mass);
+  return r.lpNorm<Eigen::Infinity>() * k0 * length / big_r;
+}
+
+Point HarmonicBalance::Impl::make_point(const Eigen::Ref<const Eigen::VectorXd>& x, double p, double residual, int iterations,
+                                        PointStatus status) {
+  Point pt;
+  const Excitation e = excitation_at(p);
+  const double w = omega_at(p);
+  pt.frequency_hz = w / (2.0 * kPi);
+  pt.excitation = e;
+  pt.coefficients.assign(static_cast<std::size_t>(n_full), 0.0);
+  for (int k = 0; k < n_q; ++k) pt.coefficients[static_cast<std::size_t>(active[static_cast<std::size_t>(k)])] = x[k] * length;
+  pt.amplitudes.assign(static_cast<std::size_t>(h) + 1, 0.0);
+  pt.amplitudes[0] = std::abs(pt.coefficients[0]);
+  for (int hh = 1; hh <= h; ++hh)
+    pt.amplitudes[static_cast<std::size_t>(hh)] =
+        std::hypot(pt.coefficients[static_cast<std::size_t>(2 * hh - 1)], pt.coefficients[static_cast<std::size_t>(2 * hh)]);
+  const std::complex<double> z1(pt.coefficients[1], -pt.coefficients[2]);
+  const double y = e.is_base() ? e.base_amplitude_m(w) : 0.0;
+  pt.response = e.is_base() ? (z1 + y) / y : z1 / e.level;
+  // Absolute acceleration x'' = z'' + y'' sampled over the period.
+  std::fill(q_full.begin(), q_full.end(), 0.0);
+  for (int hh = 1; hh <= h; ++hh) {
+    const double s = -(hh * w) * (hh * w);
+    q_full[static_cast<std::size_t>(2 * hh - 1)] = s * pt.coefficients[static_cast<std::size_t>(2 * hh - 1)];
+    q_full[static_cast<std::size_t>(2 * hh)] = s * pt.coefficients[static_cast<std::size_t>(2 * hh)];
+  }
+  q_full[1] += -w * w * y;
+  fft.to_time(q_full.data(), t_work.data());
+  // Largest |x''| over the samples, refined by the parabola through the largest and its two
+  // neighbours (the series is smooth: error O((2 pi / N)^4) relative).
+  std::size_t jm = 0;
+  for (std::size_t j = 1; j < t_work.size(); ++j)
+    if (std::abs(t_work[j]) > std::abs(t_work[jm])) jm = j;
+  const std::size_t nn = t_work.size();
+  const double sg = t_work[jm] < 0.0 ? -1.0 : 1.0;
+  const double v0 = sg * t_work[(jm + nn - 1) % nn], v1 = sg * t_work[jm], v2 = sg * t_work[(jm + 1) % nn];
+  const double curv = v0 - 2.0 * v1 + v2;
+  double peak = v1;
+  if (curv < 0.0) peak = v1 - (v2 - v0) * (v2 - v0) / (8.0 * curv);
+  pt.peak_acceleration_ratio = e.is_base() ? peak / (w * w * y) : peak / e.level;
+  pt.residual = residual;
+  pt.iterations = iterations;
+  pt.status = status;
+  return pt;
+}
+
+void HarmonicBalance::Impl::hill(Point& pt) {
+  pt.stability = Stability::Unknown;
+  if (!pt.converged()) return;
+  const double w = 2.0 * kPi * pt.frequency_hz;
+  Eigen::VectorXd q(n_q);
+  for (int k = 0; k < n_q; ++k) q[k] = pt.coefficients[static_cast<std::size_t>(active[static_cast<std::size_t>(k)])];
+  if (!eval(pt.excitation, w, q.data(), true)) return;
+  if (law->has_memory()) {
+    // Floquet multipliers of the sampled perturbation map (aft.hpp), exponents ln|mu| / T.
+    Eigen::MatrixXd mono;
+    law->monodromy(u.data(), w, mass, damping, iso, mono);
+    double mu = 0.0;
+    Eigen::EigenSolver<Eigen::MatrixXd> es(mono, false);
+    if (es.info() == Eigen::Success) {
+      for (Eigen::Index k = 0; k < es.eigenvalues().size(); ++k) mu = std::max(mu, std::abs(es.eigenvalues()[k]));
+    } else {
+      // The real QR iteration can stall on clusters of neutral multipliers (many elements that
+      // never slip, |mu| = 1); the complex Schur form is the fallback.
+      Eigen::ComplexEigenSolver<Eigen::MatrixXcd> ces(mono.cast<std::complex<double>>(), false);
+      if (ces.info() != Eigen::Success) return;
+      for (Eigen::Index k = 0; k < ces.eigenvalues().size(); ++k) mu = std::max(mu, std::abs(ces.eigenvalues()[k]));
+    }
+    pt.max_exponent_real = std::log(std::max(mu, 1e-300)) * w / (2.0 * kPi);
+    pt.stability = mu <= 1.0 + kFloquetTol ? Stability::Stable : Stability::Unstable;
+    return;
+  }
+  // lambda^2 m p + lambda (2 m D + c) p + J p = 0 as a first-order system of size 2 n_q.
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n_q, n_q);
+  for (int k = 0; k < n_q; ++k) {
+    const int i = active[static_cast<std::size_t>(k)], hh = harmonic_of[static_cast<std::size_t>(k)];
+    if (i == 0) continue;
+    if (i % 2 == 1) d(k, k + 1) = hh * w;   // (a cos + b sin)' = h w b cos - h w a sin
+    else d(k, k - 1) = -hh * w;
+  }
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n_q, 2 * n_q);
+  a.topRightCorner(n_q, n_q).setIdentity();
+  a.bottomLeftCorner(n_q, n_q) = -jac / mass;
+  a.bottomRightCorner(n_q, n_q) = -2.0 * d;
+  a.bottomRightCorner(n_q, n_q).diagonal().array() -= damping / mass;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
+  if (es.info() != Eigen::Success) return;
+  std::vector<std::complex<double>> ev(es.eigenvalues().data(), es.eigenvalues().data() + 2 * n_q);
+  std::sort(ev.begin(), ev.end(), [](auto x, auto y) { return std::abs(x.imag()) < std::abs(y.imag()); });
+  double mx = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n_q; ++k) mx = std::max(mx, ev[static_cast<std::size_t>(k)].real());
+  pt.max_exponent_real = mx;
+  pt.stability = mx <= 1e-6 * w ? Stability::Stable : Stability::Unstable;
+}
+
+PointStatus HarmonicBalance::Impl::newton(Eigen::VectorXd& x, double p, double& res, int& it) {
+  Eigen::VectorXd &r = nw_r, &r_try = nw_r_try, &dx = nw_dx, &x_try = nw_x_try;
+  Eigen::MatrixXd& j = nw_j;
+  Eigen::PartialPivLU<Eigen::MatrixXd>& lu = nw_lu;
+  it = 0;
+  res = std::numeric_limits<double>::infinity();
+  if (!eval_scaled(x, p, r, &j, nullptr)) return PointStatus::PeriodicStateFailed;
+  res = relative_residual(r, p);
+  while (true) {
+    if (res <= options.residual_tolerance) return PointStatus::Converged;
+    if (it >= options.max_iterations) return PointStatus::NotConverged;
+    ++it;
+    lu.compute(j);
+    if (!detail::factor_is_regular(lu)) return PointStatus::SingularJacobian;
+    dx = lu.solve(r);  // into dx directly (no temporary); the step is -dx
+    dx = -dx;
+    // Backtracking on the residual norm.
+    double lambda = 1.0;
+    bool accepted = false;
+    for (int ls = 0; ls < 12; ++ls, lambda *= 0.5) {
+      x_try = x + lambda * dx;
+      if (!eval_scaled(x_try, p, r_try, &j, nullptr)) continue;
+      const double res_try = relative_residual(r_try, p);
+      if (res_try < res) {
+        x = x_try;
+        r = r_try;
+        res = res_try;
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) return PointStatus::NotConverged;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+HarmonicBalance::HarmonicBalance(const System& system, Options options) {
+  system.validate();
+  if (!system.isolator) throw std::invalid_argument("system has no isolator model");
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument(why);
+  m_impl = std::make_unique<Impl>(system, options);
+}
+
+HarmonicBalance::~HarmonicBalance() = default;
+HarmonicBalance::HarmonicBalance(HarmonicBalance&&) noexcept = default;
+HarmonicBalance& HarmonicBalance::operator=(HarmonicBalance&&) noexcept = default;
+
+const Options& HarmonicBalance::options() const noexcept { return m_impl->options; }
+const System& HarmonicBalance::system() const noexcept { return m_impl->system; }
+int HarmonicBalance::harmonics() const noexcept { return m_impl->h; }
+int HarmonicBalance::samples() const noexcept { return m_impl->n; }
+int HarmonicBalance::unknowns() const noexcept { return m_impl->n_q; }
+double HarmonicBalance::reference_stiffness() const noexcept { return m_impl->k0; }
+double HarmonicBalance::reference_omega() const noexcept { return m_impl->w0; }
+
+Point HarmonicBalance::solve(const Excitation& excitation, double frequency_hz, const std::vector<double>& initial) {
+  Impl& s = *m_impl;
+  Point bad;
+  bad.frequency_hz = frequency_hz;
+  bad.excitation = excitation;
+  if (!(std::isfinite(frequency_hz) && frequency_hz > 0.0 && std::isfinite(excitation.level) && excitation.level > 0.0))
+    return bad;
+  const double w = 2.0 * kPi * frequency_hz;
+  s.exc = excitation;
+  s.param = Parameter::Frequency;
+  s.length = s.length_scale(excitation);
+  const double p = w / s.w0;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(s.n_q);
+  if (initial.size() == static_cast<std::size_t>(s.n_full)) {
+    for (int k = 0; k < s.n_q; ++k) x[k] = initial[static_cast<std::size_t>(s.active[static_cast<std::size_t>(k)])] / s.length;
+  } else {
+    const std::complex<double> z = Impl::rhs(excitation, w, s.mass) /
+                                   std::complex<double>(s.k0 - s.mass * w * w, s.damping * w);
+    for (int k = 0; k < s.n_q; ++k) {
+      if (s.active[static_cast<std::size_t>(k)] == 1) x[k] = z.real() / s.length;
+      if (s.active[static_cast<std::size_t>(k)] == 2) x[k] = -z.imag() / s.length;
+    }
+  }
+  double res = 0.0;
+  int it = 0;
+  const PointStatus status = s.newton(x, p, res, it);
+  if (status != PointStatus::Converged && initial.empty()) {
+    // Newton from the linear solution can stall on non-smooth laws far from it: follow the
+    // solution up from a level where it is linear instead.
+    Point pt;
+    if (s.solve_by_level_continuation(excitation, frequency_hz, pt)) return pt;
+    s.exc = excitation;
+    s.param = Parameter::Frequency;
+    s.length = s.length_scale(excitation);
+  }
+  Point pt = s.make_point(x, p, res, it, status);
+  return pt;
+}
+
+void HarmonicBalance::stability(Point& point) { m_impl->hill(point); }
+
+bool HarmonicBalance::residual(const Excitation& excitation, double omega, const std::vector<double>& q,
+                               std::vector<double>& r, std::vector<double>* jacobian) {
+  Impl& s = *m_impl;
+  Eigen::VectorXd qa(s.n_q);
+  if (q.size() == static_cast<std::size_t>(s.n_q)) {
+    for (int k = 0; k < s.n_q; ++k) qa[k] = q[static_cast<std::size_t>(k)];
+  } else if (q.size() == static_cast<std::size_t>(s.n_full)) {
+    for (int k = 0; k < s.n_q; ++k) qa[k] = q[static_cast<std::size_t>(s.active[static_cast<std::size_t>(k)])];
+  } else {
+    throw std::invalid_argument(fmt::format("q must have unknowns() = {} or 2H + 1 = {} values, got {}", s.n_q,
+                                            s.n_full, q.size()));
+  }
+  if (!s.eval(excitation, omega, qa.data(), jacobian != nullptr)) return false;
+  r.assign(s.r_act.data(), s.r_act.data() + s.n_q);
+  if (jacobian) jacobian->assign(s.jac.data(), s.jac.data() + s.jac.size());
+  return true;
+}
+
+}  // namespace wri::hbm
