@@ -10,8 +10,12 @@
 #include "plot.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
+#include "wri/core/table_model.hpp"
 
 namespace wri::app {
+/// Output paths exist, are writable and are not inputs (apps/main.cpp); throws InputError.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
 namespace {
 
 struct DescribeOptions {
@@ -70,6 +74,11 @@ int run(const DescribeOptions& o) {
   const System sys = io::read_system(o.file);
   const double preload = std::isnan(o.preload) ? sys.preload_m : o.preload;
   const IsolatorModel& iso = *sys.isolator;
+  {
+    std::vector<std::string> inputs{o.file};
+    if (const auto* t = dynamic_cast<const TableModel*>(&iso)) inputs.push_back(t->source());
+    check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
+  }
   if (iso.native_definition() && *iso.native_definition() != def)
     throw InputError(fmt::format("{}: the isolator is a measured table in the {} definition; ask for --definition {}",
                                  o.file, to_string(*iso.native_definition()), to_string(*iso.native_definition())));
@@ -82,6 +91,12 @@ int run(const DescribeOptions& o) {
   }
   const auto model = iso.amplitude_model(def, preload);
   const Curve c = evaluate(*model, z);
+  for (std::size_t i = 0; i < c.z.size(); ++i)  // a model pushed past what doubles hold: say so, print no NaN
+    if (!(std::isfinite(c.storage[i]) && std::isfinite(c.loss[i]) && std::isfinite(c.eta[i])))
+      throw InputError(fmt::format("{}: the {} model gives no finite k(Z) at Z = {:g} m{}: the amplitude (or preload) "
+                                   "is beyond what the model can represent",
+                                   o.file, iso.kind(), c.z[i],
+                                   preload != 0.0 ? fmt::format(" about u_s = {:g} m", preload) : ""));
 
   std::string csv = "amplitude_m,storage_N_per_m,loss_N_per_m,loss_factor,range\n";
   for (std::size_t i = 0; i < c.z.size(); ++i)

@@ -12,6 +12,9 @@
 #include "wri/core/io.hpp"
 
 namespace wri::app {
+/// Output paths exist, are writable and are not inputs (apps/main.cpp); throws InputError.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
 namespace {
 
 struct IdentifyOptions {
@@ -24,6 +27,7 @@ int run(const IdentifyOptions& o) {
   if (o.kdyn.empty() == o.backbone.empty())
     throw CLI::ValidationError("identify", "give exactly one of --kdyn FILE.csv or --backbone FILE.csv");
   if (o.elements < 1 || o.elements > 10000) throw CLI::ValidationError("--elements", "must be from 1 to 10000");
+  check_outputs({{"--out", o.out}}, {o.kdyn, o.backbone});
   IdentificationResult r;
   std::vector<CharacterisationPoint> table;
   std::string source;

@@ -12,6 +12,9 @@
 #include "wri/core/steady_loop.hpp"
 
 namespace wri::app {
+/// Output paths exist, are writable and are not inputs (apps/main.cpp); throws InputError.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
 namespace {
 
 struct LoopOptions {
@@ -27,6 +30,7 @@ int run(const LoopOptions& o) {
   for (double a : amps)
     if (!(a > 0.0)) throw CLI::ValidationError("--amplitude", fmt::format("must be > 0, got {}", a));
   const System sys = io::read_system(o.file);
+  check_outputs({{"--out", o.out}, {"--plot", o.plot}}, {o.file});
   const HysteresisLaw* law = sys.isolator->hysteresis_law();
   if (!law)
     throw InputError(fmt::format("{}: a {} model has no time-domain law, so it has no loop to draw", o.file,
@@ -41,6 +45,11 @@ int run(const LoopOptions& o) {
       fmt::print(stderr, "wri loop: the loop at Z = {:g} m did not reach a periodic state; nothing written\n", a);
       return kNotConverged;
     }
+    for (std::size_t i = 0; i < loop.force.size(); ++i)
+      if (!(std::isfinite(loop.displacement[i]) && std::isfinite(loop.force[i])))
+        throw InputError(fmt::format("{}: the {} model gives no finite force on the loop at Z = {:g} m: the amplitude "
+                                     "(or preload) is beyond what the model can represent",
+                                     o.file, sys.isolator->kind(), a));
     Series s{fmt::format("Z = {:g} m", a), loop.displacement, loop.force};
     s.x.push_back(loop.displacement.front());  // close the loop
     s.y.push_back(loop.force.front());

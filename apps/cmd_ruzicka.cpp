@@ -13,6 +13,9 @@
 #include "wri/ruzicka/dimensionless.hpp"
 
 namespace wri::app {
+/// Output paths exist, are writable and are not inputs (apps/main.cpp); throws InputError.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -57,9 +60,13 @@ std::vector<double> parse_range(const std::string& text, const std::string& opti
   std::vector<double> out(static_cast<std::size_t>(n));
   for (long i = 0; i < n; ++i) {
     const double t = n == 1 ? 0.0 : double(i) / double(n - 1);
-    out[i] = log ? a * std::pow(b / a, t) : a + (b - a) * t;
+    // in logarithms, so that b / a cannot overflow (1e-300:1e300)
+    out[i] = log ? std::exp(std::log(a) + t * (std::log(b) - std::log(a))) : a + (b - a) * t;
+    if (!std::isfinite(out[i]))
+      throw CLI::ValidationError(option, fmt::format("'{}' spans more than a double can hold", text));
   }
-  out.back() = b;  // the end point exactly as written
+  out.front() = a;
+  out.back() = b;  // the end points exactly as written
   return out;
 }
 
@@ -85,6 +92,7 @@ int run(const Options& o) {
   require_all(Ns, "--N", "> 0", [](double x) { return x > 0.0; });
   require_all(psis, "--psi", ">= 0", [](double x) { return x >= 0.0; });
   require_all(betas, "--beta", "> 0", [](double x) { return x > 0.0; });
+  check_outputs({{"--plot", o.plot}}, {});
 
   // The family. An unbounded point has no value: the field is left empty.
   std::string csv = "N,psi,beta,transmissibility,regime\n";
@@ -135,16 +143,24 @@ int run(const Options& o) {
   // The summary goes to stderr so that stdout stays one CSV table.
   for (double N : Ns) {
     const ruzicka::PsiOptimum opt = ruzicka::optimal_psi(N);
-    fmt::print(stderr,
-               "# N = {}: optimal psi = {:.6g} (r = 4 psi/pi = {:.6g}), minimum resonant "
-               "transmissibility {:.6g} at beta = {:.6g} ({})\n",
-               number(N), opt.psi, 4.0 * opt.psi / kPi, opt.peak.transmissibility, opt.peak.beta,
-               ruzicka::to_string(opt.peak.location));
+    if (opt.peak.location == ruzicka::PeakLocation::Unbounded)  // no numbers to print, only the fact
+      fmt::print(stderr, "# N = {}: no Psi gives a bounded resonant peak\n", number(N));
+    else
+      fmt::print(stderr,
+                 "# N = {}: optimal psi = {:.6g} (r = 4 psi/pi = {:.6g}), minimum resonant "
+                 "transmissibility {:.6g} at beta = {:.6g} ({})\n",
+                 number(N), opt.psi, 4.0 * opt.psi / kPi, opt.peak.transmissibility, opt.peak.beta,
+                 ruzicka::to_string(opt.peak.location));
     for (double psi : psis) {
       const ruzicka::Peak peak = ruzicka::resonant_peak(N, psi);
       if (peak.location == ruzicka::PeakLocation::Unbounded) {
-        fmt::print(stderr, "#   psi = {}: resonance unbounded at beta = 1 (r = {:.4g} <= 1)\n", number(psi),
-                   ruzicka::slip_ratio(psi));
+        if (ruzicka::slip_ratio(psi) <= 1.0)
+          fmt::print(stderr, "#   psi = {}: resonance unbounded at beta = 1 (r = {:.4g} <= 1)\n", number(psi),
+                     ruzicka::slip_ratio(psi));
+        else
+          fmt::print(stderr, "#   psi = {}: resonance unbounded (r = {:.4g}; the damper stays locked, so the locked "
+                             "resonance at beta = sqrt(N + 1) = {:.6g} is undamped)\n",
+                     number(psi), ruzicka::slip_ratio(psi), std::sqrt(N + 1.0));
         continue;
       }
       const auto li = ruzicka::lock_in_ratio(N, psi);

@@ -13,10 +13,14 @@
 #include "command.hpp"
 #include "sweep_common.hpp"
 #include "wri/core/io.hpp"
+#include "wri/core/table_model.hpp"
 #include "wri/iterative/iterative.hpp"
 #include "wri/ruzicka/solver.hpp"
 
 namespace wri::app {
+/// Output paths exist, are writable and are not inputs (apps/main.cpp); throws InputError.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
 namespace {
 
 using namespace wri::app::sweep;
@@ -114,6 +118,19 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
   opt.residual_tolerance = o.residual_tolerance;
   opt.z_min_m = o.z_min;
   opt.z_max_m = o.z_max;
+  if (o.z_max == 0.0 && spec.kind != ExcitationKind::Force && !grid.empty()) {
+    // The automatic grid (1e4 x the characteristic displacement) ends below the deflections a large
+    // base motion drives (Y = 1 m on a 14 um element): extend it to 10 x the largest base amplitude
+    // the run asks for, up to kLargestBaseZ_m, so those points are solved instead of flagged.
+    constexpr double kLargestBaseZ_m = 1e3;
+    const double zc = system.isolator->characteristic_displacement();
+    const double w_min = 2.0 * 3.14159265358979323846 * *std::min_element(grid.begin(), grid.end());
+    double y_max = *std::max_element(spec.levels.begin(), spec.levels.end());
+    if (spec.kind == ExcitationKind::BaseAcceleration) y_max /= w_min * w_min;
+    const double wanted = std::min(10.0 * y_max, kLargestBaseZ_m);
+    if (std::isfinite(zc) && zc > 0.0 && wanted > 1e4 * zc && !(o.z_min > 0.0 && wanted <= o.z_min))
+      opt.z_max_m = wanted;
+  }
   opt.nodes_per_decade = o.nodes_per_decade;
   std::string why;
   if (!opt.is_valid(&why)) throw CLI::ValidationError("options", why);
@@ -282,6 +299,11 @@ int run(const SweepCli& o) {
   const ExcitationSpec spec = excitation_of(o);
   const std::vector<double> grid = parse_frequency_grid(o.freq, "--freq");
   const System system = io::read_system(o.system_path);
+  {
+    std::vector<std::string> inputs{o.system_path};
+    if (const auto* t = dynamic_cast<const TableModel*>(system.isolator.get())) inputs.push_back(t->source());
+    check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
+  }
 
   const SolverOutput res = o.solver == "ruzicka" ? run_ruzicka(system, spec, grid) : run_iterative(system, spec, grid, o);
 

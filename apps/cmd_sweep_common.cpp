@@ -83,13 +83,20 @@ std::vector<double> parse_frequency_grid(const std::string& text, const std::str
   if (parts[2].empty() || used != parts[2].size()) throw CLI::ValidationError(option, syntax);
   if (!(a > 0.0 && b > 0.0))
     throw CLI::ValidationError(option, fmt::format("frequencies must be > 0 Hz (in '{}')", text));
+  // Beyond these, w^2 under- or overflows against any physical mass and stiffness.
+  constexpr double kLowest_hz = 1e-6, kHighest_hz = 1e9;
+  if (!(a >= kLowest_hz && b >= kLowest_hz && a <= kHighest_hz && b <= kHighest_hz))
+    throw CLI::ValidationError(option, fmt::format("frequencies must lie in {:g} .. {:g} Hz (in '{}')", kLowest_hz,
+                                                   kHighest_hz, text));
   if (n < 1 || n > 10'000'000)
     throw CLI::ValidationError(option, fmt::format("COUNT must be 1 .. 10000000 (got {} in '{}')", parts[2], text));
   if (n == 1 && a != b) throw CLI::ValidationError(option, fmt::format("COUNT 1 needs START = STOP (in '{}')", text));
   std::vector<double> f(static_cast<std::size_t>(n));
   for (long i = 0; i < n; ++i) {
     const double t = n == 1 ? 0.0 : double(i) / double(n - 1);
-    f[static_cast<std::size_t>(i)] = log ? a * std::pow(b / a, t) : a + (b - a) * t;
+    double v = log ? a * std::pow(b / a, t) : a + (b - a) * t;
+    if (!std::isfinite(v)) v = std::exp(std::log(a) + t * (std::log(b) - std::log(a)));  // b / a overflowed
+    f[static_cast<std::size_t>(i)] = v;
   }
   f.front() = a, f.back() = b;
   return f;

@@ -2,7 +2,9 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <map>
+#include <unistd.h>
 
 #include <fmt/core.h>
 
@@ -36,6 +38,39 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
     start = comma + 1;
   }
   return out;
+}
+
+// Declared where it is used (cmd_*.cpp). Checked before any work, so that a long solve never ends in
+// "cannot write", and an input is never overwritten by an output.
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  const auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ea, eb;
+    const fs::path ca = fs::weakly_canonical(fs::absolute(a, ea), ea);
+    const fs::path cb = fs::weakly_canonical(fs::absolute(b, eb), eb);
+    return !ea && !eb ? ca == cb : a == b;
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [option, path] = outputs[i];
+    if (path.empty() || path == "-") continue;
+    std::error_code ec;
+    if (fs::is_directory(path, ec))
+      throw wri::InputError(fmt::format("{} {}: is a folder; give a file name (e.g. {}/out.csv)", option, path, path));
+    const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
+    if (!fs::is_directory(dir, ec))
+      throw wri::InputError(fmt::format("{} {}: folder {} does not exist", option, path, dir.string()));
+    if (::access(dir.c_str(), W_OK) != 0)
+      throw wri::InputError(fmt::format("{} {}: folder {} is not writable", option, path, dir.string()));
+    for (const std::string& in : inputs)
+      if (!in.empty() && same(path, in))
+        throw wri::InputError(fmt::format("{} {}: is an input of this run and would be overwritten; choose another "
+                                          "output file", option, path));
+    for (std::size_t j = 0; j < i; ++j)
+      if (!outputs[j].second.empty() && outputs[j].second != "-" && same(path, outputs[j].second))
+        throw wri::InputError(fmt::format("{} and {} name the same file {}; give each output its own file",
+                                          outputs[j].first, option, path));
+  }
 }
 
 }  // namespace wri::app

@@ -8,3 +8,13 @@ endforeach()
 add_test(NAME package_config
          COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
+
+# libFuzzer targets for the readers and the models (tests/fuzz, issue 10): clang and -DWRI_FUZZ=ON.
+option(WRI_FUZZ "build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+if(WRI_FUZZ)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_subdirectory(fuzz)
+  else()
+    message(WARNING "WRI_FUZZ=ON needs clang (-DCMAKE_CXX_COMPILER=clang++): the fuzz targets are not built")
+  endif()
+endif()

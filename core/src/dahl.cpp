@@ -12,6 +12,9 @@
 namespace wri {
 namespace {
 
+/// a/u_c above which complex_stiffness() uses the closed-form loop (see there).
+constexpr double kDahlClosedFormAbove = 50.0;
+
 struct DahlRate {
   const DahlModel& m;
   // eq. 3.11: F_d sgn(du) = d - u_c dF_d/du, so dF_d/du = (d - sgn(du) F_d) / u_c
@@ -34,8 +37,35 @@ DahlModel::DahlModel(double k, double slip_force, double u_c) : m_k(k), m_d(slip
 
 std::string DahlModel::kind() const { return "dahl"; }
 
+namespace {
+
+/// e^-x I_1(x) for x >= 0 (the modified Bessel function, scaled so that it cannot overflow).
+double scaled_bessel_i1(double x) {
+  if (x < 700.0) return std::cyl_bessel_i(1.0, x) * std::exp(-x);
+  const double t = 1.0 / (8.0 * x);  // Hankel's expansion; its 4th term is < 1e-13 here
+  return (1.0 - 3.0 * t - 7.5 * t * t - 52.5 * t * t * t) / std::sqrt(2.0 * 3.14159265358979323846 * x);
+}
+
+}  // namespace
+
 AmplitudePoint DahlModel::complex_stiffness(double a, Definition definition, double u_s) const {
   if (m_d == 0.0) return {{m_k, 0.0}, RangeStatus::Inside};
+  // Far past u_c the loop integration needs ~a/u_c steps (u_c = 14 nm at a = 0.13 m did not end
+  // in minutes: a fuzz finding). The branches are exact exponentials, so there the loop is closed
+  // form: with lambda = a/u_c the top force is d tanh(lambda), the energy per cycle
+  // 4 a d - 2 (d tanh(lambda) + d) u_c (1 - e^(-2 lambda)), and the first-harmonic in-phase part
+  // (2/a)(d tanh(lambda) + d) e^-lambda I_1(lambda). Not below: 4 a d and the second term cancel.
+  // The law shifts with the operating point unchanged, so u_s does not enter.
+  const double lambda = a / m_uc;
+  if (lambda > kDahlClosedFormAbove) {
+    const double f_top = m_d * std::tanh(lambda);
+    const double energy = 4.0 * a * m_d + 2.0 * (f_top + m_d) * m_uc * std::expm1(-2.0 * lambda);
+    const double loss = energy / (3.14159265358979323846 * a * a);
+    const double storage = definition == Definition::Secant
+                               ? m_k + f_top / a
+                               : m_k + (2.0 / a) * (f_top + m_d) * scaled_bessel_i1(lambda);
+    return {{storage, loss}, RangeStatus::Inside};
+  }
   return {detail::rate_law_complex_stiffness(DahlRate{*this}, a, u_s, definition), RangeStatus::Inside};
 }
 

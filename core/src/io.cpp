@@ -112,6 +112,9 @@ void parse_header(const std::string& path, const std::string& token, int col, Cs
   throw InputError(fmt::format("{}:1:{}: header '{}': unknown unit '{}'", path, col, token, unit));
 }
 
+/// Measured deflections above this are taken as a unit mistake (mm read as m), not as data.
+constexpr double kLargestPlausibleDisplacement_m = 1.0;
+
 bool parse_number(const std::string& s, double& v) {
   if (s.empty()) return false;
   char* end = nullptr;
@@ -221,6 +224,18 @@ json parse_json_file(const std::string& path) {
     const auto p = what.find("parse error");
     throw InputError(fmt::format("{}:{}: not valid JSON: {}", path, position_of(text, e.byte),
                                  p == std::string::npos ? what : what.substr(p)));
+  } catch (const json::exception& e) {  // e.g. out_of_range 406: "number overflow parsing '1e999'"
+    std::string what = e.what();
+    const auto close = what.rfind('\'');
+    const auto open = close == std::string::npos || close == 0 ? std::string::npos : what.rfind('\'', close - 1);
+    std::string where;
+    if (open != std::string::npos) {
+      const std::size_t at = text.find(what.substr(open + 1, close - open - 1));
+      if (at != std::string::npos) where = ":" + position_of(text, at + 1);
+    }
+    const auto b = what.find("] ");
+    throw InputError(fmt::format("{}{}: not a usable JSON number or value: {}", path, where,
+                                 b == std::string::npos ? what : what.substr(b + 2)));
   }
 }
 
@@ -275,9 +290,16 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
       header_done = true;
       continue;
     }
-    if (fields.size() != t.columns.size())
-      throw InputError(fmt::format("{}:{}: expected {} fields as in the header, found {}", path, line_no,
-                                   t.columns.size(), fields.size()));
+    if (fields.size() < t.columns.size())
+      throw InputError(fmt::format("{}:{}:{}: expected {} fields as in the header, found {}: column '{}' is missing "
+                                   "(a truncated line or file?)",
+                                   path, line_no, fields.size() + 1, t.columns.size(), fields.size(),
+                                   t.columns[fields.size()].header));
+    if (fields.size() > t.columns.size())
+      throw InputError(fmt::format("{}:{}:{}: expected {} fields as in the header, found {}: '{}' is beyond the last "
+                                   "column (a decimal comma? write 0.5, not 0,5)",
+                                   path, line_no, t.columns.size() + 1, t.columns.size(), fields.size(),
+                                   fields[t.columns.size()]));
     for (std::size_t i = 0; i < fields.size(); ++i) {
       CsvColumn& c = t.columns[i];
       double v = std::numeric_limits<double>::quiet_NaN();
@@ -344,6 +366,10 @@ CharacterisationData read_characterisation(const std::string& path, double sel_f
     const int line = t.lines[r];
     if (!(amp.values[r] > 0.0))
       throw InputError(fmt::format("{}:{}:{}: amplitude must be > 0, got {}", path, line, amp.index + 1, amp.text[r]));
+    if (amp.values[r] > kLargestPlausibleDisplacement_m)
+      throw InputError(fmt::format("{}:{}:{}: amplitude {} m is larger than any isolator deflects; if the column is in "
+                                   "mm, say so in the header: amplitude[mm]",
+                                   path, line, amp.index + 1, amp.values[r]));
     if (!(k.values[r] > 0.0))
       throw InputError(fmt::format("{}:{}:{}: k_dyn must be > 0, got {}", path, line, k.index + 1, k.text[r]));
     if (!(eta.values[r] >= 0.0))
@@ -378,6 +404,10 @@ std::vector<BreakPoint> read_backbone(const std::string& path) {
                                    t.lines[r], u.index + 1, u.text[r], prev));
     if (!(f.values[r] > 0.0))
       throw InputError(fmt::format("{}:{}:{}: a backbone force must be > 0, got {}", path, t.lines[r], f.index + 1, f.text[r]));
+    if (u.values[r] > kLargestPlausibleDisplacement_m)
+      throw InputError(fmt::format("{}:{}:{}: displacement {} m is larger than any isolator deflects; if the column is "
+                                   "in mm, say so in the header: displacement[mm]",
+                                   path, t.lines[r], u.index + 1, u.values[r]));
     out.push_back({u.values[r], f.values[r]});
   }
   return out;
@@ -509,6 +539,9 @@ void write_file_atomically(const std::string& path, const std::string& content) 
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
+  if (path.empty()) throw InputError("cannot write a file with an empty name");
+  if (fs::is_directory(target, ec))
+    throw InputError(fmt::format("cannot write {}: it is a folder; give a file name (e.g. {}/out.csv)", path, path));
   if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("cannot write {}: folder {} does not exist", path, dir.string()));
   const fs::path tmp = dir / fmt::format(".{}.{}.tmp", target.filename().string(), ::getpid());
   {
@@ -523,8 +556,9 @@ void write_file_atomically(const std::string& path, const std::string& content) 
   }
   fs::rename(tmp, target, ec);
   if (ec) {
+    const std::string why = ec.message();  // before remove() resets ec
     fs::remove(tmp, ec);
-    throw InputError(fmt::format("cannot write {}: {}", path, ec.message()));
+    throw InputError(fmt::format("cannot write {}: {}", path, why));
   }
 }
 

@@ -72,8 +72,15 @@ MasingModel::MasingModel(std::array<double, 3> poly, std::vector<JenkinsElement>
     if (!std::isfinite(m_poly[i]))
       throw std::invalid_argument(fmt::format("poly[{}] (g{}) must be finite, got {}", i, i + 1, m_poly[i]));
   check_elements(m_elements);
-  if (m_elements.empty() && m_poly[0] == 0.0 && m_poly[1] == 0.0 && m_poly[2] == 0.0)
+  const bool no_spring = m_poly[0] == 0.0 && m_poly[1] == 0.0 && m_poly[2] == 0.0;
+  if (m_elements.empty() && no_spring)
     throw std::invalid_argument("the model has no stiffness at all: no elements and a zero spring");
+  // Zero slip force on every element and no spring: the isolator carries no force at any
+  // amplitude (k' = k'' = 0, so eta = k''/k' is undefined). One frictionless element is fine.
+  if (no_spring && std::all_of(m_elements.begin(), m_elements.end(),
+                               [](const JenkinsElement& e) { return e.slip_force == 0.0; }))
+    throw std::invalid_argument("the model carries no force at any amplitude: every slip_force is 0 and there is "
+                                "no parallel spring (k_inf or poly)");
 }
 
 double MasingModel::stuck_stiffness() const noexcept {
@@ -112,7 +119,11 @@ AmplitudePoint MasingModel::complex_stiffness(double a, Definition definition,
   ComplexStiffness k{0.0, 0.0};
   const double g1 = m_poly[0], g2 = m_poly[1], g3 = m_poly[2];
   if (definition == Definition::FirstHarmonic) {
-    k.storage = g1 + 2.0 * g2 * u_s + 3.0 * g3 * (u_s * u_s + 0.25 * a * a);
+    // Terms of a zero coefficient are skipped, not multiplied: 0 * (a * a) is NaN once a * a
+    // overflows (a, u_s ~ 1e200), and those models must stay finite at any finite a.
+    k.storage = g1;
+    if (g2 != 0.0) k.storage += 2.0 * g2 * u_s;
+    if (g3 != 0.0) k.storage += 3.0 * g3 * (u_s * u_s + 0.25 * a * a);
     for (const auto& e : m_elements) {
       const ComplexStiffness ke = jenkins_first_harmonic(e, a);
       k.storage += ke.storage;
@@ -120,13 +131,15 @@ AmplitudePoint MasingModel::complex_stiffness(double a, Definition definition,
     }
   } else {
     // (F(u_s + a) - F(u_s - a)) / 2a of the polynomial, and 2 F_b(a) / 2a of the elements.
-    k.storage = g1 + 2.0 * g2 * u_s + 3.0 * g3 * u_s * u_s + g3 * a * a;
+    k.storage = g1;
+    if (g2 != 0.0) k.storage += 2.0 * g2 * u_s;
+    if (g3 != 0.0) k.storage += 3.0 * g3 * u_s * u_s + g3 * a * a;
     double energy = 0.0;
     for (const auto& e : m_elements) {
       k.storage += std::min(e.k, e.slip_force / a);
       energy += jenkins_energy_per_cycle(e, a);
     }
-    k.loss = energy / (kPi * a * a);
+    k.loss = energy > 0.0 ? energy / (kPi * a * a) : 0.0;  // a * a underflows to 0 below 1e-154 m
   }
   return {k, RangeStatus::Inside};
 }
