@@ -117,8 +117,7 @@ int run(const DescribeOptions& o) {
     }
     write_svg(o.plot, {ps, pe});
   }
-  if (o.out == "-" || o.out.empty()) std::fputs(csv.c_str(), stdout);
-  else io::write_file_atomically(o.out, csv);
+  write_output(o.out, csv);
   int outside = 0;
   for (auto r : c.range) outside += r != RangeStatus::Inside;
   if (outside)

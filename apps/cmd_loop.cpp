@@ -59,8 +59,7 @@ int run(const LoopOptions& o) {
     p.series.push_back(std::move(s));
   }
   if (!o.plot.empty()) write_svg(o.plot, {p});
-  if (o.out == "-" || o.out.empty()) std::fputs(csv.c_str(), stdout);
-  else io::write_file_atomically(o.out, csv);
+  write_output(o.out, csv);
   return kOk;
 }
 

@@ -147,13 +147,7 @@ std::string to_csv(const std::vector<SweepRow>& rows) {
 }
 
 void write_csv(const std::string& path, const std::vector<SweepRow>& rows) {
-  const std::string text = to_csv(rows);
-  if (path.empty() || path == "-") {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    std::fflush(stdout);
-    return;
-  }
-  io::write_file_atomically(path, text);
+  write_output(path, to_csv(rows));
 }
 
 void write_plot(const std::string& path, const std::string& title, ExcitationKind kind,

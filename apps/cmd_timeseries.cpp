@@ -67,8 +67,7 @@ int run(const TimeseriesOptions& o) {
     p.series.push_back(std::move(f));
     write_svg(o.plot, {p});
   }
-  if (o.out == "-" || o.out.empty()) std::fputs(csv.c_str(), stdout);
-  else io::write_file_atomically(o.out, csv);
+  write_output(o.out, csv);
   return kOk;
 }
 

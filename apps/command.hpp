@@ -33,6 +33,10 @@ struct Registration {
   explicit Registration(Command c) { command_registry().push_back(std::move(c)); }
 };
 
+/// Writes `text` to standard output when `path` is "-" or empty, else atomically to the file
+/// (wri::io::write_file_atomically: complete or not at all).
+void write_output(const std::string& path, const std::string& text);
+
 /// Parses "1,2,3e-3" into numbers; throws CLI::ValidationError naming `option`.
 std::vector<double> parse_number_list(const std::string& text, const std::string& option);
 

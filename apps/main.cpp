@@ -10,12 +10,22 @@
 
 #include "command.hpp"
 #include "wri/core/input_error.hpp"
+#include "wri/core/io.hpp"
 
 namespace wri::app {
 
 std::vector<Command>& command_registry() {
   static std::vector<Command> commands;
   return commands;
+}
+
+void write_output(const std::string& path, const std::string& text) {
+  if (path.empty() || path == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fflush(stdout);
+    return;
+  }
+  io::write_file_atomically(path, text);
 }
 
 std::vector<double> parse_number_list(const std::string& text, const std::string& option) {

@@ -132,6 +132,13 @@ Curve trace(HarmonicBalance::Impl& s, double p_from, double p_to, const Continua
     store(s.make_point(xe, p_to, r2, i2, s2));
     return true;
   };
+  // After a rejected step: halve it, or end the curve when it would fall below min_step.
+  auto halve_step = [&]() -> bool {
+    ds *= 0.5;
+    if (ds >= o.min_step) return true;
+    curve.status = CurveStatus::StepTooSmall;
+    return false;
+  };
   while (true) {
     if (curve.points.size() >= o.max_points) {
       curve.status = CurveStatus::PointLimit;
@@ -142,11 +149,7 @@ Curve trace(HarmonicBalance::Impl& s, double p_from, double p_to, const Continua
     const int it = tr.correct(y_new, y_pred, t, ds, rc);
     if (it < 0) {
       ++curve.failed_correctors;
-      ds *= 0.5;
-      if (ds < o.min_step) {
-        curve.status = CurveStatus::StepTooSmall;
-        return curve;
-      }
+      if (!halve_step()) return curve;
       continue;
     }
     // Past the end of the range: land on it exactly.
@@ -155,20 +158,12 @@ Curve trace(HarmonicBalance::Impl& s, double p_from, double p_to, const Continua
         curve.status = CurveStatus::Completed;
         return curve;
       }
-      ds *= 0.5;
-      if (ds < o.min_step) {
-        curve.status = CurveStatus::StepTooSmall;
-        return curve;
-      }
+      if (!halve_step()) return curve;
       continue;
     }
     if (!tr.tangent(y_new, t, t_new)) {
       ++curve.failed_correctors;
-      ds *= 0.5;
-      if (ds < o.min_step) {
-        curve.status = CurveStatus::StepTooSmall;
-        return curve;
-      }
+      if (!halve_step()) return curve;
       continue;
     }
     if (t_new[nq] * t[nq] < 0.0) {
