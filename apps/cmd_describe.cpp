@@ -136,7 +136,8 @@ const Registration registration{Command{
                      "over four decades around the model's yield displacement");
       sub.add_option("--definition", o->definition, "first-harmonic (describing function) or secant (test machine)")
           ->capture_default_str();
-      sub.add_option("--preload", o->preload, "static operating point u_s [m] (default: the system file's preload_m)");
+      sub.add_option("--preload", o->preload, "static operating point u_s [m] (default: the system file's preload_m)")
+          ->check(finite_number());
       sub.add_option("--out", o->out, "CSV file; - for stdout")->capture_default_str();
       sub.add_option("--plot", o->plot, "SVG file: k'(Z) and eta(Z) on a log amplitude axis, both definitions");
       return [o] { return run(*o); };

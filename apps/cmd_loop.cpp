@@ -69,7 +69,8 @@ const Registration registration{Command{
       auto o = std::make_shared<LoopOptions>();
       sub.add_option("file", o->file, "system or isolator JSON file")->required();
       sub.add_option("--amplitude", o->amplitudes, "displacement amplitude Z [m] (a list draws several loops)")->required();
-      sub.add_option("--preload", o->preload, "static operating point u_s [m] (default: the system file's preload_m)");
+      sub.add_option("--preload", o->preload, "static operating point u_s [m] (default: the system file's preload_m)")
+          ->check(finite_number());
       sub.add_option("--samples", o->samples, "samples per period (even)")->capture_default_str();
       sub.add_option("--out", o->out, "CSV file; - for stdout")->capture_default_str();
       sub.add_option("--plot", o->plot, "SVG file of the loop(s)");

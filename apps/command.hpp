@@ -40,4 +40,8 @@ void write_output(const std::string& path, const std::string& text);
 /// Parses "1,2,3e-3" into numbers; throws CLI::ValidationError naming `option`.
 std::vector<double> parse_number_list(const std::string& text, const std::string& option);
 
+/// CLI11 check for a numeric option: a finite number ("nan", "inf" and text are refused, so a
+/// non-finite value can never stand for "not given").
+const CLI::Validator& finite_number();
+
 }  // namespace wri::app

@@ -50,6 +50,24 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
   return out;
 }
 
+const CLI::Validator& finite_number() {
+  static const CLI::Validator v(
+      [](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double x = 0.0;
+        try {
+          x = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (text.empty() || used != text.size()) return fmt::format("'{}' is not a number", text);
+        if (!std::isfinite(x)) return fmt::format("must be a finite number, got '{}'", text);
+        return {};
+      },
+      "FINITE");
+  return v;
+}
+
 // Declared where it is used (cmd_*.cpp). Checked before any work, so that a long solve never ends in
 // "cannot write", and an input is never overwritten by an output.
 void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,

@@ -451,4 +451,21 @@ TEST_F(Reliability, DahlFarPastItsDeflectionConstant) {
   }
 }
 
+// ------------------------------------------------------------------ non-finite numeric options
+
+// Regression: `--preload nan` used to be read as "not given" (the option's sentinel), silently
+// using the system file's preload. Every non-finite value is now refused by the option itself.
+TEST_F(Reliability, NonFinitePreloadOptionIsRefusedNotIgnored) {
+  for (const char* bad : {"nan", "inf", "-inf", "1e-3x"}) {
+    for (const std::string cmd : {"describe", "loop"}) {
+      const std::string extra = cmd == "loop" ? " --amplitude 1e-4" : "";
+      const CliRun r = run_wri(cmd + " " + path("bilinear.json") + extra + " --preload " + bad + " --out " +
+                               path("out.csv"));
+      EXPECT_EQ(r.code, kUsage) << cmd << " --preload " << bad << ": " << r.err;
+      EXPECT_NE(r.err.find("--preload"), std::string::npos) << r.err;
+      EXPECT_FALSE(exists("out.csv")) << cmd << " --preload " << bad;
+    }
+  }
+}
+
 }  // namespace
