@@ -1,8 +1,9 @@
 // Speed of harmonic balance: one pseudo-arclength continuation curve over 5-100 Hz at H = 15,
-// from the linear solution, with and without Hill stability at every point. Goals (issue 5, on
-// the 2-core reference machine): typeB-masing23 (base displacement 0.1 mm) at most 100 ms,
-// bouc-wen-benchmark (force 2 N) at most 200 ms per curve. Counters: points on the curve, folds,
-// and the time per point.
+// from the linear solution, with and without stability (Floquet multipliers) at every point.
+// Goals (issue 5, on the 2-core reference machine): typeB-masing23 (base displacement 0.1 mm) at
+// most 100 ms, bouc-wen-benchmark (force 2 N) at most 200 ms per curve; thesis-bilinear (0.075 mm)
+// is the case compared with shooting in bench_shooting. Counters: points on the curve, folds, and
+// the time per point. Run: bench/bench_hbm --benchmark_out=hbm.json --benchmark_out_format=json
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -42,6 +43,10 @@ void curve(benchmark::State& state, const std::string& name, hbm::Excitation e, 
 BENCHMARK_CAPTURE(curve, typeB_masing23, std::string("typeB-masing23"), hbm::Excitation::base_displacement(1e-4), false)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(curve, typeB_masing23_stability, std::string("typeB-masing23"), hbm::Excitation::base_displacement(1e-4), true)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(curve, thesis_bilinear, std::string("thesis-bilinear"), hbm::Excitation::base_displacement(7.5e-5), false)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(curve, thesis_bilinear_stability, std::string("thesis-bilinear"), hbm::Excitation::base_displacement(7.5e-5), true)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(curve, bouc_wen_benchmark, std::string("bouc-wen-benchmark"), hbm::Excitation::force(2.0), false)
     ->Unit(benchmark::kMillisecond);

@@ -31,8 +31,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kClosedFormTol = 1e-11;
 /// Analytic against central-difference Jacobian, relative to the largest entry. Central
 /// differences of a piecewise-linear map (Masing) are exact away from kinks; of the smooth laws
-/// they carry O(delta^2) truncation and the periodic-state tolerance over delta.
-constexpr double kJacobianTol = 1e-6;
+/// they carry O(delta^2) truncation and the periodic-state tolerance over delta. Measured worst
+/// 9.0e-9 (Bouc-Wen, H = 3): the rounding of the differences, ~eps |r| / delta with delta = 1e-7 of
+/// the amplitude. A wrong reversal column or periodicity derivative shows as 1e-3 or more.
+constexpr double kJacobianTol = 5e-8;
 /// H = 1 against the iterative solver (first-harmonic definition): the brief's 1e-8 relative.
 constexpr double kFirstHarmonicTol = 1e-8;
 

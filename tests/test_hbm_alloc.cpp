@@ -12,7 +12,21 @@
 #include "wri/hbm/continuation.hpp"
 #include "wri/hbm/solver.hpp"
 
-#if defined(__GLIBC__)
+// Under AddressSanitizer (or another sanitizer with its own allocator) malloc belongs to the
+// sanitizer runtime: replacing it here would break the sanitizer, so the counting is compiled
+// out and the test skips (the Release suite runs it).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define WRI_SANITIZED_ALLOCATOR 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define WRI_SANITIZED_ALLOCATOR 1
+#endif
+#endif
+#if defined(__GLIBC__) && !defined(WRI_SANITIZED_ALLOCATOR)
+#define WRI_COUNT_MALLOC 1
+#endif
+
+#if defined(WRI_COUNT_MALLOC)
 namespace {
 std::atomic<long> g_allocations{0};
 std::atomic<bool> g_counting{false};
@@ -30,7 +44,7 @@ using namespace wri;
 
 long allocations_of_solve(hbm::HarmonicBalance& solver, const hbm::Excitation& e, double f,
                           const std::vector<double>& start, int& iterations) {
-#if defined(__GLIBC__)
+#if defined(WRI_COUNT_MALLOC)
   g_allocations = 0;
   g_counting = true;
   const hbm::Point p = solver.solve(e, f, start);
@@ -45,7 +59,9 @@ long allocations_of_solve(hbm::HarmonicBalance& solver, const hbm::Excitation& e
 }
 
 TEST(HbmAllocations, NewtonStepsAllocateNothing) {
-#if !defined(__GLIBC__)
+#if defined(WRI_SANITIZED_ALLOCATOR)
+  GTEST_SKIP() << "sanitizer build: malloc belongs to the sanitizer, allocations are counted in the Release suite";
+#elif !defined(WRI_COUNT_MALLOC)
   GTEST_SKIP() << "malloc counting needs glibc";
 #endif
   const char* dir = std::getenv("WRI_SOURCE_DIR");

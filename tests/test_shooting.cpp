@@ -3,12 +3,15 @@
 // two canonical cases.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <vector>
 
 #include "cli_support.hpp"
 #include "wri/core/io.hpp"
+#include "wri/hbm/continuation.hpp"
 #include "wri/hbm/solver.hpp"
 #include "wri/validation/shooting.hpp"
 
@@ -158,6 +161,88 @@ TEST(Shooting, SlowTransientConverges) {
   const wri::hbm::Point p = hb.solve(ex, 20.2);
   ASSERT_TRUE(p.converged());
   EXPECT_LT(std::abs(r.transmissibility() - p.transmissibility()), kAgreement * p.transmissibility());
+}
+
+}  // namespace
+
+namespace {
+
+// The "second solution" of thesis-bilinear at 0.075 mm (|X1/Y| ~ 1.31 at 20.4-21.1 Hz, against
+// 1.39-1.42 from shooting) was never a solution. The curve is single-valued there: |X1/Y| rises
+// from 1.26 to 1.39 within 0.05 Hz around 20.3467 Hz, where it is almost vertical (an almost-fold,
+// the largest Floquet exponent close to 0 from below). Fixed-frequency Newton warm-started from the
+// 20.3 Hz solution stalls at a minimum of the residual norm near |X1/Y| = 1.31-1.33 (the ghost of
+// that almost-fold) with a residual of 1-9 % of the forcing, at N = 1024 and 8192 and H = 7-31
+// alike. Shooting started from that stalled state converges to the one orbit; solve() now starts
+// again cold when a warm start stalls (Options::cold_fallback).
+constexpr double kSameOrbit = 1e-4;  // |X1/Y| of HBM H = 31, N = 8192 vs shooting (measured 3e-6)
+constexpr double kNotASolution = 1e-3;  // the stalled iterate's residual, relative to the forcing
+
+double z_at_zero(const std::vector<double>& q) {
+  double z = q[0];
+  for (std::size_t i = 1; i < q.size(); i += 2) z += q[i];
+  return z;
+}
+double zdot_at_zero(const std::vector<double>& q, double w) {
+  double v = 0.0;
+  for (std::size_t i = 2; i < q.size(); i += 2) v += static_cast<double>(i / 2) * w * q[i];
+  return v;
+}
+
+TEST(ShootingVsHbm, ThesisBilinearHasOneOrbitAcrossTheSteepRise) {
+  const wri::System sys = load("thesis-bilinear");
+  const Excitation ex = Excitation::base_displacement(7.5e-5);
+  wri::hbm::Options ho;
+  ho.harmonics = 31;
+  ho.samples = 8192;
+  ho.cold_fallback = false;
+  wri::hbm::HarmonicBalance stalled_solver(sys, ho);
+  ho.cold_fallback = true;
+  wri::hbm::HarmonicBalance hb(sys, ho);
+  const wri::hbm::Point below = hb.solve(ex, 20.3);
+  ASSERT_TRUE(below.converged());
+  for (const double f : {20.4, 20.7, 21.1}) {
+    const double w = 2 * M_PI * f;
+    // The warm start stalls: its iterate is not a solution.
+    const wri::hbm::Point ghost = stalled_solver.solve(ex, f, below.coefficients);
+    EXPECT_FALSE(ghost.converged()) << f;
+    EXPECT_GT(ghost.residual, kNotASolution) << f;
+    // Shooting from the stalled state finds the orbit of the cold start, not one near |X1/Y| = 1.31.
+    ShootingOptions so;
+    so.initial_state = {z_at_zero(ghost.coefficients), zdot_at_zero(ghost.coefficients, w)};
+    so.transient_periods = 1;
+    const ShootingResult from_ghost = shoot(sys, ex, f, so);
+    ASSERT_TRUE(from_ghost.converged()) << f << " Hz: " << from_ghost.message;
+    // solve() with the same warm start falls back to the cold start and finds the same orbit,
+    // stable by its Floquet multipliers.
+    wri::hbm::Point p = hb.solve(ex, f, below.coefficients);
+    ASSERT_TRUE(p.converged()) << f;
+    hb.stability(p);
+    EXPECT_EQ(p.stability, wri::hbm::Stability::Stable) << f;
+    const double e = std::abs(from_ghost.transmissibility() - p.transmissibility()) / p.transmissibility();
+    std::printf("  %.2f Hz: stalled |X1/Y| %.6f (residual %.2e); shooting from it %.7f, HBM %.7f (rel %.1e), "
+                "max Re exponent %.3g 1/s\n",
+                f, ghost.transmissibility(), ghost.residual, from_ghost.transmissibility(), p.transmissibility(), e,
+                p.max_exponent_real);
+    EXPECT_LT(e, kSameOrbit) << f;
+    EXPECT_GT(p.transmissibility() - ghost.transmissibility(), 0.05) << f;
+  }
+  // The continuation across the rise: single-valued, no fold, every point stable.
+  wri::hbm::ContinuationOptions co;
+  co.initial_step = co.max_step = 0.005;  // fine enough to resolve a fold pair within the rise, were there one
+  const wri::hbm::Curve c = wri::hbm::continue_in_frequency(hb, ex, 20.3, 20.45, co);
+  ASSERT_EQ(c.status, wri::hbm::CurveStatus::Completed);
+  EXPECT_TRUE(c.folds.empty());
+  double f_prev = 0.0, t_min = 10.0, t_max = 0.0;
+  for (const auto& pt : c.points) {
+    EXPECT_GE(pt.frequency_hz, f_prev);
+    EXPECT_EQ(pt.stability, wri::hbm::Stability::Stable) << pt.frequency_hz;
+    f_prev = pt.frequency_hz;
+    t_min = std::min(t_min, pt.transmissibility());
+    t_max = std::max(t_max, pt.transmissibility());
+  }
+  EXPECT_LT(t_min, 1.27);  // the curve crossed the rise
+  EXPECT_GT(t_max, 1.39);
 }
 
 }  // namespace

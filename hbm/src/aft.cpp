@@ -31,11 +31,15 @@ class MasingAft final : public AftLaw {
  public:
   MasingAft(const MasingModel& m, double u_s, int n)
       : m_model(m), m_us(u_s), m_n(n), m_h(m.elements().size()), m_c0(m.elements().size()),
-        m_anchor(m.elements().size()), m_slips(m.elements().size()), m_clamped(m.elements().size()),
+        m_anchor(m.elements().size()), m_slips(m.elements().size()),
         m_slot(static_cast<std::size_t>(n), -1) {
     m_sparse.d.assign(static_cast<std::size_t>(n), 0.0);
     m_sparse.anchors.reserve(SparseTangent::kMaxAnchors);
-    m_sparse.a.resize(n, SparseTangent::kMaxAnchors);
+    // At most one run per element and clamp; reserved so that the march does not allocate.
+    m_sparse.runs.reserve(static_cast<std::size_t>(4 * SparseTangent::kMaxAnchors) + 4 * m.elements().size());
+    m_run.assign(m.elements().size(), -1);
+    m_last_clamp.assign(m.elements().size(), 0);
+    m_stuck.assign(m.elements().size(), 0);
   }
 
   const SparseTangent* sparse() const noexcept override { return m_sparse_valid ? &m_sparse : nullptr; }
@@ -59,6 +63,8 @@ class MasingAft final : public AftLaw {
     setup(u, p, pm);
     for (int r : m_sparse.anchors) m_slot[static_cast<std::size_t>(r)] = -1;
     m_sparse.anchors.clear();
+    m_sparse.runs.clear();
+    std::fill(m_run.begin(), m_run.end(), -1);
     for (int step = 0; step < m_n; ++step) {
       const int j = (p + step) % m_n;
       const int jp = (j + m_n - 1) % m_n;
@@ -69,7 +75,10 @@ class MasingAft final : public AftLaw {
         bool clamped = false;
         const double h = march_element(i, step, u[j], u[jp], j, clamped);
         fj += h;
-        if (clamped) continue;
+        if (clamped) {
+          m_run[i] = -1;
+          continue;
+        }
         dj += k;
         const int r = m_anchor[i];
         if (r < 0) continue;
@@ -78,9 +87,15 @@ class MasingAft final : public AftLaw {
           if (static_cast<int>(m_sparse.anchors.size()) == SparseTangent::kMaxAnchors) return false;
           slot = static_cast<int>(m_sparse.anchors.size());
           m_sparse.anchors.push_back(r);
-          m_sparse.a.col(slot).setZero();
         }
-        m_sparse.a(j, slot) += k;
+        // Element i is stuck since its clamp at r: extend its run (consecutive march steps) or
+        // open one.
+        if (m_run[i] >= 0) {
+          ++m_sparse.runs[static_cast<std::size_t>(m_run[i])].length;
+        } else {
+          m_run[i] = static_cast<int>(m_sparse.runs.size());
+          m_sparse.runs.push_back({slot, j, 1, k});
+        }
       }
       f[j] = fj;
       m_sparse.d[static_cast<std::size_t>(j)] = dj;
@@ -185,6 +200,11 @@ class MasingAft final : public AftLaw {
 
   bool has_memory() const noexcept override { return !m_model.elements().empty(); }
 
+  // The perturbation of a stuck element is dH_i = k_i (dz - dz(t_c)) since its last clamp at
+  // state t_c (0 while clamped), and that of an element that never slips dH_i(0) + k_i (dz - dz(0)).
+  // So the force perturbation is kt dz + rho with rho = c_never - sum_a K_a dz(t_a) over the few
+  // distinct clamp states t_a that stuck elements hang from (K_a the sum of their k_i): a step
+  // costs O(anchors x state) rather than O(elements x state).
   void monodromy(const double* u, double omega, double mass, double damping, double iso,
                  Eigen::MatrixXd& mono) override {
     const auto& el = m_model.elements();
@@ -194,50 +214,89 @@ class MasingAft final : public AftLaw {
     const double span = u[p] - u[pm];
     const double dt = 2.0 * kPiAft / (omega * m_n);
     const double c1 = 4.0 / (dt * dt), c2 = 4.0 / dt, c3 = 2.0 / dt;
-    // Rows: 0 dz, 1 dz', 2.. dH_i; columns: the perturbations at the start (sample p).
-    mono = Eigen::MatrixXd::Identity(d, d);
+    for (RowVec* v : {&m_dz, &m_dv, &m_acc, &m_unew, &m_accnew, &m_rho, &m_cnever}) v->setZero(d);
+    m_hist.resize(m_n + 1, d);
+    m_kacc.assign(static_cast<std::size_t>(m_n) + 1, 0.0);
+    m_cnt.assign(static_cast<std::size_t>(m_n) + 1, 0);
+    m_active.clear();
+    m_dz[0] = 1.0;  // columns: perturbations of dz, dz', dH_i at the start (sample p)
+    m_dv[1] = 1.0;
+    double k_never = 0.0;
     for (Eigen::Index i = 0; i < ne; ++i) {
-      m_slips[static_cast<std::size_t>(i)] = el[static_cast<std::size_t>(i)].k * span > 2.0 * el[static_cast<std::size_t>(i)].slip_force;
-      m_h[static_cast<std::size_t>(i)] = el[static_cast<std::size_t>(i)].slip_force;
-      if (m_slips[static_cast<std::size_t>(i)]) mono.row(2 + i).setZero();  // clamped at the maximum
+      const auto si = static_cast<std::size_t>(i);
+      m_slips[si] = el[si].k * span > 2.0 * el[si].slip_force;
+      m_h[si] = el[si].slip_force;  // clamped at the maximum
+      m_last_clamp[si] = 0;
+      m_stuck[si] = 0;
+      if (!m_slips[si]) {
+        m_cnever[2 + i] += 1.0;
+        m_cnever[0] -= el[si].k;
+        k_never += el[si].k;
+      }
     }
-    Eigen::RowVectorXd acc(d), rho(d), u_new(d);
-    {
-      double kt = m_model.spring_slope(u[p]);
-      rho.setZero();
-      for (Eigen::Index i = 0; i < ne; ++i) rho += mono.row(2 + i);
-      acc = (-damping * mono.row(1) - iso * (kt * mono.row(0) + rho)) / mass;
-    }
+    m_hist.row(0) = m_dz;
+    // df(0) = spring' dz + sum_i dH_i(0): only the elements that never slip carry a dH_i(0).
+    m_rho = m_cnever;
+    m_rho[0] += k_never;
+    m_acc = (-damping * m_dv - iso * (m_model.spring_slope(u[p]) * m_dz + m_rho)) / mass;
+    auto release = [&](std::size_t si, double k) {
+      const auto a = static_cast<std::size_t>(m_last_clamp[si]);
+      m_kacc[a] -= k;
+      if (--m_cnt[a] == 0) {
+        auto it = std::find(m_active.begin(), m_active.end(), static_cast<int>(a));
+        *it = m_active.back();
+        m_active.pop_back();
+      }
+    };
     for (int step = 0; step < m_n; ++step) {
       const int j = (p + step) % m_n, jn = (p + step + 1) % m_n;
-      double kt = m_model.spring_slope(u[jn]);
-      rho.setZero();
       for (Eigen::Index i = 0; i < ne; ++i) {
         const auto si = static_cast<std::size_t>(i);
+        if (!m_slips[si]) continue;
         const double k = el[si].k, y = el[si].slip_force;
+        double h = m_h[si] + k * (u[jn] - u[j]);
         bool clamped = false;
-        if (m_slips[si]) {
-          double h = m_h[si] + k * (u[jn] - u[j]);
-          if (h >= y) { h = y; clamped = true; }
-          else if (h <= -y) { h = -y; clamped = true; }
-          m_h[si] = h;
-          if (jn == p) clamped = true;
+        if (h >= y) { h = y; clamped = true; }
+        else if (h <= -y) { h = -y; clamped = true; }
+        m_h[si] = h;
+        if (jn == p) clamped = true;
+        if (clamped) {
+          if (m_stuck[si]) release(si, k);
+          m_stuck[si] = 0;
+          m_last_clamp[si] = step + 1;
+        } else if (!m_stuck[si]) {
+          const auto a = static_cast<std::size_t>(m_last_clamp[si]);
+          if (m_cnt[a]++ == 0) m_active.push_back(static_cast<int>(a));
+          m_kacc[a] += k;
+          m_stuck[si] = 1;
         }
-        m_clamped[si] = clamped;
-        if (clamped) continue;
-        kt += k;
-        rho += mono.row(2 + i) - k * mono.row(0);
       }
+      double k_stuck = 0.0;  // sum of k_i over the stuck slipping elements
+      m_rho = m_cnever;
+      for (int a : m_active) {
+        const double ka = m_kacc[static_cast<std::size_t>(a)];
+        k_stuck += ka;
+        m_rho.noalias() -= ka * m_hist.row(a);
+      }
+      const double kt = m_model.spring_slope(u[jn]) + k_never + k_stuck;
       const double keff = iso * kt + c3 * damping + c1 * mass;
-      u_new = (mass * (c1 * mono.row(0) + c2 * mono.row(1) + acc) + damping * (c3 * mono.row(0) + mono.row(1)) - iso * rho) / keff;
-      const Eigen::RowVectorXd acc_new = c1 * (u_new - mono.row(0)) - c2 * mono.row(1) - acc;
-      mono.row(1) += 0.5 * dt * (acc + acc_new);
-      for (Eigen::Index i = 0; i < ne; ++i) {
-        if (m_clamped[static_cast<std::size_t>(i)]) mono.row(2 + i).setZero();
-        else mono.row(2 + i) += el[static_cast<std::size_t>(i)].k * (u_new - mono.row(0));
-      }
-      mono.row(0) = u_new;
-      acc = acc_new;
+      m_unew = (mass * (c1 * m_dz + c2 * m_dv + m_acc) + damping * (c3 * m_dz + m_dv) - iso * m_rho) / keff;
+      m_accnew = c1 * (m_unew - m_dz) - c2 * m_dv - m_acc;
+      m_dv += 0.5 * dt * (m_acc + m_accnew);
+      m_dz = m_unew;
+      m_acc = m_accnew;
+      m_hist.row(step + 1) = m_dz;
+    }
+    // Every slipping element is clamped at the maximum again (dH_i = 0); the others keep their line.
+    mono.setZero(d, d);
+    mono.row(0) = m_dz;
+    mono.row(1) = m_dv;
+    for (Eigen::Index i = 0; i < ne; ++i) {
+      const auto si = static_cast<std::size_t>(i);
+      if (m_slips[si]) continue;
+      mono(2 + i, 2 + i) = 1.0;
+      mono.row(2 + i) += el[si].k * m_dz;
+      mono(2 + i, 0) -= el[si].k;
     }
   }
 
@@ -247,8 +306,16 @@ class MasingAft final : public AftLaw {
   int m_n;
   std::vector<double> m_h, m_c0;
   std::vector<int> m_anchor;
-  std::vector<char> m_slips, m_clamped;
-  std::vector<int> m_slot;  // anchor sample -> column of m_sparse.a, -1 when unused
+  std::vector<char> m_slips;
+  std::vector<int> m_slot;  // anchor sample -> index in m_sparse.anchors, -1 when unused
+  std::vector<int> m_run;   // element -> its open run in m_sparse.runs, -1 when clamped
+  // monodromy(): work rows and the clamp groups
+  using RowVec = Eigen::RowVectorXd;
+  RowVec m_dz, m_dv, m_acc, m_unew, m_accnew, m_rho, m_cnever;
+  RowMat m_hist;
+  std::vector<double> m_kacc;
+  std::vector<int> m_cnt, m_active, m_last_clamp;
+  std::vector<char> m_stuck;
   SparseTangent m_sparse;
   bool m_sparse_valid = false;
 };

@@ -18,12 +18,21 @@ using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowM
 
 /// The derivative of a law whose sampled force depends on u at its own sample and at a few
 /// reversal samples only (Jenkins elements): df_j/du_k = d_j [k = j] - sum_s a(j, s) [k = r_s].
-/// Then P (df/du) Q needs one FFT of d and one product per reversal instead of an N n_q^2 GEMM.
+/// Column s of a is a sum of runs: an element stuck since its clamp at r_s adds its k_i over the
+/// contiguous (cyclic) samples until it clamps again. Then P (df/du) Q needs one FFT of d, one
+/// difference of prefix sums of P per run and one outer product per reversal, instead of an
+/// N n_q^2 GEMM.
 struct SparseTangent {
   static constexpr int kMaxAnchors = 16;
+  struct Run {
+    int slot;    ///< index into anchors
+    int begin;   ///< first sample
+    int length;  ///< samples begin, begin + 1, ... (mod N)
+    double k;    ///< the element's stiffness
+  };
   std::vector<double> d;       ///< N
   std::vector<int> anchors;    ///< r_s, distinct
-  Eigen::MatrixXd a;           ///< N x kMaxAnchors, column s belongs to anchors[s]
+  std::vector<Run> runs;
 };
 
 class AftLaw {

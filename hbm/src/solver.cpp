@@ -22,11 +22,15 @@ constexpr double kFloquetTol = 1e-6;
 /// Jenkins elements make the discrete AFT map piecewise smooth with a kink wherever a slip onset
 /// crosses a sample; at N = 256 those kinks showed as spurious fold pairs (26.3889 Hz on
 /// thesis-bilinear at 0.035 mm, 1e-5 Hz apart) and isolated "unstable" points, gone at N = 1024.
-int default_samples(int h, const IsolatorModel& model) {
-  const auto* ms = dynamic_cast<const MasingModel*>(&model);
-  int n = (ms && !ms->elements().empty()) ? 1024 : 256;
+int default_samples(int h, bool jenkins) {
+  int n = jenkins ? 1024 : 256;
   while (n < 16 * (h + 1)) n *= 2;
   return n;
+}
+
+int default_samples(int h, const IsolatorModel& model) {
+  const auto* ms = dynamic_cast<const MasingModel*>(&model);
+  return default_samples(h, ms && !ms->elements().empty());
 }
 
 }  // namespace
@@ -56,9 +60,17 @@ bool Options::is_valid(std::string* why) const {
     if (why) *why = std::move(m);
     return false;
   };
-  if (harmonics < 1 || harmonics > 512) return fail(fmt::format("harmonics must be in [1, 512], got {}", harmonics));
-  if (samples != 0 && samples <= 2 * harmonics)
-    return fail(fmt::format("samples must exceed 2 * harmonics = {} (aliasing), got {}", 2 * harmonics, samples));
+  if (harmonics < 1 || harmonics > kMaxHarmonics)
+    return fail(fmt::format("harmonics must be in [1, {}], got {}", kMaxHarmonics, harmonics));
+  if (samples < 0 || (samples != 0 && samples <= 2 * harmonics))
+    return fail(fmt::format("samples must be 0 (default) or exceed 2 * harmonics = {} (aliasing), got {}",
+                            2 * harmonics, samples));
+  if (samples > kMaxSamples) return fail(fmt::format("samples must be at most {}, got {}", kMaxSamples, samples));
+  // The synthesis, analysis and (df/du) Q matrices are N x (2H + 1) each.
+  const long n_eff = samples > 0 ? samples : default_samples(harmonics, true);
+  if (n_eff * (2L * harmonics + 1) > kMaxSampleMatrix)
+    return fail(fmt::format("samples x (2 harmonics + 1) = {} exceeds {} (the AFT work matrices)",
+                            n_eff * (2L * harmonics + 1), kMaxSampleMatrix));
   if (!(residual_tolerance > 0.0 && residual_tolerance < 1.0))
     return fail(fmt::format("residual_tolerance must be in (0, 1), got {}", residual_tolerance));
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
@@ -120,6 +132,11 @@ HarmonicBalance::Impl::Impl(const System& s, Options o)
     }
   }
   g_mat.resize(n, n_q);
+  p_prefix.resize(n_q, n + 1);
+  p_prefix.col(0).setZero();
+  for (int j = 0; j < n; ++j) p_prefix.col(j + 1) = p_prefix.col(j) + p_mat.col(j);
+  anchor_cols.resize(n_q, detail::SparseTangent::kMaxAnchors);
+  anchor_rows.resize(detail::SparseTangent::kMaxAnchors, n_q);
   if (n > 4 * h) {
     fft2 = std::make_unique<RealFourier>(2 * h, n);
     d_hat.assign(static_cast<std::size_t>(4 * h + 1), 0.0);
@@ -132,7 +149,6 @@ HarmonicBalance::Impl::Impl(const System& s, Options o)
   t_work.assign(static_cast<std::size_t>(n), 0.0);
   jac.resize(n_q, n_q);
   q_work.resize(n_q);
-  anchor_hat.resize(n_q);
   for (Eigen::VectorXd* v : {&nw_r, &nw_r_try, &nw_dx, &nw_x_try}) v->resize(n_q);
   nw_j.resize(n_q, n_q);
   nw_lu = Eigen::PartialPivLU<Eigen::MatrixXd>(n_q);
@@ -220,10 +236,21 @@ bool HarmonicBalance::Impl::eval(const Excitation& e, double w, const double* q,
     // df_j/du_k = d_j [k = j] - sum_s a(j, s) [k = r_s]
     jac.setZero();
     add_diagonal_part(sp->d);
-    for (std::size_t s = 0; s < sp->anchors.size(); ++s) {
-      const Eigen::Index c = static_cast<Eigen::Index>(s);
-      anchor_hat.noalias() = p_mat * sp->a.col(c);
-      jac.noalias() -= anchor_hat * q_mat.row(sp->anchors[s]);
+    const Eigen::Index na = static_cast<Eigen::Index>(sp->anchors.size());
+    if (na > 0) {
+      // P a_s = sum over its runs of k (sum of the columns of P over the run), by prefix sums.
+      anchor_cols.leftCols(na).setZero();
+      for (const detail::SparseTangent::Run& run : sp->runs) {
+        const int end = run.begin + run.length;
+        auto col = anchor_cols.col(run.slot);
+        if (end <= n) {
+          col += run.k * (p_prefix.col(end) - p_prefix.col(run.begin));
+        } else {  // wraps past the last sample
+          col += run.k * (p_prefix.col(n) - p_prefix.col(run.begin) + p_prefix.col(end - n));
+        }
+      }
+      for (Eigen::Index s = 0; s < na; ++s) anchor_rows.row(s) = q_mat.row(sp->anchors[static_cast<std::size_t>(s)]);
+      jac.noalias() -= anchor_cols.leftCols(na) * anchor_rows.topRows(na);
     }
     jac *= iso;
   } else {
@@ -388,6 +415,10 @@ PointStatus HarmonicBalance::Impl::newton(Eigen::VectorXd& x, double p, double& 
   res = std::numeric_limits<double>::infinity();
   if (!eval_scaled(x, p, r, &j, nullptr)) return PointStatus::PeriodicStateFailed;
   res = relative_residual(r, p);
+  // The line search asks for a decrease of the 2-norm, for which the Newton direction is a
+  // descent direction; the max-norm (the convergence test) need not decrease along it, and a
+  // line search on it stalled across the steep rise of thesis-bilinear at 20.35 Hz.
+  double norm2 = r.squaredNorm();
   while (true) {
     if (res <= options.residual_tolerance) return PointStatus::Converged;
     if (it >= options.max_iterations) return PointStatus::NotConverged;
@@ -402,11 +433,12 @@ PointStatus HarmonicBalance::Impl::newton(Eigen::VectorXd& x, double p, double& 
     for (int ls = 0; ls < 12; ++ls, lambda *= 0.5) {
       x_try = x + lambda * dx;
       if (!eval_scaled(x_try, p, r_try, &j, nullptr)) continue;
-      const double res_try = relative_residual(r_try, p);
-      if (res_try < res) {
+      const double n2 = r_try.squaredNorm();
+      if (n2 < norm2) {
         x = x_try;
         r = r_try;
-        res = res_try;
+        norm2 = n2;
+        res = relative_residual(r_try, p);
         accepted = true;
         break;
       }
@@ -461,7 +493,17 @@ Point HarmonicBalance::solve(const Excitation& excitation, double frequency_hz, 
   }
   double res = 0.0;
   int it = 0;
-  const PointStatus status = s.newton(x, p, res, it);
+  PointStatus status = s.newton(x, p, res, it);
+  if (status != PointStatus::Converged && !initial.empty() && s.options.cold_fallback) {
+    // A warm start that stalls (across a steep part of the curve) says nothing about the
+    // solution: start again from the linear solution, then by level continuation.
+    Point cold = solve(excitation, frequency_hz);
+    cold.iterations += it;
+    if (cold.converged()) return cold;
+    s.exc = excitation;
+    s.param = Parameter::Frequency;
+    s.length = s.length_scale(excitation);
+  }
   if (status != PointStatus::Converged && initial.empty()) {
     // Newton from the linear solution can stall on non-smooth laws far from it: follow the
     // solution up from a level where it is linear instead.

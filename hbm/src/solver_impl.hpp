@@ -43,8 +43,11 @@ struct HarmonicBalance::Impl {
   Eigen::MatrixXd p_mat;    // n_q x N analysis (active rows)
   detail::RowMat g_mat;     // N x n_q, (df/du) Q
   std::vector<double> q_full, r_full, f_hat, u, f, t_work;
+  Eigen::MatrixXd p_prefix; // n_q x (N + 1), column j = sum of the columns l < j of p_mat
+  Eigen::MatrixXd anchor_cols;  // n_q x kMaxAnchors: P a_s of the sparse tangent
+  detail::RowMat anchor_rows;   // kMaxAnchors x n_q: the rows of Q at the anchors
   Eigen::MatrixXd jac;      // n_q x n_q dimensional
-  Eigen::VectorXd q_work, r_act, drdw, anchor_hat;
+  Eigen::VectorXd q_work, r_act, drdw;
   // Newton work arrays (newton()): sized once, so a Newton step allocates nothing.
   Eigen::VectorXd nw_r, nw_r_try, nw_dx, nw_x_try;
   Eigen::MatrixXd nw_j;

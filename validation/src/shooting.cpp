@@ -32,6 +32,9 @@ bool ShootingOptions::is_valid(std::string* why) const {
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
   if (relaxation_periods < 1 || relaxation_periods > 100000) return fail("relaxation_periods must be in [1, 1e5]");
   if (samples < 4 || samples > 10000000) return fail("samples must be in [4, 1e7]");
+  if (!initial_state.empty() &&
+      (initial_state.size() != 2 || !std::isfinite(initial_state[0]) || !std::isfinite(initial_state[1])))
+    return fail("initial_state must be empty or {z(0), z'(0)}, both finite");
   if (max_steps_per_period < 100) return fail("max_steps_per_period must be >= 100");
   return true;
 }
@@ -311,13 +314,15 @@ ShootingResult shoot(const System& system, const Excitation& excitation, double 
   const double R = I.rhs_amplitude();
 
   // Start: describing-function amplitude, law loaded monotonically to u_s then to u_s + z0.
-  const std::complex<double> Zg = describing_guess(system, w, R, K0);
+  const bool given = options.initial_state.size() == 2;
+  const std::complex<double> Zg = given ? std::complex<double>(0.0, 0.0) : describing_guess(system, w, R, K0);
   State y{Zg.real(), -w * Zg.imag(), 0.0, 0.0};
+  if (given) y = {options.initial_state[0], options.initial_state[1], 0.0, 0.0};
   std::vector<double> s(law.state_size());
   law.virgin_state(s.data());
   law.step(s.data(), 0.0, system.preload_m);
   law.step(s.data(), system.preload_m, system.preload_m + y[0]);
-  double zs = std::max(std::abs(Zg), 1e-15);
+  double zs = std::max({std::abs(Zg), std::abs(y[0]), std::abs(y[1]) / w, 1e-15});
 
   auto fail = [&](ShootingStatus st, const std::string& msg) {
     r.status = st;

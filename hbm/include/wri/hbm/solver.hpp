@@ -75,11 +75,17 @@ struct Curve;                // continuation.hpp
 struct ContinuationOptions;  // continuation.hpp
 
 struct Options {
-  /// H, the highest harmonic kept.
+  /// Limits checked by is_valid(): H, N, and N (2H + 1), the size of each of the three AFT work
+  /// matrices (synthesis, analysis, (df/du) Q; 2^24 doubles = 128 MB).
+  static constexpr int kMaxHarmonics = 256;
+  static constexpr int kMaxSamples = 1 << 22;
+  static constexpr long kMaxSampleMatrix = 1L << 24;
+
+  /// H, the highest harmonic kept, 1 .. kMaxHarmonics.
   int harmonics = 1;
   /// N, time samples per period for AFT; 0 chooses the next power of two >= 16 (H + 1), at
   /// least 1024 for laws with Jenkins elements (their AFT map has a kink wherever a slip onset
-  /// crosses a sample) and 256 otherwise.
+  /// crosses a sample) and 256 otherwise (H = 63: 1024 for both; H = 127: 2048).
   int samples = 0;
   /// Keep only odd harmonics (no constant term). Allowed only when the law is odd-symmetric and
   /// the preload is zero; then the even harmonics of the steady state vanish by symmetry.
@@ -89,6 +95,12 @@ struct Options {
   double residual_tolerance = 1e-10;
   /// Newton iteration cap at one point.
   int max_iterations = 40;
+  /// HarmonicBalance::solve() with a start given: when Newton fails from it, start again cold
+  /// (linear solution, then level continuation) rather than return the stalled iterate. A warm
+  /// start across a steep part of a curve (thesis-bilinear at 0.075 mm, 20.3 -> 20.4 Hz, where
+  /// |X1/Y| rises from 1.26 to 1.39 within 0.001 Hz) stalls with a residual of a few percent of
+  /// the forcing; false returns that not-converged iterate (diagnostics).
+  bool cold_fallback = true;
 
   /// False (with the reason in *why) when a value is out of range.
   bool is_valid(std::string* why) const;
@@ -165,6 +177,8 @@ class HarmonicBalance {
   /// is the start; empty means the linear solution with K_0 and c, and when Newton fails from
   /// there, continuation in the level at this frequency from 1e-4 of the level (linear) up to
   /// it (continuation.hpp): a solution is then found on the branch connected to the linear one.
+  /// When Newton fails from a given `initial`, the cold start above is tried next
+  /// (Options::cold_fallback). To follow one branch, use continue_in_frequency().
   Point solve(const Excitation& excitation, double frequency_hz,
               const std::vector<double>& initial = {});
 

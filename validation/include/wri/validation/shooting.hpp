@@ -44,9 +44,10 @@
 /// non-smoothness (step sequences change discretely with the start, stick-slip kinks inside
 /// steps) and, for Bouc-Wen, HysteresisLaw::kStepTolerance summed over the steps: about 1e-9.
 ///
-/// Which orbit: Newton converges to one periodic orbit; where several coexist (thesis-bilinear
-/// near 20.4-21.1 Hz at Y = 0.075 mm HBM also finds a second solution when warm-started from
-/// lower frequency) the start decides. The returned orbit is not checked for stability.
+/// Which orbit: Newton converges to one periodic orbit; where several coexist the start decides
+/// (Options::initial_state sets it). The returned orbit is not checked for stability. (The
+/// "second solution" once reported for thesis-bilinear at 20.4-21.1 Hz, Y = 0.075 mm, was a set of
+/// non-converged HBM points; shooting from their states finds the one orbit: docs/shooting.md.)
 ///
 /// Cost: this is a reference, not production; see docs/shooting.md for measured timings.
 /// Thread safety: free function, no shared state. Invalid arguments throw std::invalid_argument;
@@ -73,6 +74,11 @@ struct ShootingOptions {
   double periodicity_tolerance = 1e-8;
   /// Periods integrated from the describing-function start before Newton starts.
   int transient_periods = 4;
+  /// Start state {z(0) [m], z'(0) [m/s]} at t = 0 instead of the describing-function guess (e.g.
+  /// the state of a harmonic-balance solution, to check which orbit it leads to); empty: the
+  /// guess. The law state is loaded monotonically to u_s + z(0) and then settled on the turning
+  /// points of each transient period, as for the guess (use transient_periods >= 1).
+  std::vector<double> initial_state;
   /// Newton iteration cap (an iteration integrates 1 period, or 3 with a fresh Jacobian).
   int max_iterations = 100;
   /// When Newton makes no progress (6 step halvings), this many periods (doubled at every further
