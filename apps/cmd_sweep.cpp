@@ -1,6 +1,7 @@
 // wri sweep: steady-state response of a system over a frequency grid at one or more excitation
-// levels (thesis §3.4, Fig. 3.14). The solver is chosen with --solver; the parsing, the CSV, the
-// picture and the report are shared by all solvers (sweep_common.hpp).
+// levels (thesis §3.4, Fig. 3.14). The solver is chosen with --solver (iterative, ruzicka, hbm, or
+// all of those that apply); the parsing, the CSV, the picture, the report and the thread pool of
+// --threads are shared by all solvers (sweep_common.hpp); harmonic balance is in cmd_sweep_hbm.cpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +13,7 @@
 
 #include "command.hpp"
 #include "sweep_common.hpp"
+#include "sweep_hbm.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/table_model.hpp"
 #include "wri/iterative/iterative.hpp"
@@ -44,6 +46,13 @@ struct SweepCli {
   double residual_tolerance = iterative::Options{}.residual_tolerance;
   double z_min = 0.0, z_max = 0.0;
   int nodes_per_decade = iterative::Options{}.nodes_per_decade;
+  // harmonic balance
+  int harmonics = HbmSettings{}.harmonics;
+  int samples = 0;
+  bool odd_only = false;
+  std::string direction;  // empty: up (and "not given", for the other solvers)
+  // all solvers
+  int threads = 1;
 };
 
 ExcitationSpec excitation_of(const SweepCli& o) {
@@ -57,14 +66,6 @@ ExcitationSpec excitation_of(const SweepCli& o) {
   return {ExcitationKind::Force, parse_positive_list(o.force, "--force")};
 }
 
-/// What a solver hands back to the command: rows, one report per level, a subtitle.
-struct SolverOutput {
-  std::vector<SweepRow> rows;
-  std::vector<LevelReport> reports;
-  std::size_t converged = 0;  ///< converged solutions over all levels
-  std::size_t points = 0;     ///< (frequency, level) points
-  std::string subtitle;
-};
 
 // ------------------------------------------------------------------------------------------
 // --solver iterative
@@ -93,6 +94,43 @@ std::string solution_status(const iterative::PointResult& p, const iterative::So
   if (p.status == iterative::PointStatus::AboveAmplitudeRange) s += ";more_above_z_max";
   if (p.status == iterative::PointStatus::TooManySolutions) s += ";too_many_solutions";
   return s;
+}
+
+/// Frequencies per task when a robust sweep is split across threads. Robust solves are independent
+/// per frequency, so the block size changes nothing in the results.
+constexpr std::size_t kIterativeBlock = 256;
+
+/// Robust sweep of every level on `threads` threads, split into levels and frequency blocks, then
+/// labelled as iterative::sweep() labels (label_branches, sweep_common.hpp).
+std::vector<iterative::LevelSweep> robust_sweeps_threaded(const iterative::IterativeSolver& solver,
+                                                          const ExcitationSpec& spec, const std::vector<double>& grid,
+                                                          int threads) {
+  const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kIterativeBlock - 1) / kIterativeBlock;
+  std::vector<iterative::LevelSweep> sweeps(levels);
+  for (std::size_t l = 0; l < levels; ++l) {
+    sweeps[l].excitation = to_iterative(spec.kind, spec.levels[l]);
+    sweeps[l].method = iterative::Method::Robust;
+    sweeps[l].points.resize(grid.size());
+  }
+  SharedProgress progress(levels * grid.size());
+  parallel_for(levels * blocks, threads, [&](std::size_t task) {
+    iterative::LevelSweep& sw = sweeps[task / blocks];
+    const std::size_t begin = (task % blocks) * kIterativeBlock, end = std::min(grid.size(), begin + kIterativeBlock);
+    for (std::size_t i = begin; i < end; ++i) sw.points[i] = solver.solve(sw.excitation, grid[i]);
+    progress.add(end - begin);
+  });
+  for (iterative::LevelSweep& sw : sweeps) {
+    std::vector<std::vector<BranchKey>> keys(sw.points.size());
+    for (std::size_t i = 0; i < sw.points.size(); ++i)
+      for (const iterative::Solution& x : sw.points[i]) keys[i].push_back({x.z_m, x.stable});
+    std::vector<std::vector<int>> labels;
+    sw.branches = label_branches(keys, labels);
+    for (std::size_t i = 0; i < sw.points.size(); ++i) {
+      int j = 0;
+      for (iterative::Solution& x : sw.points[i]) x.branch = labels[i][static_cast<std::size_t>(j++)];
+    }
+  }
+  return sweeps;
 }
 
 SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
@@ -138,17 +176,43 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
 
   SolverOutput out;
   out.subtitle = fmt::format("iterative, {}, {} k(Z)", iterative::to_string(so.method), to_string(definition));
-  Progress progress(grid.size() * spec.levels.size());
-  std::size_t level_index = 0;
-  so.progress = [&](std::size_t done, std::size_t) {
-    progress.update(level_index * grid.size() + done);
-    return true;
-  };
-  for (double level : spec.levels) {
-    const iterative::Excitation e = to_iterative(spec.kind, level);
-    const iterative::LevelSweep sw = iterative::sweep(solver, e, grid, so);
-    const iterative::LevelSummary sum = iterative::summarize(solver, sw);
-    ++level_index;
+  std::vector<iterative::LevelSweep> sweeps;
+  if (o.threads <= 1) {
+    // The serial run: the library's sweep() per level (the reference the threaded run must equal).
+    Progress progress(grid.size() * spec.levels.size());
+    std::size_t level_index = 0;
+    so.progress = [&](std::size_t done, std::size_t) {
+      progress.update(level_index * grid.size() + done);
+      return true;
+    };
+    for (double level : spec.levels) {
+      sweeps.push_back(iterative::sweep(solver, to_iterative(spec.kind, level), grid, so));
+      ++level_index;
+    }
+  } else if (so.method == iterative::Method::Robust) {
+    sweeps = robust_sweeps_threaded(solver, spec, grid, o.threads);
+  } else {
+    // The fixed point starts each frequency from the previous one's Z: only levels are independent.
+    sweeps.resize(spec.levels.size());
+    SharedProgress progress(grid.size() * spec.levels.size());
+    parallel_for(spec.levels.size(), o.threads, [&](std::size_t l) {
+      iterative::SweepOptions mine = so;
+      std::size_t reported = 0;
+      mine.progress = [&](std::size_t done, std::size_t) {
+        progress.add(done - reported);
+        reported = done;
+        return true;
+      };
+      sweeps[l] = iterative::sweep(solver, to_iterative(spec.kind, spec.levels[l]), grid, mine);
+    });
+  }
+  std::vector<iterative::LevelSummary> summaries(sweeps.size());
+  parallel_for(sweeps.size(), o.threads,
+               [&](std::size_t l) { summaries[l] = iterative::summarize(solver, sweeps[l]); });
+  for (std::size_t l = 0; l < sweeps.size(); ++l) {
+    const double level = spec.levels[l];
+    const iterative::LevelSweep& sw = sweeps[l];
+    const iterative::LevelSummary& sum = summaries[l];
     for (const iterative::PointResult& p : sw.points) {
       ++out.points;
       if (p.count == 0) {
@@ -219,14 +283,17 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
 // Every point is computed in closed form (converged, 0 iterations) except where the resonance is
 // unbounded: that row carries no numbers and converged = false.
 
-SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid) {
+SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                         int threads) {
   if (spec.kind == ExcitationKind::Force)
     throw CLI::ValidationError("--force", "Ruzicka's form is a base-excitation transmissibility; use --base-amplitude "
                                           "or --base-accel");
   const ruzicka::Solver solver(system);  // says why when the isolator is not bilinear
-  SolverOutput out;
-  out.subtitle = "Ruzicka's closed form (equivalent viscous damper)";
-  for (double level : spec.levels) {
+  // One SolverOutput per level (levels on threads: solve() is const and thread-safe), then joined.
+  std::vector<SolverOutput> parts(spec.levels.size());
+  parallel_for(parts.size(), threads, [&](std::size_t l) {
+    const double level = spec.levels[l];
+    SolverOutput& out = parts[l];
     const ruzicka::Excitation e = spec.kind == ExcitationKind::BaseDisplacement
                                       ? ruzicka::Excitation::displacement(level)
                                       : ruzicka::Excitation::acceleration(level);
@@ -285,17 +352,78 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
                                     band.break_loose_hz ? fmt::format("from {:.5g} Hz", *band.break_loose_hz) : "from 0 Hz",
                                     band.lock_in_hz ? fmt::format("{:.5g} Hz", *band.lock_in_hz) : "every higher frequency"));
     out.reports.push_back(std::move(rep));
+  });
+  SolverOutput out;
+  out.subtitle = "Ruzicka's closed form (equivalent viscous damper)";
+  for (SolverOutput& p : parts) {
+    out.rows.insert(out.rows.end(), std::make_move_iterator(p.rows.begin()), std::make_move_iterator(p.rows.end()));
+    out.reports.insert(out.reports.end(), p.reports.begin(), p.reports.end());
+    out.converged += p.converged;
+    out.points += p.points;
   }
   return out;
 }
 
 // ------------------------------------------------------------------------------------------
 
+/// HBM settings from the command line (validated: exit 2 naming the option).
+HbmSettings hbm_settings(const SweepCli& o) {
+  HbmSettings h;
+  h.harmonics = o.harmonics;
+  h.samples = o.samples;
+  h.odd_only = o.odd_only;
+  if (!o.direction.empty()) parse_direction(o.direction, h);
+  check_hbm_settings(h);
+  return h;
+}
+
+/// --solver all: every solver that applies to this system and excitation, one after the other;
+/// a solver that does not apply is named in a warning with its reason.
+SolverOutput run_all(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                     const SweepCli& o, const HbmSettings& h) {
+  SolverOutput all = run_iterative(system, spec, grid, o);
+  for (LevelReport& r : all.reports) r.solver = "iterative";
+  std::vector<std::string> names{"iterative"};
+  const auto join = [&](SolverOutput part, const char* name) {
+    for (LevelReport& r : part.reports) r.solver = name;
+    all.rows.insert(all.rows.end(), std::make_move_iterator(part.rows.begin()), std::make_move_iterator(part.rows.end()));
+    all.reports.insert(all.reports.end(), part.reports.begin(), part.reports.end());
+    all.converged += part.converged;
+    all.points += part.points;
+    names.push_back(name);
+  };
+  try {
+    join(run_ruzicka(system, spec, grid, o.threads), "ruzicka");
+  } catch (const std::exception& e) {  // not a bilinear system, or force excitation
+    all.warnings.push_back(fmt::format("--solver all: ruzicka left out: {}", e.what()));
+  }
+  try {
+    join(run_hbm(system, spec, grid, h, o.threads), "hbm");
+  } catch (const CLI::ValidationError&) {
+    throw;  // a bad hbm option is a usage error also here
+  } catch (const std::invalid_argument& e) {  // no time-domain law (a measured table)
+    all.warnings.push_back(fmt::format("--solver all: hbm left out: {}", e.what()));
+  }
+  all.subtitle = "every solver: ";
+  for (std::size_t i = 0; i < names.size(); ++i) all.subtitle += (i ? ", " : "") + names[i];
+  return all;
+}
+
 int run(const SweepCli& o) {
-  if (o.solver != "iterative" && o.solver != "ruzicka")
-    throw CLI::ValidationError("--solver", fmt::format("'{}' is not available in wri sweep yet; use --solver iterative "
-                                                       "or ruzicka",
+  const bool hbm = o.solver == "hbm", all = o.solver == "all";
+  if (o.solver != "iterative" && o.solver != "ruzicka" && !hbm && !all)
+    throw CLI::ValidationError("--solver", fmt::format("'{}' is not available in wri sweep; use --solver iterative, "
+                                                       "ruzicka, hbm or all",
                                                        o.solver));
+  if (o.threads < 1 || o.threads > 256)
+    throw CLI::ValidationError("--threads", fmt::format("must be 1 .. 256 (got {})", o.threads));
+  HbmSettings h;
+  if (hbm || all) {
+    h = hbm_settings(o);
+  } else if (o.harmonics != HbmSettings{}.harmonics || o.samples != 0 || o.odd_only || !o.direction.empty()) {
+    throw CLI::ValidationError("--harmonics", "--harmonics, --samples, --odd-only and --direction apply to "
+                                              "--solver hbm or all");
+  }
   const ExcitationSpec spec = excitation_of(o);
   const std::vector<double> grid = parse_frequency_grid(o.freq, "--freq");
   const System system = io::read_system(o.system_path);
@@ -305,12 +433,16 @@ int run(const SweepCli& o) {
     check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
   }
 
-  const SolverOutput res = o.solver == "ruzicka" ? run_ruzicka(system, spec, grid) : run_iterative(system, spec, grid, o);
+  const SolverOutput res = all                     ? run_all(system, spec, grid, o, h)
+                           : hbm                   ? run_hbm(system, spec, grid, h, o.threads)
+                           : o.solver == "ruzicka" ? run_ruzicka(system, spec, grid, o.threads)
+                                                   : run_iterative(system, spec, grid, o);
 
-  write_csv(o.out, res.rows);
+  write_csv(o.out, res.rows, hbm || all);
   if (!o.plot.empty())
     write_plot(o.plot, fmt::format("{}: {}", system.name.empty() ? o.system_path : system.name, res.subtitle),
                spec.kind, res.rows);
+  for (const std::string& w : res.warnings) fmt::print(stderr, "wri sweep: warning: {}\n", w);
   if (o.summary) {
     const std::string text = format_reports(res.reports);
     std::FILE* to = (o.out.empty() || o.out == "-") ? stderr : stdout;  // never mixed into the CSV
@@ -332,7 +464,8 @@ const Registration registration{Command{
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<SweepCli>();
       sub.add_option("system", o->system_path, "system JSON file (mass, isolators, isolator model)")->required();
-      sub.add_option("--solver", o->solver, "iterative (thesis Table 3.3) or ruzicka (closed form, bilinear systems only)")->capture_default_str();
+      sub.add_option("--solver", o->solver, "iterative (thesis Table 3.3), ruzicka (closed form, bilinear systems only), hbm (multi-harmonic "
+                                      "balance) or all")->capture_default_str();
       sub.add_option("--method", o->method, "robust (every solution, default) or fixed-point (thesis Table 3.3)")
           ->capture_default_str();
       auto* ya = sub.add_option("--base-amplitude", o->base_amplitude, "base displacement amplitudes Y [m], e.g. 0.01e-3,0.075e-3");
@@ -356,6 +489,13 @@ const Registration registration{Command{
       sub.add_option("--z-min", o->z_min, "amplitude grid start [m] (0: 1e-2 x the model's characteristic displacement)");
       sub.add_option("--z-max", o->z_max, "amplitude grid end [m] (0: 1e4 x the characteristic displacement)");
       sub.add_option("--nodes-per-decade", o->nodes_per_decade, "amplitude grid density")->capture_default_str();
+      sub.add_option("--harmonics", o->harmonics, "hbm: highest harmonic H, 1 .. 127")->capture_default_str();
+      sub.add_option("--samples", o->samples, "hbm: time samples per period N, a power of two > 2H (0: the solver's "
+                                              "default for H and the model)")->capture_default_str();
+      sub.add_flag("--odd-only", o->odd_only, "hbm: odd harmonics only (odd-symmetric law, no preload)");
+      sub.add_option("--direction", o->direction, "hbm: continuation up, down or both (default up)");
+      sub.add_option("--threads", o->threads, "threads: levels and frequency blocks in parallel, same output as 1")
+          ->capture_default_str();
       return [o] { return run(*o); };
     }}};
 

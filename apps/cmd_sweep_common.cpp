@@ -128,75 +128,182 @@ std::string describe_level(ExcitationKind kind, double level) {
   return fmt::format("{}", level);
 }
 
-std::string csv_header() {
-  return "solver,excitation,level,frequency_hz,branch,z_amplitude_m,transmissibility,phase_deg,"
-         "storage_N_per_m,loss_factor,converged,iterations,stable,status";
+std::string csv_header(bool harmonic_columns) {
+  return std::string("solver,excitation,level,frequency_hz,branch,z_amplitude_m,transmissibility,phase_deg,"
+                     "storage_N_per_m,loss_factor,converged,iterations,stable,") +
+         (harmonic_columns ? "peak_accel_ratio,harmonics," : "") + "status";
 }
 
-std::string to_csv(const std::vector<SweepRow>& rows) {
-  std::string out = csv_header() + "\n";
+std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns) {
+  std::string out = csv_header(harmonic_columns) + "\n";
   out.reserve(out.size() + rows.size() * 160);
   for (const SweepRow& r : rows) {
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.solver, to_string(r.excitation),
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},", r.solver, to_string(r.excitation),
                        cell(r.level), cell(r.frequency_hz), r.branch, cell(r.z_amplitude_m),
                        cell(r.transmissibility), cell(r.phase_deg), cell(r.storage_N_per_m),
                        cell(r.loss_factor), r.converged ? "true" : "false", r.iterations,
-                       r.stable ? "true" : "false", r.status);
+                       r.stable ? "true" : "false");
+    if (harmonic_columns)
+      out += fmt::format("{},{},", cell(r.peak_accel_ratio), r.harmonics > 0 ? std::to_string(r.harmonics) : "");
+    out += r.status;
+    out += '\n';
   }
   return out;
 }
 
-void write_csv(const std::string& path, const std::vector<SweepRow>& rows) {
-  write_output(path, to_csv(rows));
+void write_csv(const std::string& path, const std::vector<SweepRow>& rows, bool harmonic_columns) {
+  write_output(path, to_csv(rows, harmonic_columns));
 }
+
+namespace {
+
+/// The series of one (solver, level): stable and unstable runs of `value(row)`, in the mark of the
+/// solver when `mark_solvers` (several solvers in one picture).
+void add_level_series(Plot& plot, const std::vector<const SweepRow*>& mine, const std::string& title, int color,
+                      bool mark_solvers, double (*value)(const SweepRow&)) {
+  Series stable, unstable;
+  stable.title = title;
+  unstable.title = title + ", unstable";
+  unstable.dashed = true;
+  stable.color = unstable.color = color;  // one colour per level
+  const std::string& solver = mine.front()->solver;
+  if (mark_solvers && solver == "hbm") {
+    stable.points = unstable.points = true;
+    stable.point_type = 7, unstable.point_type = 6;  // filled / open circles
+  } else if (mark_solvers && solver == "ruzicka") {
+    stable.points = unstable.points = true;
+    stable.point_type = unstable.point_type = 9;  // triangles
+  }
+  // A run is a stretch of one branch, converged, with one stability; runs are separated by gaps.
+  Series* current = nullptr;
+  int branch = -2;
+  for (const SweepRow* r : mine) {
+    const double v = value(*r);
+    const bool drawable = r->converged && std::isfinite(v) && v > 0.0;
+    Series* target = !drawable ? nullptr : (r->stable ? &stable : &unstable);
+    if (target != current || r->branch != branch) {
+      for (Series* s : {&stable, &unstable})
+        if (!s->x.empty() && std::isfinite(s->x.back())) s->x.push_back(kNaN), s->y.push_back(kNaN);
+      current = target, branch = r->branch;
+    }
+    if (target) target->x.push_back(r->frequency_hz), target->y.push_back(v);
+  }
+  if (!stable.x.empty()) plot.series.push_back(std::move(stable));
+  if (!unstable.x.empty()) plot.series.push_back(std::move(unstable));
+}
+
+double transmissibility_of(const SweepRow& r) { return r.transmissibility; }
+double peak_accel_of(const SweepRow& r) { return r.peak_accel_ratio; }
+
+}  // namespace
 
 void write_plot(const std::string& path, const std::string& title, ExcitationKind kind,
                 const std::vector<SweepRow>& rows) {
+  // solvers and levels in order of appearance; per (solver, level), its rows by branch then frequency
+  std::vector<std::string> solvers;
+  std::vector<double> levels;
+  bool any_accel = false;
+  for (const SweepRow& r : rows) {
+    if (std::find(solvers.begin(), solvers.end(), r.solver) == solvers.end()) solvers.push_back(r.solver);
+    if (std::find(levels.begin(), levels.end(), r.level) == levels.end()) levels.push_back(r.level);
+    any_accel = any_accel || (r.converged && std::isfinite(r.peak_accel_ratio));
+  }
+  const bool several = solvers.size() > 1;
   Plot plot;
   plot.title = title;
   plot.xlabel = "frequency [Hz]";
   plot.ylabel = kind == ExcitationKind::Force ? "receptance |X/F| [m/N]" : "transmissibility |T| = |X/Y|";
+  if (any_accel) plot.ylabel += " (first harmonic)";
   plot.logx = plot.logy = true;
   plot.height = 650;
-  // levels in order of appearance; per level, its rows by branch then frequency
-  std::vector<double> levels;
-  for (const SweepRow& r : rows)
-    if (std::find(levels.begin(), levels.end(), r.level) == levels.end()) levels.push_back(r.level);
-  for (std::size_t li = 0; li < levels.size(); ++li) {
-    const double level = levels[li];
-    std::vector<const SweepRow*> mine;
-    for (const SweepRow& r : rows)
-      if (r.level == level && r.branch >= 0) mine.push_back(&r);
-    std::stable_sort(mine.begin(), mine.end(), [](const SweepRow* a, const SweepRow* b) {
-      return a->branch != b->branch ? a->branch < b->branch : a->frequency_hz < b->frequency_hz;
-    });
-    Series stable, unstable;
-    stable.title = describe_level(kind, level);
-    unstable.title = describe_level(kind, level) + ", unstable";
-    unstable.dashed = true;
-    stable.color = unstable.color = static_cast<int>(li);  // one colour per level
-    // A run is a stretch of one branch, converged, with one stability; runs are separated by gaps.
-    Series* current = nullptr;
-    int branch = -2;
-    for (const SweepRow* r : mine) {
-      const bool drawable = r->converged && std::isfinite(r->transmissibility) && r->transmissibility > 0.0;
-      Series* target = !drawable ? nullptr : (r->stable ? &stable : &unstable);
-      if (target != current || r->branch != branch) {
-        for (Series* s : {&stable, &unstable})
-          if (!s->x.empty() && std::isfinite(s->x.back())) s->x.push_back(kNaN), s->y.push_back(kNaN);
-        current = target, branch = r->branch;
-      }
-      if (target) target->x.push_back(r->frequency_hz), target->y.push_back(r->transmissibility);
+  Plot accel = plot;
+  accel.title = "peak acceleration of the mass (harmonic balance, every harmonic)";
+  // (no apostrophes: the labels go into gnuplot's single-quoted strings)
+  accel.ylabel = kind == ExcitationKind::Force ? "max |d²x/dt²| / F [m/s² per N]" : "max |d²x/dt²| / max |d²y/dt²|";
+  for (const std::string& solver : solvers)
+    for (std::size_t li = 0; li < levels.size(); ++li) {
+      const double level = levels[li];
+      std::vector<const SweepRow*> mine;
+      for (const SweepRow& r : rows)
+        if (r.solver == solver && r.level == level && r.branch >= 0) mine.push_back(&r);
+      if (mine.empty()) continue;
+      std::stable_sort(mine.begin(), mine.end(), [](const SweepRow* a, const SweepRow* b) {
+        return a->branch != b->branch ? a->branch < b->branch : a->frequency_hz < b->frequency_hz;
+      });
+      const std::string name = (several ? solver + " " : std::string()) + describe_level(kind, level);
+      add_level_series(plot, mine, name, static_cast<int>(li), several, transmissibility_of);
+      if (any_accel && solver == "hbm")
+        add_level_series(accel, mine, describe_level(kind, level), static_cast<int>(li), false, peak_accel_of);
     }
-    if (!stable.x.empty()) plot.series.push_back(std::move(stable));
-    if (!unstable.x.empty()) plot.series.push_back(std::move(unstable));
+  std::vector<Plot> plots{plot};
+  if (any_accel) plots.push_back(std::move(accel));
+  write_svg(path, plots);
+}
+
+int label_branches(const std::vector<std::vector<BranchKey>>& points, std::vector<std::vector<int>>& labels) {
+  // The same costs, recursion and tie-breaking as iterative/src/sweep.cpp (match_solutions).
+  constexpr double kUnmatched = 1e3, kStabilityMismatch = 10.0;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  labels.assign(points.size(), {});
+  int next = 0;
+  std::vector<double> cost;
+  std::vector<int> move, match;
+  const std::vector<BranchKey>* prev = nullptr;
+  std::vector<int>* prev_labels = nullptr;
+  for (std::size_t p = 0; p < points.size(); ++p) {
+    const std::vector<BranchKey>& cur = points[p];
+    const int m = static_cast<int>(cur.size());
+    match.assign(cur.size(), -1);
+    if (prev && !prev->empty() && m > 0) {
+      const int n = static_cast<int>(prev->size());
+      const int w = m + 1;
+      cost.assign(static_cast<std::size_t>((n + 1) * w), 0.0);
+      move.assign(cost.size(), 0);
+      const auto at = [w](int i, int j) { return static_cast<std::size_t>(i * w + j); };
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= m; ++j) {
+          if (i == 0 && j == 0) continue;
+          double best = kInf;
+          int how = 0;
+          if (i > 0 && j > 0) {
+            const BranchKey& a = (*prev)[static_cast<std::size_t>(i - 1)];
+            const BranchKey& b = cur[static_cast<std::size_t>(j - 1)];
+            const double c = cost[at(i - 1, j - 1)] + std::abs(std::log(a.z_m / b.z_m)) +
+                             (a.stable != b.stable ? kStabilityMismatch : 0.0);
+            if (c < best) best = c, how = 0;
+          }
+          if (i > 0 && cost[at(i - 1, j)] + kUnmatched < best) best = cost[at(i - 1, j)] + kUnmatched, how = 1;
+          if (j > 0 && cost[at(i, j - 1)] + kUnmatched < best) best = cost[at(i, j - 1)] + kUnmatched, how = 2;
+          cost[at(i, j)] = best;
+          move[at(i, j)] = how;
+        }
+      int i = n, j = m;
+      while (i > 0 || j > 0) {
+        const int how = move[at(i, j)];
+        if (how == 0) {
+          match[static_cast<std::size_t>(j - 1)] = i - 1;
+          --i, --j;
+        } else if (how == 1) {
+          --i;
+        } else {
+          --j;
+        }
+      }
+    }
+    std::vector<int>& mine = labels[p];
+    mine.resize(cur.size());
+    for (std::size_t j = 0; j < cur.size(); ++j)
+      mine[j] = match[j] >= 0 ? (*prev_labels)[static_cast<std::size_t>(match[j])] : next++;
+    prev = &cur;
+    prev_labels = &mine;
   }
-  write_svg(path, {plot});
+  return next;
 }
 
 std::string format_reports(const std::vector<LevelReport>& reports) {
-  std::string out;
+  std::string out, solver;
   for (const LevelReport& r : reports) {
+    if (r.solver != solver) out += "== " + r.solver + " ==\n", solver = r.solver;
     out += fmt::format("{}: {} of {} frequencies solved\n", describe_level(r.kind, r.level), r.solved, r.frequencies);
     if (r.peak_hz) {
       const bool force = r.kind == ExcitationKind::Force;

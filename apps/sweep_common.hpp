@@ -1,12 +1,19 @@
 #pragma once
 // What every solver behind `wri sweep` shares: the command-line parsing of excitations and
-// frequency grids, the row record of the CSV, the CSV writer, the picture and the per-level
-// report. A solver (iterative now; hbm, ruzicka later) turns its results into SweepRow and
-// LevelReport and leaves the rest to this file (cmd_sweep_common.cpp).
+// frequency grids, the row record of the CSV, the CSV writer, the picture, the per-level
+// report, the progress bar and the thread pool of --threads. A solver (iterative, ruzicka, hbm)
+// turns its results into SweepRow and LevelReport and leaves the rest to this file
+// (cmd_sweep_common.cpp).
 
+#include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <exception>
+#include <limits>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace wri::app::sweep {
@@ -59,17 +66,25 @@ struct SweepRow {
   int iterations = 0;
   bool stable = false;
   std::string status;           ///< solver's word for the point: "converged", "oscillating", ...
+  // Harmonic balance only (the CSV of --solver hbm and all has these two columns before status):
+  /// max|x''(t)| / max|y''(t)| (base) or max|x''(t)| / F [m/s^2 per N] (force); NaN: none.
+  double peak_accel_ratio = std::numeric_limits<double>::quiet_NaN();
+  int harmonics = 0;            ///< H of the harmonic balance; 0: not a harmonic-balance row (empty cell)
 };
 
-/// The header row, without newline.
-std::string csv_header();
+/// The header row, without newline. `harmonic_columns` inserts `peak_accel_ratio,harmonics`
+/// before `status` (--solver hbm and all), so `status` is always the last column.
+std::string csv_header(bool harmonic_columns = false);
 /// Header and rows; NaN or infinite numbers become empty cells.
-std::string to_csv(const std::vector<SweepRow>& rows);
+std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns = false);
 /// Writes the CSV to stdout ("-" or empty) or atomically to a file.
-void write_csv(const std::string& path, const std::vector<SweepRow>& rows);
+void write_csv(const std::string& path, const std::vector<SweepRow>& rows, bool harmonic_columns = false);
 
-/// Draws |T| (or |X/F|) against frequency on log-log axes, one curve per level; unstable
-/// branches dashed, unconverged points left out (a gap). Atomic (write_svg).
+/// Draws |T| (or |X/F|) against frequency on log-log axes, one curve per level (one colour per
+/// level); unstable branches dashed, unconverged points left out (a gap). With rows of several
+/// solvers, each solver has its own mark: iterative lines, hbm filled circles (open when
+/// unstable), ruzicka triangles. When rows carry peak_accel_ratio (hbm), a second panel below
+/// draws it over frequency. Atomic (write_svg).
 void write_plot(const std::string& path, const std::string& title, ExcitationKind kind,
                 const std::vector<SweepRow>& rows);
 
@@ -83,10 +98,37 @@ struct LevelReport {
   std::optional<double> isolation_onset_hz;
   bool isolation_at_start = false;
   std::vector<std::string> notes;  ///< one line each: folds, slip state, unconverged bands
+  std::string solver;  ///< set by --solver all: format_reports then heads each solver's block
 };
 
 /// The reports as text, one block per level.
 std::string format_reports(const std::vector<LevelReport>& reports);
+
+/// One solution at one grid frequency, as the branch labelling sees it.
+struct BranchKey {
+  double z_m = 0.0;  ///< amplitude (> 0)
+  bool stable = false;
+};
+
+/// Labels the solutions of one level over its frequency grid with branches, exactly as
+/// wri::iterative::sweep() does in robust mode (iterative/src/sweep.cpp, "Branches" in
+/// iterative/sweep.hpp): neighbouring grid points are joined by an order-preserving matching in
+/// ln Z (cost |ln Z_a / Z_b|, plus 10 for a stable-unstable pair, 1000 for leaving a solution
+/// unmatched); an unmatched solution starts the next label. points[i] holds grid point i's
+/// solutions sorted by Z; labels[i][j] is set. Returns the number of labels used. Used where the
+/// library's sweep() is not (frequency blocks solved on several threads, harmonic balance), so
+/// every solver numbers branches the same way; tests compare it with the library's labels.
+int label_branches(const std::vector<std::vector<BranchKey>>& points, std::vector<std::vector<int>>& labels);
+
+/// What a solver hands back to the command: rows, one report per level, a subtitle.
+struct SolverOutput {
+  std::vector<SweepRow> rows;
+  std::vector<LevelReport> reports;
+  std::size_t converged = 0;  ///< converged solutions over all levels
+  std::size_t points = 0;     ///< (frequency, level) points
+  std::string subtitle;
+  std::vector<std::string> warnings;  ///< printed on stderr by the command (e.g. a solver skipped)
+};
 
 /// A progress bar on stderr while a long run is going and stderr is a terminal.
 class Progress {
@@ -101,5 +143,55 @@ class Progress {
   bool m_enabled, m_drawn = false;
   double m_start, m_last = 0.0;
 };
+
+/// Progress shared by worker threads: add() counts finished steps from any thread; whichever
+/// thread gets the lock draws (Progress itself is single-threaded).
+class SharedProgress {
+ public:
+  explicit SharedProgress(std::size_t total) : m_progress(total) {}
+  void add(std::size_t steps) {
+    const std::size_t done = m_done.fetch_add(steps) + steps;
+    std::unique_lock<std::mutex> lock(m_mutex, std::try_to_lock);
+    if (lock.owns_lock()) m_progress.update(done);
+  }
+
+ private:
+  Progress m_progress;
+  std::atomic<std::size_t> m_done{0};
+  std::mutex m_mutex;
+};
+
+/// Runs task(i) for i = 0 .. count-1 on `threads` std::threads (the calling thread is one of
+/// them), handing out indices in order as threads become free. Every task writes only its own
+/// result slot, so the results do not depend on the number of threads or on the schedule. An
+/// exception is rethrown after all threads have stopped: the one of the lowest task index, as the
+/// serial loop (threads <= 1) would have thrown first.
+template <class Task>
+void parallel_for(std::size_t count, int threads, const Task& task) {
+  if (threads <= 1 || count <= 1) {
+    for (std::size_t i = 0; i < count; ++i) task(i);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::exception_ptr> errors(count);
+  const auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= count) return;
+      try {
+        task(i);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const std::size_t extra = std::min<std::size_t>(static_cast<std::size_t>(threads), count) - 1;
+  for (std::size_t t = 0; t < extra; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
 
 }  // namespace wri::app::sweep

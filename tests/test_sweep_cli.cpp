@@ -193,7 +193,7 @@ TEST_F(SweepCli, UsageErrorsExitTwoAndWriteNothing) {
            "bilinear.json --force 1 --freq 2:120:10:cubic --out o.csv",
            "bilinear.json --force 0,1 --freq 2:120:10 --out o.csv",                   // level <= 0
            "bilinear.json --base-accel 1q --freq 2:120:10 --out o.csv",
-           "bilinear.json --force 1 --freq 2:120:10 --solver hbm --out o.csv",
+           "bilinear.json --force 1 --freq 2:120:10 --solver shooting --out o.csv",
            "bilinear.json --force 1 --freq 2:120:10 --method newton --out o.csv",
            "bilinear.json --force 1 --freq 2:120:10 --definition tangent --out o.csv",
            "bilinear.json --force 1 --freq 2:120:10 --relaxation 2 --out o.csv",
@@ -204,7 +204,7 @@ TEST_F(SweepCli, UsageErrorsExitTwoAndWriteNothing) {
     EXPECT_FALSE(r.err.empty()) << args;
     EXPECT_FALSE(fs::exists(path("o.csv"))) << args;
   }
-  EXPECT_NE(run("bilinear.json --force 1 --freq 2:120:10 --solver hbm").err.find("not available"), std::string::npos);
+  EXPECT_NE(run("bilinear.json --force 1 --freq 2:120:10 --solver shooting").err.find("not available"), std::string::npos);
 }
 
 TEST_F(SweepCli, BadInputExitsThreeAndWritesNothing) {
