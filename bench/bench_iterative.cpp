@@ -4,6 +4,8 @@
 // thesis-bilinear, 5 us for typeB-masing23 (bench/README.md).
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -54,6 +56,14 @@ System load(const std::string& name, std::string& label) {
   return s;
 }
 
+/// The process's peak resident memory so far [MB] (getrusage; ru_maxrss is in kB on Linux). Run one
+/// benchmark per process (--benchmark_filter) to attribute it to one workload.
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
 /// The API path of an optimisation loop: one solve per (frequency, level), nothing stored.
 void robust_points(benchmark::State& state, const std::string& name) {
   std::string label;
@@ -75,6 +85,7 @@ void robust_points(benchmark::State& state, const std::string& name) {
                                                                 benchmark::Counter::kInvert);
   state.counters["solutions_per_point"] = double(solutions) / (points * double(state.iterations()));
   state.counters["unconverged"] = double(unconverged);
+  state.counters["peak_rss_MB"] = peak_rss_mb();
   state.SetLabel(label);
 }
 
@@ -93,6 +104,7 @@ void robust_sweep(benchmark::State& state, const std::string& name) {
   const double points = double(kLevels.size() * f.size());
   state.counters["point_time"] = benchmark::Counter(points, benchmark::Counter::kIsIterationInvariantRate |
                                                                 benchmark::Counter::kInvert);
+  state.counters["peak_rss_MB"] = peak_rss_mb();
   state.SetLabel(label);
 }
 

@@ -9,6 +9,11 @@ add_test(NAME package_config
          COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
 
+# apps/examples/optimise_design.cpp built against the installed package (find_package(wri)) and run.
+add_test(NAME example_optimise
+         COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}/apps/examples
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/example_optimise -P ${CMAKE_CURRENT_SOURCE_DIR}/example_optimise.cmake)
+
 # libFuzzer targets for the readers and the models (tests/fuzz, issue 10): clang and -DWRI_FUZZ=ON.
 option(WRI_FUZZ "build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 if(WRI_FUZZ)

@@ -3,8 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include <fmt/core.h>
 
@@ -43,6 +48,111 @@ class MasingAmplitudeModel final : public AmplitudeModel {
   double m_preload;
 };
 
+// ---- the describing function of many Jenkins elements at once ----------------------------------
+// With r = d/a (0 <= r <= 1 for a slipping element), y = sqrt(r) and x = sqrt(1 - r), the angle of
+// DESIGN.md is theta = acos(1 - 2r) = 2 phi with phi = atan2(y, x) in [0, pi/2], and
+// sin(2 theta)/2 = sin(theta) cos(theta) = 2 y x (1 - 2r). sqrt(d_i) is stored, so y costs one
+// multiplication; phi is reduced to an octant, phi = base + atan(num / den) with |num / den| <=
+// tan(pi/8), and atan(z) = z (1 + Q(z^2)) is a polynomial accurate to 1.5e-16 relative. In the
+// first octant (r <= 0.146, a >= 6.8 d) theta - sin(theta) cos(theta) ~ (16/3) r^(3/2) is the small
+// difference of two O(theta) terms; there it is evaluated as 2 z (Q + r (3 - 2r)) with z = y / x
+// (the same quantity, since x^2 = 1 - r), which keeps full relative accuracy. One sqrt and one
+// division per element and no branch: the loop runs two elements per SSE2 instruction (and the same
+// formula element by element where SSE2 is missing and for an odd last element).
+
+constexpr double kTanPi8 = 0.41421356237309503;  // tan(pi/8)
+constexpr double kPi2 = 1.5707963267948966;       // pi/2
+constexpr double kPi4 = 0.78539816339744828;      // pi/4
+// atan(z) = z P(z^2) for |z| <= tan(pi/8): P interpolates atan(sqrt(t))/sqrt(t) at the 12
+// Chebyshev nodes of t in [0, tan(pi/8)^2]; evaluated in double, max relative error 1.5e-16.
+// kAtanP[0] = 1 is never added: Q = P - 1 = t (kAtanP[1] + t (kAtanP[2] + ...)).
+constexpr double kAtanP[12] = {1.0,
+                               -0.3333333333333312,
+                               0.19999999999940893,
+                               -0.14285714279250245,
+                               0.11111110744919658,
+                               -0.09090896809064027,
+                               0.07692045330902225,
+                               -0.06662951813629191,
+                               0.05846878297330872,
+                               -0.05035102456601552,
+                               0.03796525745386593,
+                               -0.017805397205419446};
+
+/// theta - sin(theta) cos(theta) of one slipping element; r = d/a, y = sqrt(r).
+inline double jenkins_angle_term(double r, double y) noexcept {
+  const double x = std::sqrt(std::max(1.0 - r, 0.0));
+  double num, den, base;
+  const bool first_octant = y <= x * kTanPi8;
+  if (first_octant) { num = y; den = x; base = 0.0; }
+  else if (x <= y * kTanPi8) { num = -x; den = y; base = kPi2; }
+  else { num = y - x; den = y + x; base = kPi4; }
+  const double z = num / den, t = z * z;
+  double q = kAtanP[11];
+  for (int j = 10; j >= 1; --j) q = q * t + kAtanP[j];
+  q *= t;
+  if (first_octant) return 2.0 * z * (q + r * (3.0 - 2.0 * r));
+  return 2.0 * (base + z * (1.0 + q)) - (2.0 * y * x) * (1.0 - 2.0 * r);
+}
+
+/// sum over i < m of k_i/pi (theta_i - sin theta_i cos theta_i): the storage of the slipping
+/// elements 0 .. m-1 at amplitude a (inv_a = 1/a, inv_sqrt_a = sqrt(1/a)).
+double slipping_storage(const double* d, const double* sqrt_d, const double* k_over_pi, std::size_t m,
+                        double inv_a, double inv_sqrt_a) noexcept {
+  std::size_t i = 0;
+  double sum = 0.0;
+#if defined(__SSE2__)
+  const __m128d one = _mm_set1_pd(1.0), two = _mm_set1_pd(2.0), three = _mm_set1_pd(3.0);
+  const __m128d zero = _mm_setzero_pd();
+  const __m128d t8 = _mm_set1_pd(kTanPi8), pi2 = _mm_set1_pd(kPi2), pi4 = _mm_set1_pd(kPi4);
+  const __m128d va = _mm_set1_pd(inv_a), vs = _mm_set1_pd(inv_sqrt_a);
+  const auto select = [](__m128d mask, __m128d a, __m128d b) {
+    return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b));
+  };
+  __m128d acc = zero;
+  for (; i + 2 <= m; i += 2) {
+    const __m128d r = _mm_mul_pd(_mm_loadu_pd(d + i), va);
+    const __m128d y = _mm_mul_pd(_mm_loadu_pd(sqrt_d + i), vs);
+    const __m128d x = _mm_sqrt_pd(_mm_max_pd(_mm_sub_pd(one, r), zero));
+    const __m128d in_a = _mm_cmple_pd(y, _mm_mul_pd(x, t8));  // phi <= pi/8
+    const __m128d in_c = _mm_cmple_pd(x, _mm_mul_pd(y, t8));  // phi >= 3 pi/8
+    const __m128d num = select(in_a, y, select(in_c, _mm_sub_pd(zero, x), _mm_sub_pd(y, x)));
+    const __m128d den = select(in_a, x, select(in_c, y, _mm_add_pd(y, x)));
+    const __m128d base = _mm_andnot_pd(in_a, select(in_c, pi2, pi4));
+    const __m128d z = _mm_div_pd(num, den), t = _mm_mul_pd(z, z);
+    __m128d q = _mm_set1_pd(kAtanP[11]);
+    for (int j = 10; j >= 1; --j) q = _mm_add_pd(_mm_mul_pd(q, t), _mm_set1_pd(kAtanP[j]));
+    q = _mm_mul_pd(q, t);
+    const __m128d small = _mm_mul_pd(_mm_mul_pd(two, z), _mm_add_pd(q, _mm_mul_pd(r, _mm_sub_pd(three, _mm_add_pd(r, r)))));
+    const __m128d theta = _mm_mul_pd(two, _mm_add_pd(base, _mm_mul_pd(z, _mm_add_pd(one, q))));
+    const __m128d sc = _mm_mul_pd(_mm_mul_pd(two, _mm_mul_pd(y, x)), _mm_sub_pd(one, _mm_mul_pd(two, r)));
+    const __m128d term = select(in_a, small, _mm_sub_pd(theta, sc));
+    acc = _mm_add_pd(acc, _mm_mul_pd(_mm_loadu_pd(k_over_pi + i), term));
+  }
+  double lanes[2];
+  _mm_storeu_pd(lanes, acc);
+  sum = lanes[0] + lanes[1];
+#endif
+  for (; i < m; ++i) sum += k_over_pi[i] * jenkins_angle_term(d[i] * inv_a, sqrt_d[i] * inv_sqrt_a);
+  return sum;
+}
+
+/// sum over i < m of Y_i (a - d_i), with two accumulators (the energy per cycle / 4).
+double slipping_energy(const double* d, const double* slip_force, std::size_t m, double a) noexcept {
+  double s0 = 0.0, s1 = 0.0;
+  std::size_t i = 0;
+  for (; i + 2 <= m; i += 2) {
+    s0 += slip_force[i] * (a - d[i]);
+    s1 += slip_force[i + 1] * (a - d[i + 1]);
+  }
+  if (i < m) s0 += slip_force[i] * (a - d[i]);
+  return s0 + s1;
+}
+
+// The fast paths use 1/a and a^2; outside this range (and for NaN) the element-by-element form
+// of DESIGN.md runs instead, so extreme amplitudes behave exactly as that form does.
+constexpr double kFastMin = 1e-150, kFastMax = 1e150;
+
 }  // namespace
 
 ComplexStiffness jenkins_first_harmonic(const JenkinsElement& e, double a) noexcept {
@@ -72,6 +182,7 @@ MasingModel::MasingModel(std::array<double, 3> poly, std::vector<JenkinsElement>
     if (!std::isfinite(m_poly[i]))
       throw std::invalid_argument(fmt::format("poly[{}] (g{}) must be finite, got {}", i, i + 1, m_poly[i]));
   check_elements(m_elements);
+  build_sorted();
   const bool no_spring = m_poly[0] == 0.0 && m_poly[1] == 0.0 && m_poly[2] == 0.0;
   if (m_elements.empty() && no_spring)
     throw std::invalid_argument("the model has no stiffness at all: no elements and a zero spring");
@@ -81,6 +192,68 @@ MasingModel::MasingModel(std::array<double, 3> poly, std::vector<JenkinsElement>
                                [](const JenkinsElement& e) { return e.slip_force == 0.0; }))
     throw std::invalid_argument("the model carries no force at any amplitude: every slip_force is 0 and there is "
                                 "no parallel spring (k_inf or poly)");
+}
+
+void MasingModel::build_sorted() {
+  const std::size_t n = m_elements.size();
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) {
+    return m_elements[i].slip_displacement() < m_elements[j].slip_displacement();
+  });
+  SortedElements& s = m_sorted;
+  s = SortedElements{};
+  for (std::size_t i : order) {
+    const JenkinsElement& e = m_elements[i];
+    const double d = e.slip_force / e.k;  // as jenkins_first_harmonic()
+    s.d.push_back(d);
+    s.sqrt_d.push_back(std::sqrt(d));
+    s.k_over_pi.push_back(e.k / kPi);
+    s.slip_force.push_back(e.slip_force);
+  }
+  s.stuck_k.assign(n + 1, 0.0);
+  for (std::size_t i = n; i-- > 0;) s.stuck_k[i] = s.stuck_k[i + 1] + m_elements[order[i]].k;
+  s.slipping_y.assign(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) s.slipping_y[i + 1] = s.slipping_y[i] + s.slip_force[i];
+}
+
+ComplexStiffness MasingModel::elements_first_harmonic(double a) const noexcept {
+  ComplexStiffness k{0.0, 0.0};
+  if (!(a >= kFastMin && a <= kFastMax)) {
+    for (const auto& e : m_elements) {
+      const ComplexStiffness ke = jenkins_first_harmonic(e, a);
+      k.storage += ke.storage;
+      k.loss += ke.loss;
+    }
+    return k;
+  }
+  const SortedElements& s = m_sorted;
+  // Elements with d_i < a slip (jenkins_first_harmonic: a <= d is stuck).
+  const std::size_t m = static_cast<std::size_t>(std::lower_bound(s.d.begin(), s.d.end(), a) - s.d.begin());
+  const double inv_a = 1.0 / a;
+  k.storage = s.stuck_k[m] +
+              slipping_storage(s.d.data(), s.sqrt_d.data(), s.k_over_pi.data(), m, inv_a, std::sqrt(inv_a));
+  k.loss = m > 0 ? 4.0 * slipping_energy(s.d.data(), s.slip_force.data(), m, a) / (kPi * a * a) : 0.0;
+  return k;
+}
+
+ComplexStiffness MasingModel::elements_secant(double a) const noexcept {
+  ComplexStiffness k{0.0, 0.0};
+  if (!(a >= kFastMin && a <= kFastMax)) {
+    double energy = 0.0;
+    for (const auto& e : m_elements) {
+      k.storage += std::min(e.k, e.slip_force / a);
+      energy += jenkins_energy_per_cycle(e, a);
+    }
+    k.loss = energy;  // the caller divides by pi a^2
+    return k;
+  }
+  const SortedElements& s = m_sorted;
+  const std::size_t m = static_cast<std::size_t>(std::lower_bound(s.d.begin(), s.d.end(), a) - s.d.begin());
+  // min(k_i, Y_i / a): Y_i / a for the slipping elements, k_i for the stuck ones.
+  k.storage = s.stuck_k[m] + s.slipping_y[m] / a;
+  k.loss = m > 0 ? 4.0 * slipping_energy(s.d.data(), s.slip_force.data(), m, a) : 0.0;
+  return k;
 }
 
 double MasingModel::stuck_stiffness() const noexcept {
@@ -124,21 +297,17 @@ AmplitudePoint MasingModel::complex_stiffness(double a, Definition definition,
     k.storage = g1;
     if (g2 != 0.0) k.storage += 2.0 * g2 * u_s;
     if (g3 != 0.0) k.storage += 3.0 * g3 * (u_s * u_s + 0.25 * a * a);
-    for (const auto& e : m_elements) {
-      const ComplexStiffness ke = jenkins_first_harmonic(e, a);
-      k.storage += ke.storage;
-      k.loss += ke.loss;
-    }
+    const ComplexStiffness ke = elements_first_harmonic(a);
+    k.storage += ke.storage;
+    k.loss = ke.loss;
   } else {
     // (F(u_s + a) - F(u_s - a)) / 2a of the polynomial, and 2 F_b(a) / 2a of the elements.
     k.storage = g1;
     if (g2 != 0.0) k.storage += 2.0 * g2 * u_s;
     if (g3 != 0.0) k.storage += 3.0 * g3 * u_s * u_s + g3 * a * a;
-    double energy = 0.0;
-    for (const auto& e : m_elements) {
-      k.storage += std::min(e.k, e.slip_force / a);
-      energy += jenkins_energy_per_cycle(e, a);
-    }
+    const ComplexStiffness ke = elements_secant(a);  // loss: the energy per cycle
+    k.storage += ke.storage;
+    const double energy = ke.loss;
     k.loss = energy > 0.0 ? energy / (kPi * a * a) : 0.0;  // a * a underflows to 0 below 1e-154 m
   }
   return {k, RangeStatus::Inside};

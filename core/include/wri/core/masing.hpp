@@ -68,8 +68,24 @@ class MasingModel final : public IsolatorModel, public HysteresisLaw {
   double spring_slope(double u) const noexcept;
 
  private:
+  /// The elements sorted by slip displacement, as arrays, for the describing function: element
+  /// i < m slips at amplitude a when d_i < a, so one binary search splits the stuck from the
+  /// slipping ones and the slipping ones run through one branch-free loop (masing.cpp).
+  struct SortedElements {
+    std::vector<double> d;            ///< d_i = Y_i / k_i, ascending [m]
+    std::vector<double> sqrt_d;       ///< sqrt(d_i)
+    std::vector<double> k_over_pi;    ///< k_i / pi
+    std::vector<double> slip_force;   ///< Y_i
+    std::vector<double> stuck_k;      ///< stuck_k[m] = sum of k_i over i >= m (size n + 1)
+    std::vector<double> slipping_y;   ///< slipping_y[m] = sum of Y_i over i < m (size n + 1)
+  };
+  void build_sorted();
+  ComplexStiffness elements_first_harmonic(double a) const noexcept;
+  ComplexStiffness elements_secant(double a) const noexcept;
+
   std::array<double, 3> m_poly;
   std::vector<JenkinsElement> m_elements;
+  SortedElements m_sorted;
 };
 
 }  // namespace wri

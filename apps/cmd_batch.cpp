@@ -1,0 +1,417 @@
+// wri batch: many sweeps from one JSON Lines file, one result file per case (README "wri batch").
+// Each line is one case: a system (a file path relative to the .jsonl, or the system object
+// inline) and the settings `wri sweep` takes. Results go to DIR/<id>.csv, written atomically, so a
+// case's file exists only when the case is complete; a rerun skips the cases whose file exists
+// (restartable after a crash or a time limit). --shard I/N runs only the cases whose index
+// (0-based, counting non-blank lines) satisfies index % N == I: a Slurm job array or GNU parallel
+// runs the shards on as many machines as it likes, with no coordination beyond the shared DIR.
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "sweep_common.hpp"
+#include "wri/core/input_error.hpp"
+#include "wri/core/io.hpp"
+#include "wri/iterative/iterative.hpp"
+
+namespace wri::app {
+namespace {
+
+using json = nlohmann::json;
+using namespace wri::app::sweep;
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kStandardG = 9.80665;
+
+/// Where a case came from, for messages: "cases.jsonl:12".
+struct Origin {
+  std::string where;  // file:line
+  [[noreturn]] void fail(const std::string& path, const std::string& msg) const {
+    if (path.empty()) throw InputError(fmt::format("{}: {}", where, msg));
+    throw InputError(fmt::format("{}: at {}: {}", where, path, msg));
+  }
+  double number(const json& j, const std::string& key, bool positive) const {
+    const json& v = j.at(key);
+    if (!v.is_number()) fail(key, fmt::format("expected a number, got {}", v.dump()));
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(key, "expected a finite number");
+    if (positive && !(x > 0.0)) fail(key, fmt::format("must be > 0, got {}", x));
+    if (!positive && !(x >= 0.0)) fail(key, fmt::format("must be >= 0, got {}", x));
+    return x;
+  }
+  std::string text(const json& j, const std::string& key) const {
+    if (!j.at(key).is_string()) fail(key, fmt::format("expected a string, got {}", j.at(key).dump()));
+    return j.at(key).get<std::string>();
+  }
+};
+
+/// One case: what `wri sweep SYSTEM ...` would be given.
+struct Case {
+  std::string id;
+  System system;
+  ExcitationSpec excitation;
+  std::vector<double> frequencies;
+  Definition definition = Definition::FirstHarmonic;
+  bool auto_definition = true;
+  iterative::SweepOptions sweep;
+  iterative::Options options;
+  bool z_max_given = false;
+};
+
+/// A level list: an array of numbers, or the text `wri sweep` takes ("0.5g,1g" for accelerations).
+std::vector<double> levels_of(const Origin& o, const json& j, const std::string& key) {
+  const json& v = j.at(key);
+  std::vector<double> out;
+  try {
+    if (v.is_string())
+      return key == "base_accel" ? parse_acceleration_list(v.get<std::string>(), key)
+                                 : parse_positive_list(v.get<std::string>(), key);
+  } catch (const CLI::Error& e) {
+    o.fail(key, e.what());
+  }
+  if (!v.is_array() || v.empty()) o.fail(key, "expected a non-empty array of numbers or a text like \"1e-4,2e-4\"");
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string path = fmt::format("{}[{}]", key, i);
+    if (!v[i].is_number() || !std::isfinite(v[i].get<double>()) || !(v[i].get<double>() > 0.0))
+      o.fail(path, fmt::format("expected a finite number > 0, got {}", v[i].dump()));
+    out.push_back(v[i].get<double>());
+  }
+  return out;
+}
+
+/// An inline system object: the keys of a system file (mass_kg, isolators, isolator,
+/// viscous_Ns_per_m, preload_m, added_mass_kg), with table files relative to the .jsonl.
+System inline_system(const Origin& o, const json& j, const std::string& base_dir) {
+  static const std::set<std::string> keys{"name",          "description", "comment",  "mass_kg", "isolators",
+                                          "isolator",      "viscous_Ns_per_m",       "preload_m", "added_mass_kg"};
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!keys.count(it.key()))
+      o.fail("system." + it.key(), fmt::format("unknown key '{}' (expected mass_kg, isolators, isolator, "
+                                               "viscous_Ns_per_m, preload_m or added_mass_kg)",
+                                               it.key()));
+  const auto num = [&](const char* key, bool positive, bool required, double fallback) {
+    if (!j.contains(key)) {
+      if (required) o.fail("system", fmt::format("missing key '{}'", key));
+      return fallback;
+    }
+    const json& v = j.at(key);
+    const std::string path = std::string("system.") + key;
+    if (!v.is_number() || !std::isfinite(v.get<double>())) o.fail(path, fmt::format("expected a finite number, got {}", v.dump()));
+    const double x = v.get<double>();
+    if (positive && !(x > 0.0)) o.fail(path, fmt::format("must be > 0, got {}", x));
+    if (!positive && std::string(key) != "preload_m" && !(x >= 0.0)) o.fail(path, fmt::format("must be >= 0, got {}", x));
+    return x;
+  };
+  System s;
+  s.mass_kg = num("mass_kg", true, true, 0.0) + num("added_mass_kg", false, false, 0.0);
+  const double n = num("isolators", true, false, 1.0);
+  if (n != std::floor(n) || n > 1e6) o.fail("system.isolators", fmt::format("must be a whole number >= 1, got {}", n));
+  s.isolators = static_cast<int>(n);
+  s.viscous_Ns_per_m = num("viscous_Ns_per_m", false, false, 0.0);
+  s.preload_m = num("preload_m", false, false, 0.0);
+  if (!j.contains("isolator")) o.fail("system", "missing key 'isolator' (the model of one isolator)");
+  json iso = j.at("isolator");
+  if (iso.is_object() && iso.contains("viscous_Ns_per_m")) {  // a dashpot inside the isolator, as in system files
+    const json& c = iso.at("viscous_Ns_per_m");
+    if (!c.is_number() || !(c.get<double>() >= 0.0) || !std::isfinite(c.get<double>()))
+      o.fail("system.isolator.viscous_Ns_per_m", fmt::format("expected a finite number >= 0, got {}", c.dump()));
+    s.viscous_Ns_per_m += s.isolators * c.get<double>();
+    iso.erase("viscous_Ns_per_m");
+  }
+  s.isolator = io::isolator_from_json(iso, o.where, "system.isolator", base_dir);
+  s.name = j.contains("name") && j.at("name").is_string() ? j.at("name").get<std::string>() : std::string();
+  return s;
+}
+
+bool safe_id(const std::string& id) {
+  if (id.empty() || id.size() > 200 || id == "." || id == "..") return false;
+  for (char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) return false;
+  return true;
+}
+
+Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
+  if (!j.is_object()) o.fail("", "expected a JSON object (one case per line)");
+  static const std::set<std::string> keys{
+      "id",     "system",           "base_amplitude", "base_accel", "force",        "freq",
+      "method", "definition",       "start",          "relaxation", "tolerance",    "max_iterations",
+      "residual_tolerance", "z_min", "z_max",          "nodes_per_decade", "comment", "description"};
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (!keys.count(it.key()))
+      o.fail(it.key(), fmt::format("unknown key '{}' (expected id, system, base_amplitude | base_accel | force, freq, "
+                                   "method, definition, start, relaxation, tolerance, max_iterations, "
+                                   "residual_tolerance, z_min, z_max, nodes_per_decade)",
+                                   it.key()));
+  Case c;
+  if (!j.contains("id")) o.fail("", "missing key 'id' (the name of the result file DIR/<id>.csv)");
+  c.id = o.text(j, "id");
+  if (!safe_id(c.id)) o.fail("id", fmt::format("'{}' is not a file name: use letters, digits, '-', '_' and '.'", c.id));
+
+  if (!j.contains("system")) o.fail("", "missing key 'system' (a system file path or the system object)");
+  const json& sys = j.at("system");
+  if (sys.is_string()) {
+    fs::path p = sys.get<std::string>();
+    if (p.is_relative()) p = fs::path(base_dir) / p;
+    try {
+      c.system = io::read_system(p.string());
+    } catch (const InputError& e) {
+      o.fail("system", e.what());
+    }
+  } else if (sys.is_object()) {
+    c.system = inline_system(o, sys, base_dir);
+  } else {
+    o.fail("system", "expected a file path (string) or a system object");
+  }
+  try {
+    c.system.validate();
+  } catch (const std::invalid_argument& e) {
+    o.fail("system", e.what());
+  }
+
+  const int given = j.contains("base_amplitude") + j.contains("base_accel") + j.contains("force");
+  if (given != 1) o.fail("", "give exactly one of base_amplitude, base_accel, force");
+  if (j.contains("base_amplitude")) c.excitation = {ExcitationKind::BaseDisplacement, levels_of(o, j, "base_amplitude")};
+  if (j.contains("base_accel")) c.excitation = {ExcitationKind::BaseAcceleration, levels_of(o, j, "base_accel")};
+  if (j.contains("force")) c.excitation = {ExcitationKind::Force, levels_of(o, j, "force")};
+
+  if (!j.contains("freq")) o.fail("", "missing key 'freq' (a grid START:STOP:COUNT[:log|:lin], as wri sweep --freq)");
+  try {
+    c.frequencies = parse_frequency_grid(o.text(j, "freq"), "freq");
+  } catch (const CLI::Error& e) {
+    o.fail("freq", e.what());
+  }
+
+  if (j.contains("definition")) {
+    const std::string d = o.text(j, "definition");
+    if (d != "auto") {
+      c.auto_definition = false;
+      if (!parse_definition(d, c.definition))
+        o.fail("definition", fmt::format("'{}' is not auto, first-harmonic or secant", d));
+    }
+  }
+  if (c.auto_definition)
+    if (auto native = c.system.isolator->native_definition()) c.definition = *native;
+  if (j.contains("method")) {
+    const std::string m = o.text(j, "method");
+    if (m == "robust") c.sweep.method = iterative::Method::Robust;
+    else if (m == "fixed-point" || m == "fixed_point") c.sweep.method = iterative::Method::FixedPoint;
+    else o.fail("method", fmt::format("'{}' is not robust or fixed-point", m));
+  }
+  if (j.contains("start")) {
+    const std::string s = o.text(j, "start");
+    if (s == "previous") c.sweep.start = iterative::FixedPointStart::Previous;
+    else if (s == "linear") c.sweep.start = iterative::FixedPointStart::SmallAmplitude;
+    else o.fail("start", fmt::format("'{}' is not previous or linear", s));
+  }
+  if (j.contains("relaxation")) c.options.relaxation = o.number(j, "relaxation", true);
+  if (j.contains("tolerance")) c.options.step_tolerance = o.number(j, "tolerance", true);
+  if (j.contains("residual_tolerance")) c.options.residual_tolerance = o.number(j, "residual_tolerance", true);
+  if (j.contains("z_min")) c.options.z_min_m = o.number(j, "z_min", false);
+  if (j.contains("z_max")) c.options.z_max_m = o.number(j, "z_max", false);
+  c.z_max_given = j.contains("z_max") && c.options.z_max_m > 0.0;
+  for (const char* key : {"max_iterations", "nodes_per_decade"}) {
+    if (!j.contains(key)) continue;
+    const double v = o.number(j, key, true);
+    if (v != std::floor(v) || v > 1e7) o.fail(key, fmt::format("must be a whole number >= 1, got {}", v));
+    (std::string(key) == "max_iterations" ? c.options.max_iterations : c.options.nodes_per_decade) = static_cast<int>(v);
+  }
+  // As wri sweep: the automatic amplitude grid is extended to 10 x the largest base amplitude.
+  if (!c.z_max_given && c.excitation.kind != ExcitationKind::Force) {
+    constexpr double kLargestBaseZ_m = 1e3;
+    const double zc = c.system.isolator->characteristic_displacement();
+    const double w_min = 2.0 * 3.14159265358979323846 * *std::min_element(c.frequencies.begin(), c.frequencies.end());
+    double y_max = *std::max_element(c.excitation.levels.begin(), c.excitation.levels.end());
+    if (c.excitation.kind == ExcitationKind::BaseAcceleration) y_max /= w_min * w_min;
+    const double wanted = std::min(10.0 * y_max, kLargestBaseZ_m);
+    if (std::isfinite(zc) && zc > 0.0 && wanted > 1e4 * zc && !(c.options.z_min_m > 0.0 && wanted <= c.options.z_min_m))
+      c.options.z_max_m = wanted;
+  }
+  std::string why;
+  if (!c.options.is_valid(&why)) o.fail("", why);
+  return c;
+}
+
+iterative::Excitation to_iterative(ExcitationKind kind, double level) {
+  switch (kind) {
+    case ExcitationKind::BaseDisplacement: return iterative::Excitation::base_displacement(level);
+    case ExcitationKind::BaseAcceleration: return iterative::Excitation::base_acceleration(level);
+    case ExcitationKind::Force: return iterative::Excitation::force(level);
+  }
+  return {};
+}
+
+std::string solution_status(const iterative::PointResult& p, const iterative::Solution& x) {
+  std::string s(iterative::to_string(x.status));
+  if (x.range != RangeStatus::Inside) s += ";" + std::string(to_string(x.range));
+  if (p.status == iterative::PointStatus::AboveAmplitudeRange) s += ";more_above_z_max";
+  if (p.status == iterative::PointStatus::TooManySolutions) s += ";too_many_solutions";
+  return s;
+}
+
+/// The rows `wri sweep --solver iterative` writes for this case; `converged` counts solutions.
+std::vector<SweepRow> run_case(const Case& c, std::size_t& converged) {
+  const iterative::IterativeSolver solver(c.system, c.definition, c.options);
+  std::vector<SweepRow> rows;
+  converged = 0;
+  for (double level : c.excitation.levels) {
+    const iterative::LevelSweep sw = iterative::sweep(solver, to_iterative(c.excitation.kind, level), c.frequencies, c.sweep);
+    for (const iterative::PointResult& p : sw.points) {
+      if (p.count == 0) {
+        rows.push_back({"iterative", c.excitation.kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0,
+                        false,
+                        p.status == iterative::PointStatus::AboveAmplitudeRange ? "no_solution_below_z_max"
+                                                                               : std::string(iterative::to_string(p.status))});
+        continue;
+      }
+      for (const iterative::Solution& x : p) {
+        converged += x.converged();
+        rows.push_back({"iterative", c.excitation.kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(),
+                        x.phase_deg(), x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(),
+                        x.iterations, x.stable, solution_status(p, x)});
+      }
+    }
+  }
+  return rows;
+}
+
+struct BatchCli {
+  std::string cases;
+  std::string out;
+  std::string shard = "0/1";
+};
+
+int run(const BatchCli& o) {
+  std::size_t shard = 0, shards = 1;
+  {
+    const auto slash = o.shard.find('/');
+    try {
+      std::size_t used = 0;
+      if (slash == std::string::npos) throw std::invalid_argument("no slash");
+      const long i = std::stol(o.shard.substr(0, slash), &used);
+      if (used != slash) throw std::invalid_argument("trailing text");
+      const long n = std::stol(o.shard.substr(slash + 1), &used);
+      if (used != o.shard.size() - slash - 1) throw std::invalid_argument("trailing text");
+      if (!(n >= 1 && i >= 0 && i < n)) throw std::invalid_argument("range");
+      shard = static_cast<std::size_t>(i);
+      shards = static_cast<std::size_t>(n);
+    } catch (const std::exception&) {
+      throw CLI::ValidationError("--shard", fmt::format("'{}' is not I/N with 0 <= I < N (e.g. 0/4)", o.shard));
+    }
+  }
+  std::ifstream in(o.cases);
+  if (!in) throw InputError(fmt::format("{}: cannot open the cases file", o.cases));
+  const std::string base_dir = fs::path(o.cases).has_parent_path() ? fs::path(o.cases).parent_path().string() : ".";
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (!fs::is_directory(o.out)) throw InputError(fmt::format("--out {}: cannot create the folder", o.out));
+
+  // Pass 1: the lines of this shard (ids are checked for duplicates over the whole file, so every
+  // shard agrees on which case owns an id).
+  struct Line {
+    int number;
+    std::size_t index;
+    std::string text;
+  };
+  std::vector<Line> mine;
+  std::map<std::string, int> first_line_of_id;
+  std::vector<std::string> duplicate_errors;
+  std::string text;
+  std::size_t index = 0;
+  for (int number = 1; std::getline(in, text); ++number) {
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::size_t i = index++;
+    // Cheap id peek for duplicates; a line that does not parse is reported by its owner shard.
+    const json peek = json::parse(text, nullptr, false);
+    if (!peek.is_discarded() && peek.is_object() && peek.contains("id") && peek.at("id").is_string()) {
+      const std::string id = peek.at("id").get<std::string>();
+      auto [it, fresh] = first_line_of_id.emplace(id, number);
+      if (!fresh && i % shards == shard)
+        duplicate_errors.push_back(fmt::format("{}:{}: at id: '{}' is also the id of line {}; ids must be unique",
+                                               o.cases, number, id, it->second));
+      if (!fresh) continue;
+    }
+    if (i % shards == shard) mine.push_back({number, i, text});
+  }
+
+  std::size_t done = 0, skipped = 0, failed = duplicate_errors.size(), unconverged = 0;
+  for (const std::string& e : duplicate_errors) fmt::print(stderr, "wri batch: error: {}\n", e);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    const Line& line = mine[k];
+    const Origin origin{fmt::format("{}:{}", o.cases, line.number)};
+    const std::string counter = fmt::format("[{}/{}]", k + 1, mine.size());
+    try {
+      json j;
+      try {
+        j = json::parse(line.text);
+      } catch (const json::parse_error& e) {
+        // e.byte is 1-based within the line: the column.
+        throw InputError(fmt::format("{}:{}: not valid JSON: {}", origin.where, e.byte, e.what()));
+      }
+      if (j.is_object() && j.contains("id") && j.at("id").is_string()) {
+        const std::string id = j.at("id").get<std::string>();
+        if (safe_id(id) && fs::exists(fs::path(o.out) / (id + ".csv"))) {
+          ++skipped;
+          fmt::print(stderr, "wri batch: {} {}: skipped ({} exists)\n", counter, id,
+                     (fs::path(o.out) / (id + ".csv")).string());
+          continue;
+        }
+      }
+      const Case c = parse_case(origin, j, base_dir);
+      const auto t = std::chrono::steady_clock::now();
+      std::size_t converged = 0;
+      const std::vector<SweepRow> rows = run_case(c, converged);
+      const std::string path = (fs::path(o.out) / (c.id + ".csv")).string();
+      io::write_file_atomically(path, to_csv(rows));
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+      const std::size_t missing =
+          std::count_if(rows.begin(), rows.end(), [](const SweepRow& r) { return !r.converged; });
+      if (converged == 0) ++unconverged;
+      else ++done;
+      fmt::print(stderr, "wri batch: {} {}: {} ({} rows, {} with converged=false, {:.2f} s)\n", counter, c.id,
+                 converged == 0 ? "NOT CONVERGED at any point" : "done", rows.size(), missing, seconds);
+    } catch (const InputError& e) {
+      ++failed;
+      fmt::print(stderr, "wri batch: {} error: {}\n", counter, e.what());
+    } catch (const std::invalid_argument& e) {
+      ++failed;
+      fmt::print(stderr, "wri batch: {} error: {}: {}\n", counter, origin.where, e.what());
+    }
+  }
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fmt::print(stderr, "wri batch: shard {}/{}: {} cases: {} done, {} skipped (already done), {} failed, {} converged "
+                     "nowhere ({:.1f} s)\n",
+             shard, shards, mine.size() + duplicate_errors.size(), done, skipped, failed, unconverged, total);
+  if (failed > 0) return kBadInput;
+  if (unconverged > 0) return kNotConverged;
+  return kOk;
+}
+
+const Registration registration{Command{
+    "batch", "many sweeps from a JSON Lines file, one result CSV per case; restartable, shardable",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto o = std::make_shared<BatchCli>();
+      sub.add_option("cases", o->cases, "JSON Lines file: one case per line, {\"id\", \"system\", \"freq\", "
+                                        "\"base_amplitude\" | \"base_accel\" | \"force\", ...}")
+          ->required();
+      sub.add_option("--out", o->out, "folder for the results DIR/<id>.csv (created if missing)")->required();
+      sub.add_option("--shard", o->shard, "run only the cases with index % N == I (0-based, blank lines not "
+                                          "counted), e.g. --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT")
+          ->capture_default_str();
+      return [o] { return run(*o); };
+    }}};
+
+}  // namespace
+}  // namespace wri::app
