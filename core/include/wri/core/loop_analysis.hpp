@@ -1,0 +1,93 @@
+#pragma once
+/// \file loop_analysis.hpp
+/// Raw hysteresis time series of displacement-controlled sine tests (DESIGN.md "Data formats":
+/// `time_s,displacement_m,force_N[,test]`) -> per-test frequency, amplitude, preload, cycles,
+/// cyclic hardening/softening (§4.1, §6.3) and k_dyn, eta in both definitions over the stabilised
+/// cycles. Also the forward direction: the force of a model driven through a displacement history,
+/// and synthetic sine tests made from a model (for tests and for the calibration loop).
+///
+/// Definitions (DESIGN.md "The shared model interface", thesis eq. 2.2-2.3, 6.4), per cycle:
+///  - secant (core Definition::Secant): k = (F(u_max) - F(u_min)) / (u_max - u_min) with the
+///            forces at the displacement tips (= F_max - F_min for rate-independent Masing loops;
+///            each tip force from two straight-line fits of F on u either side of the tip, so force
+///            noise does not bias it), a = (u_max - u_min)/2, eta = E / (pi k a^2), E = loop area
+///            (closed contour integral of F du);
+///  - first harmonic: with phase phi = angle of the displacement's first harmonic, the force's
+///            first-harmonic cosine/sine coefficients against phi give k' = F_c / a, k'' = F_s / a,
+///            k = k', eta = k''/k'.
+/// k_tension / k_compression: (F(u_max) - F_mean) / (u_max - u_mean) and the same for u_min, the
+/// secant stiffness of each half of the loop about the loop centre.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "wri/core/isolator_model.hpp"
+
+namespace wri::loops {
+
+struct TimeSeries {                 ///< one displacement-controlled sine test
+  std::string file, test_id;        ///< test_id "" when the file has no `test` column
+  std::vector<double> time_s, displacement_m, force_N;
+  std::vector<std::size_t> line;    ///< source line of each sample (for messages); 0 if synthetic
+  int time_column = 0, displacement_column = 0, force_column = 0;  ///< 1-based CSV columns; 0 if none
+};
+
+/// Reads `time_s,displacement_m,force_N[,test]` (unit brackets understood, e.g. displacement[mm],
+/// force[kN]); groups rows by test id (in order of first appearance); throws wri::InputError with
+/// file:line:column.
+std::vector<TimeSeries> read_time_series(const std::string& path);
+
+struct CycleMetrics {
+  int index = 0;
+  std::size_t begin = 0, end = 0;  ///< sample range [begin, end)
+  double amplitude_m = 0, mean_displacement_m = 0, mean_force_N = 0;
+  double k_secant = 0, eta_secant = 0, k_first_harmonic = 0, eta_first_harmonic = 0;
+  double energy_J = 0;                      ///< loop area
+  double k_tension = 0, k_compression = 0;  ///< secant of each half (asymmetry)
+};
+
+enum class Trend { Stable, Hardening, Softening };
+const char* trend_name(Trend t) noexcept;  ///< "stable", "hardening", "softening"
+
+struct AnalysisOptions {
+  double stable_tolerance = 0.005;  ///< consecutive cycles agree in k_secant to this (relative)
+  int min_cycles = 3;               ///< complete cycles a test must hold
+};
+
+struct TestAnalysis {
+  std::string file, test_id;
+  std::size_t first_line = 0;
+  double frequency_hz = 0, amplitude_m = 0, preload_m = 0, mean_force_N = 0;
+  std::vector<CycleMetrics> cycles;
+  int first_stable_cycle = 0;  ///< index into cycles: from here on the loop is stable
+  double drift_per_cycle = 0;  ///< relative change of k_secant per cycle before stabilising
+  Trend trend = Trend::Stable;
+  // averages over the stabilised cycles:
+  double k_secant = 0, eta_secant = 0, k_first_harmonic = 0, eta_first_harmonic = 0;
+  double asymmetry = 0;  ///< (k_tension - k_compression) / (k_tension + k_compression)
+  /// Standard errors of the stable averages k_secant and eta_secant, from the noise estimated in
+  /// the residuals of the tip fits (0 for a clean bilinear loop). An average loss factor that is
+  /// negative by less than 3 of these (noise on an elastic loop) is reported as 0.
+  double k_secant_se = 0, eta_secant_se = 0;
+  std::vector<double> stable_time_s, stable_displacement_m, stable_force_N;
+};
+
+/// Throws wri::InputError (file:line) for a test with too few cycles, no oscillation, NaN etc.
+TestAnalysis analyse_test(const TimeSeries& series, const AnalysisOptions& options = {});
+
+/// Force of `model` (its HysteresisLaw) driven through the displacement history from a virgin state,
+/// plus viscous_Ns_per_m * velocity (central differences on time_s). Throws std::invalid_argument
+/// when the model has no hysteresis law or the vectors differ in length.
+std::vector<double> simulate_force(const IsolatorModel& model, const std::vector<double>& time_s,
+                                   const std::vector<double>& displacement_m, double viscous_Ns_per_m = 0);
+
+/// A synthetic sine test: u = preload + a sin(2 pi f t), `cycles` cycles at `samples_per_cycle`,
+/// force from simulate_force, plus Gaussian noise of relative size `noise` (of the force amplitude).
+/// The history starts from rest at u = 0: the first sample is at t = 0, u = preload (the preload is
+/// reached by a monotonic ramp before t = 0, not recorded).
+TimeSeries synthesise_sine_test(const IsolatorModel& model, double amplitude_m, double frequency_hz,
+                                double preload_m, int cycles, int samples_per_cycle,
+                                double viscous_Ns_per_m = 0, double noise = 0, unsigned seed = 1);
+
+}  // namespace wri::loops

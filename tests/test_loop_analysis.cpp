@@ -1,0 +1,295 @@
+// Raw hysteresis time series -> cycles, k_dyn and eta (core/loop_analysis.hpp) and `wri characterise`.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <fmt/core.h>
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+#include "wri/core/input_error.hpp"
+#include "wri/core/io.hpp"
+#include "wri/core/loop_analysis.hpp"
+#include "wri/core/masing.hpp"
+#include "wri/core/steady_loop.hpp"
+
+namespace fs = std::filesystem;
+using namespace wri;
+using namespace wri::loops;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+/// Bilinear loops are straight between corners: the tip fits are exact, and the trapezoid loop
+/// integrals err only at the slip corners, O((2 pi / N)^2) with N samples per cycle.
+constexpr int kFineSamples = 8192;
+constexpr double kAnalyticTol = 1e-6;
+/// thesis-bilinear (DESIGN.md): k_inf = 20 kN/m, k_1 = 220 kN/m, Y = 3 N; d = Y/k_1 = 13.6 um.
+const MasingModel kBilinear(20000.0, {{220000.0, 3.0}});
+const double kYield = 3.0 / 220000.0;
+
+double rel(double a, double b) { return std::abs(a / b - 1.0); }
+
+std::string temp_file(const std::string& name, const std::string& content) {
+  const fs::path p = fs::temp_directory_path() / fmt::format("wri_loops_{}_{}", ::getpid(), name);
+  std::ofstream(p) << content;
+  return p.string();
+}
+
+std::string to_csv(const TimeSeries& s, const std::string& test = "", double u_scale = 1.0, double f_scale = 1.0,
+                   double t_scale = 1.0) {
+  std::string out;
+  for (std::size_t j = 0; j < s.time_s.size(); ++j) {
+    out += fmt::format("{:.17g},{:.17g},{:.17g}", s.time_s[j] / t_scale, s.displacement_m[j] / u_scale,
+                       s.force_N[j] / f_scale);
+    out += test.empty() ? "\n" : "," + test + "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(LoopAnalysis, BilinearMatchesAnalyticBothDefinitions) {
+  for (double a_over_d : {0.5, 1.5, 3.0, 20.0}) {
+    const double a = a_over_d * kYield;
+    const TimeSeries s = synthesise_sine_test(kBilinear, a, 10.0, 0.0, 5, kFineSamples);
+    const TestAnalysis r = analyse_test(s);
+    const ComplexStiffness sec = kBilinear.complex_stiffness(a, Definition::Secant).k;
+    const ComplexStiffness fh = kBilinear.complex_stiffness(a, Definition::FirstHarmonic).k;
+    SCOPED_TRACE(fmt::format("a/d = {}", a_over_d));
+    EXPECT_NEAR(r.frequency_hz, 10.0, 10.0 * kAnalyticTol);
+    EXPECT_NEAR(r.amplitude_m, a, a * kAnalyticTol);
+    EXPECT_NEAR(r.preload_m, 0.0, a * kAnalyticTol);
+    EXPECT_LT(rel(r.k_secant, sec.storage), kAnalyticTol);
+    EXPECT_NEAR(r.eta_secant, sec.loss_factor(), kAnalyticTol);
+    EXPECT_LT(rel(r.k_first_harmonic, fh.storage), kAnalyticTol);
+    EXPECT_NEAR(r.eta_first_harmonic, fh.loss_factor(), kAnalyticTol);
+    EXPECT_NEAR(r.asymmetry, 0.0, kAnalyticTol);
+    EXPECT_EQ(r.trend, Trend::Stable);
+    EXPECT_EQ(r.first_stable_cycle, 0);  // Masing loops close after the first reversal
+    ASSERT_GE(r.cycles.size(), 3u);
+    // Energy per cycle: 4 Y (a - d) past yield (DESIGN.md "Formulas").
+    EXPECT_NEAR(r.cycles.back().energy_J, jenkins_energy_per_cycle({220000.0, 3.0}, a), 3.0 * a * kAnalyticTol);
+  }
+}
+
+TEST(LoopAnalysis, PreloadedModifiedMasingMatchesCoreLoop) {
+  // Polynomial spring (asymmetric: g2) about a compressive operating point; k and eta against the
+  // closed forms, the mean force and the asymmetry against the steady loop of core (independent).
+  const MasingModel m(std::array<double, 3>{20000.0, -4.0e6, 2.0e9}, {{220000.0, 3.0}, {60000.0, 2.0}});
+  const double a = 60e-6, u_s = -0.2e-3;
+  const TestAnalysis r = analyse_test(synthesise_sine_test(m, a, 7.0, u_s, 4, kFineSamples));
+  const ComplexStiffness sec = m.complex_stiffness(a, Definition::Secant, u_s).k;
+  const ComplexStiffness fh = m.complex_stiffness(a, Definition::FirstHarmonic, u_s).k;
+  EXPECT_NEAR(r.preload_m, u_s, a * kAnalyticTol);
+  EXPECT_LT(rel(r.k_secant, sec.storage), kAnalyticTol);
+  EXPECT_NEAR(r.eta_secant, sec.loss_factor(), kAnalyticTol);
+  EXPECT_LT(rel(r.k_first_harmonic, fh.storage), kAnalyticTol);
+  EXPECT_NEAR(r.eta_first_harmonic, fh.loss_factor(), kAnalyticTol);
+  const SteadyLoop loop = steady_loop(m, a, u_s, kFineSamples);
+  double mean = 0.0;
+  for (double f : loop.force) mean += f / loop.force.size();
+  EXPECT_NEAR(r.mean_force_N, mean, std::abs(mean) * kAnalyticTol);
+  // Tension half stiffer or softer as the quadratic term says: k_t - k_c = (F(u_s+a) + F(u_s-a) - 2 F_mean) / a.
+  const double ft = loop.force[0], fc = loop.force[kFineSamples / 2];
+  const double kt = (ft - mean) / a, kc = (mean - fc) / a;
+  EXPECT_NEAR(r.asymmetry, (kt - kc) / (kt + kc), 1e-5);
+  EXPECT_LT(r.asymmetry, 0.0);  // g2 < 0: the tension side is softer here
+}
+
+TEST(LoopAnalysis, ViscousTermGivesRateLoss) {
+  // Linear spring k plus dashpot c: k' = k and eta = c omega / k in both definitions; central
+  // differences err by (omega h)^2 / 6.
+  const MasingModel spring(std::array<double, 3>{5.0e4, 0.0, 0.0}, {});
+  const double c = 40.0, f = 12.0, k = 5.0e4;
+  const int spc = 2000;
+  const double tol = 2.0 * std::pow(2.0 * kPi / spc, 2) / 6.0;
+  const TestAnalysis r = analyse_test(synthesise_sine_test(spring, 1e-4, f, 0.0, 4, spc, c));
+  const double eta = c * 2.0 * kPi * f / k;
+  EXPECT_NEAR(r.k_first_harmonic / k, 1.0, tol);
+  EXPECT_NEAR(r.eta_first_harmonic, eta, eta * tol);
+  EXPECT_NEAR(r.k_secant / k, 1.0, 1e-9);  // tip forces: the dashpot term cancels in the two-sided fit
+  EXPECT_NEAR(r.eta_secant, eta, eta * tol);
+}
+
+TEST(LoopAnalysis, NoiseAveragesOutWithoutFalseDrift) {
+  // 2 % force noise at 400 samples per cycle: the per-test values scatter by a fraction of a
+  // percent (tip fits over 2 x 16 samples per tip, energy over the whole loop). Over 10 seeds the
+  // error stays below kNoiseTol, and the noise is never mistaken for cyclic drift.
+  constexpr double kNoiseTol = 0.01;
+  const double a = 3.0 * kYield;
+  const ComplexStiffness sec = kBilinear.complex_stiffness(a, Definition::Secant).k;
+  const ComplexStiffness fh = kBilinear.complex_stiffness(a, Definition::FirstHarmonic).k;
+  double worst = 0.0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    const TestAnalysis r = analyse_test(synthesise_sine_test(kBilinear, a, 10.0, 0.0, 10, 400, 0.0, 0.02, seed));
+    SCOPED_TRACE(fmt::format("seed {}", seed));
+    worst = std::max({worst, rel(r.k_secant, sec.storage), rel(r.eta_secant, sec.loss_factor()),
+                      rel(r.k_first_harmonic, fh.storage), rel(r.eta_first_harmonic, fh.loss_factor())});
+    EXPECT_EQ(r.trend, Trend::Stable);
+    EXPECT_LE(r.first_stable_cycle, 2);
+  }
+  EXPECT_LT(worst, kNoiseTol);
+  // An elastic loop (a < d) under the same noise: no loss, never a negative loss factor.
+  const TestAnalysis elastic =
+      analyse_test(synthesise_sine_test(kBilinear, 0.5 * kYield, 10.0, 0.0, 10, 400, 0.0, 0.02, 5));
+  EXPECT_GE(elastic.eta_secant, 0.0);
+  EXPECT_LT(elastic.eta_secant, kNoiseTol);
+  EXPECT_GE(elastic.eta_first_harmonic, 0.0);
+  EXPECT_LT(elastic.eta_first_harmonic, kNoiseTol);
+}
+
+namespace {
+/// Force multiplied by 1 + rate * (cycles since the first analysed cycle), frozen after `cycles`:
+/// the analysed cycle i spans [(i+1) T, (i+2) T] (the record starts at the mean, rising).
+TimeSeries drifting(double rate, int drift_cycles, double noise = 0.0) {
+  TimeSeries s = synthesise_sine_test(kBilinear, 3.0 * kYield, 5.0, 0.0, 12, 1000, 0.0, noise, 7);
+  for (std::size_t j = 0; j < s.time_s.size(); ++j) {
+    const double c = std::clamp(s.time_s[j] * 5.0 - 1.0, 0.0, static_cast<double>(drift_cycles));
+    s.force_N[j] *= 1.0 + rate * c;
+  }
+  return s;
+}
+}  // namespace
+
+TEST(LoopAnalysis, DetectsCyclicHardeningAndSoftening) {
+  const double k = kBilinear.complex_stiffness(3.0 * kYield, Definition::Secant).k.storage;
+  for (double rate : {0.03, -0.03}) {
+    for (double noise : {0.0, 0.01}) {
+      SCOPED_TRACE(fmt::format("rate {} noise {}", rate, noise));
+      const int drift_cycles = 4;
+      const TestAnalysis r = analyse_test(drifting(rate, drift_cycles, noise));
+      EXPECT_EQ(r.trend, rate > 0.0 ? Trend::Hardening : Trend::Softening);
+      EXPECT_EQ(r.first_stable_cycle, drift_cycles);
+      // Regression slope over cycles 0..4 of (1 + rate (i + 1/2)) for i < 4 and 1 + 4 rate: 0.9 rate
+      // relative to the stable value.
+      const double expected = 0.9 * rate / (1.0 + drift_cycles * rate);
+      EXPECT_NEAR(r.drift_per_cycle, expected, 0.1 * std::abs(rate));
+      EXPECT_NEAR(r.k_secant, k * (1.0 + drift_cycles * rate), k * (noise > 0.0 ? 0.01 : kAnalyticTol));
+      EXPECT_EQ(r.stable_time_s.front(), r.cycles[drift_cycles].begin / (5.0 * 1000));
+    }
+  }
+}
+
+TEST(LoopAnalysis, ReadsUnitBracketsAndGroupsTests) {
+  const TimeSeries a = synthesise_sine_test(kBilinear, 2.0 * kYield, 10.0, 0.0, 4, 400);
+  const TimeSeries b = synthesise_sine_test(kBilinear, 5.0 * kYield, 10.0, 0.0, 4, 400);
+  const std::string path =
+      temp_file("units.csv", "time[ms],displacement[mm],force[kN],test\n" + to_csv(a, "small", 1e-3, 1e3, 1e-3) +
+                                 to_csv(b, "large", 1e-3, 1e3, 1e-3));
+  const auto tests = read_time_series(path);
+  ASSERT_EQ(tests.size(), 2u);
+  EXPECT_EQ(tests[0].test_id, "small");
+  EXPECT_EQ(tests[1].test_id, "large");
+  EXPECT_EQ(tests[1].line.front(), a.time_s.size() + 2);  // after the header and the first test
+  for (int i = 0; i < 2; ++i) {
+    const TestAnalysis from_file = analyse_test(tests[i]);
+    const TestAnalysis direct = analyse_test(i == 0 ? a : b);
+    EXPECT_LT(rel(from_file.k_secant, direct.k_secant), 1e-12);
+    EXPECT_LT(rel(from_file.eta_first_harmonic, direct.eta_first_harmonic), 1e-10);
+    EXPECT_LT(rel(from_file.amplitude_m, direct.amplitude_m), 1e-12);
+  }
+  fs::remove(path);
+}
+
+namespace {
+std::string error_of(const std::string& name, const std::string& csv) {
+  const std::string path = temp_file(name, csv);
+  std::string what;
+  try {
+    for (const auto& t : read_time_series(path)) analyse_test(t);
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  fs::remove(path);
+  return what;
+}
+}  // namespace
+
+TEST(LoopAnalysis, BadDataNamesFileAndLine) {
+  const TimeSeries s = synthesise_sine_test(kBilinear, 2.0 * kYield, 10.0, 0.0, 4, 40);
+  std::string good = to_csv(s);
+  // Non-numeric force on data line 5 (file line 6), column 3.
+  std::string bad = good;
+  std::size_t pos = 0;
+  for (int i = 0; i < 4; ++i) pos = bad.find('\n', pos) + 1;
+  const std::size_t end = bad.find('\n', pos);
+  const std::size_t comma = bad.rfind(',', end);
+  bad.replace(comma + 1, end - comma - 1, "1.2.3");
+  std::string e = error_of("nonnum.csv", "time_s,displacement_m,force_N\n" + bad);
+  EXPECT_NE(e.find("nonnum.csv:6:3:"), std::string::npos) << e;
+  // Too few cycles: two cycles of data; the message names the test's first line.
+  const TimeSeries two = synthesise_sine_test(kBilinear, 2.0 * kYield, 10.0, 0.0, 2, 40);
+  e = error_of("short.csv", "time_s,displacement_m,force_N,test\n" + to_csv(s, "ok") + to_csv(two, "T2"));
+  EXPECT_NE(e.find(fmt::format("short.csv:{}:2: test 'T2'", s.time_s.size() + 2)), std::string::npos) << e;
+  EXPECT_NE(e.find("complete displacement cycle"), std::string::npos) << e;
+  // Constant displacement.
+  std::string flat = "time_s,displacement_m,force_N\n";
+  for (int j = 0; j < 50; ++j) flat += fmt::format("{},0.001,{}\n", 0.01 * j, 3.0 + 0.1 * std::sin(j));
+  e = error_of("flat.csv", flat);
+  EXPECT_NE(e.find("flat.csv:2:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("does not oscillate"), std::string::npos) << e;
+  // Time running backwards.
+  e = error_of("back.csv", "time_s,displacement_m,force_N\n0,0,0\n0.1,1e-5,1\n0.05,2e-5,2\n");
+  EXPECT_NE(e.find("back.csv:4:1:"), std::string::npos) << e;
+  // Missing column.
+  e = error_of("cols.csv", "time_s,force_N\n0,0\n");
+  EXPECT_NE(e.find("cols.csv:1:"), std::string::npos) << e;
+}
+
+TEST(LoopAnalysis, SimulateForceRefusesModelsWithoutLaw) {
+  std::vector<double> t{0.0, 1.0}, u{0.0, 1e-5};
+  EXPECT_EQ(simulate_force(kBilinear, t, u)[1], kBilinear.backbone_force(1e-5));
+  EXPECT_THROW(simulate_force(kBilinear, t, {0.0}), std::invalid_argument);
+}
+
+// ------------------------------------------------------------------------------------ CLI
+TEST(CharacteriseCli, TableFeedsIdentifyAndBadInputFails) {
+  std::string csv = "time_s,displacement[mm],force_N,test\n";
+  const std::vector<double> amps{0.5, 1.5, 8.0};  // a Masing backbone (slopes fall)
+  for (std::size_t i = 0; i < amps.size(); ++i) {
+    const TimeSeries s = synthesise_sine_test(kBilinear, amps[i] * kYield, 10.0, 0.0, 5, 1024);
+    csv += to_csv(s, fmt::format("A{}", i), 1e-3);
+  }
+  const std::string raw = temp_file("raw.csv", csv);
+  const std::string out = (fs::temp_directory_path() / fmt::format("wri_loops_{}_table.csv", ::getpid())).string();
+  fs::remove(out);
+  const auto run = wri::test::run_wri(fmt::format("characterise {} --out {}", raw, out));
+  ASSERT_EQ(run.code, 0) << run.err;
+  const io::CharacterisationData table = io::read_characterisation(out);
+  ASSERT_EQ(table.points.size(), amps.size());
+  EXPECT_EQ(table.definition, Definition::Secant);
+  for (std::size_t i = 0; i < amps.size(); ++i) {
+    const ComplexStiffness k = kBilinear.complex_stiffness(amps[i] * kYield, Definition::Secant).k;
+    EXPECT_LT(rel(table.points[i].amplitude_m, amps[i] * kYield), 1e-6);
+    EXPECT_LT(rel(table.points[i].k_dyn_N_per_m, k.storage), 1e-5);
+    EXPECT_NEAR(table.points[i].loss_factor, k.loss_factor(), 1e-5);
+  }
+  const std::string text = [&] {
+    std::ifstream f(out);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+  }();
+  EXPECT_NE(text.find("first_stable_cycle"), std::string::npos);
+  EXPECT_NE(text.find("stable"), std::string::npos);
+  // The written table is what `wri identify` reads.
+  const std::string model = out + ".json";
+  const auto id = wri::test::run_wri(fmt::format("identify --kdyn {} --elements 2 --out {}", out, model));
+  EXPECT_EQ(id.code, 0) << id.err;
+  // first-harmonic definition to stdout.
+  const auto fh = wri::test::run_wri(fmt::format("characterise {} --definition first_harmonic", raw));
+  ASSERT_EQ(fh.code, 0) << fh.err;
+  EXPECT_NE(fh.out.find("first_harmonic"), std::string::npos);
+  // Bad data: exit 3, file:line:column, no output written.
+  const std::string bad = temp_file("bad.csv", "time_s,displacement_m,force_N\n0,0,0\n0.1,x,1\n");
+  const std::string out2 = out + ".2";
+  const auto b = wri::test::run_wri(fmt::format("characterise {} --out {}", bad, out2));
+  EXPECT_EQ(b.code, 3);
+  EXPECT_NE(b.err.find("bad.csv:3:2:"), std::string::npos) << b.err;
+  EXPECT_FALSE(fs::exists(out2));
+  const auto usage = wri::test::run_wri(fmt::format("characterise {} --definition tangent", raw));
+  EXPECT_EQ(usage.code, 2);
+  for (const auto& p : {raw, out, model, bad}) fs::remove(p);
+}
