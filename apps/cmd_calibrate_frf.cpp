@@ -1,0 +1,302 @@
+// run_calibrate_frf (calibrate_frf.hpp), behind `wri calibrate --data F.csv --system S.json --out DIR`:
+// an isolator model from system frequency responses at several levels (issue 8, docs/frf_fit.md).
+// (A cmd_ file without a Registration of its own: the command is `calibrate`.)
+#include "calibrate_frf.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/core.h>
+
+#include "command.hpp"
+#include "plot.hpp"
+#include "wri/core/input_error.hpp"
+#include "wri/core/io.hpp"
+#include "wri/hbm/solver.hpp"
+#include "wri/iterative/frf_fit.hpp"
+
+namespace wri::app {
+namespace {
+namespace fs = std::filesystem;
+using namespace wri::iterative::frf;
+constexpr double kPi = 3.14159265358979323846;
+
+/// A plot series by field name (plot.hpp's Series may gain fields).
+Series make_series(std::string title, std::vector<double> x, std::vector<double> y, bool dashed, bool points, int axis,
+                   int color) {
+  Series s;
+  s.title = std::move(title);
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.dashed = dashed;
+  s.points = points;
+  s.axis = axis;
+  s.color = color;
+  return s;
+}
+
+/// The fitted model checked with harmonic balance (H = 5): RMS relative difference between HBM's
+/// first harmonic and the iterative solver over the band points of every level.
+struct HbmCheck {
+  int harmonics = 5;
+  std::vector<double> level_rms;
+  double rms = 0.0;
+  std::size_t unconverged = 0;
+  std::string note;
+};
+
+HbmCheck hbm_check(const FrfData& data, const System& s, const std::vector<LevelError>& iterative_levels) {
+  HbmCheck c;
+  try {
+    hbm::Options o;
+    o.harmonics = c.harmonics;
+    o.odd_only = s.preload_m == 0.0 && s.isolator->hysteresis_law() && s.isolator->hysteresis_law()->is_odd_symmetric();
+    hbm::HarmonicBalance hb(s, o);
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t l = 0; l < data.levels.size(); ++l) {
+      const LevelError& it = iterative_levels[l];
+      const iterative::Excitation e = excitation_of(data.kind, it.level);
+      std::vector<double> q;
+      double ls = 0.0;
+      std::size_t ln = 0;
+      for (std::size_t i = 0; i < it.frequency_hz.size(); ++i) {
+        const double f = it.frequency_hz[i];
+        hbm::Point p = hb.solve(e, f, q);
+        if (!p.converged()) p = hb.solve(e, f);
+        if (!p.converged() || !std::isfinite(it.predicted[i])) {
+          ++c.unconverged;
+          continue;
+        }
+        q = p.coefficients;
+        const double w = 2.0 * kPi * f;
+        const double v = data.kind == FrfKind::Transmissibility ? p.transmissibility() : w * w * p.transmissibility();
+        const double r = (it.predicted[i] - v) / v;
+        ls += r * r;
+        ++ln;
+      }
+      c.level_rms.push_back(ln ? std::sqrt(ls / ln) : std::nan(""));
+      sum += ls;
+      n += ln;
+    }
+    c.rms = n ? std::sqrt(sum / n) : std::nan("");
+  } catch (const std::exception& ex) {
+    c.note = std::string("harmonic balance not run: ") + ex.what();
+    c.rms = std::nan("");
+  }
+  return c;
+}
+
+std::string level_name(FrfKind kind, double level) {
+  return kind == FrfKind::Transmissibility ? fmt::format("Y = {:.4g} mm", level * 1e3) : fmt::format("F = {:.4g} N", level);
+}
+
+/// Measured points and the baseline and final curves over each level's whole measured band.
+std::vector<Plot> curve_plots(const FrfData& data, const System& base, const System& final_system,
+                              const CalibrationResult& r) {
+  std::vector<Plot> plots;
+  for (std::size_t l = 0; l < data.levels.size(); ++l) {
+    const FrfLevel& lv = data.levels[l];
+    const bool held = std::find(r.held_out.begin(), r.held_out.end(), l) != r.held_out.end();
+    Plot p;
+    p.title = fmt::format("{}{}", level_name(data.kind, lv.level), held ? " (held out of the fit)" : " (fitted)");
+    p.xlabel = "frequency [Hz]";
+    p.ylabel = data.kind == FrfKind::Transmissibility ? "|T| = |X/Y|" : "|A/F| [m/s^2/N]";
+    p.logy = true;
+    p.height = 360;
+    Series m = make_series("measured", lv.frequency_hz, lv.value, false, true, 1, 0);
+    const auto b = predict_level(base, data.kind, lv), f = predict_level(final_system, data.kind, lv);
+    Series sb = make_series("baseline (Masing)", {}, {}, true, false, 1, 1);
+    Series sf = make_series("final model", {}, {}, false, false, 1, 2);
+    for (std::size_t i = 0; i < lv.frequency_hz.size(); ++i) {
+      if (std::isfinite(b[i])) sb.x.push_back(lv.frequency_hz[i]), sb.y.push_back(b[i]);
+      if (std::isfinite(f[i])) sf.x.push_back(lv.frequency_hz[i]), sf.y.push_back(f[i]);
+    }
+    p.series = {m, sb, sf};
+    plots.push_back(std::move(p));
+  }
+  return plots;
+}
+
+/// Relative error against frequency over the resonance bands, before and after.
+Plot residual_plot(const FrfData& data, const CalibrationResult& r) {
+  Plot p;
+  p.title = "relative error over the resonance bands (before: dashed, after: solid)";
+  p.xlabel = "frequency [Hz]";
+  p.ylabel = "(model - measured) / measured";
+  for (std::size_t l = 0; l < data.levels.size(); ++l) {
+    const bool held = std::find(r.held_out.begin(), r.held_out.end(), l) != r.held_out.end();
+    const std::string name = level_name(data.kind, data.levels[l].level) + (held ? " held out" : "");
+    Series before = make_series(name + " before", {}, {}, true, false, 1, static_cast<int>(l));
+    Series after = make_series(name + " after", {}, {}, false, false, 1, static_cast<int>(l));
+    const LevelError& b = r.baseline_levels[l];
+    const LevelError& a = r.final_levels[l];
+    for (std::size_t i = 0; i < b.frequency_hz.size(); ++i)
+      if (std::isfinite(b.relative_error[i])) before.x.push_back(b.frequency_hz[i]), before.y.push_back(b.relative_error[i]);
+    for (std::size_t i = 0; i < a.frequency_hz.size(); ++i)
+      if (std::isfinite(a.relative_error[i])) after.x.push_back(a.frequency_hz[i]), after.y.push_back(a.relative_error[i]);
+    p.series.push_back(std::move(before));
+    p.series.push_back(std::move(after));
+  }
+  return p;
+}
+
+/// eq. 6.5 points against the fitted model's k'(Z) and eta(Z) (first harmonic, one isolator).
+Plot kdyn_plot(const CalibrationResult& r) {
+  Plot p;
+  p.title = "eq. 6.5: k'(Z) of one isolator from each level's resonance, and the fitted model";
+  p.xlabel = "relative amplitude Z [m]";
+  p.ylabel = "k'(Z) [N/m]";
+  p.y2label = "loss factor";
+  p.logx = true;
+  Series pk = make_series("k' from f_res (eq. 6.5)", {}, {}, false, true, 1, 0);
+  Series pe = make_series("loss factor from the peak", {}, {}, false, true, 2, 1);
+  double z_lo = 1e300, z_hi = 0.0;
+  for (const auto& e : r.estimates) {
+    pk.x.push_back(e.z_m), pk.y.push_back(e.k_storage_N_per_m);
+    pe.x.push_back(e.z_m), pe.y.push_back(e.loss_factor);
+    z_lo = std::min(z_lo, e.z_m), z_hi = std::max(z_hi, e.z_m);
+  }
+  const MasingModel m = r.final_model.masing();
+  Series mk = make_series("model k'(Z)", {}, {}, false, false, 1, 0);
+  Series me = make_series("model loss factor", {}, {}, true, false, 2, 1);
+  for (int i = 0; i <= 80; ++i) {
+    const double z = z_lo / 10.0 * std::pow(100.0 * z_hi / z_lo, i / 80.0);
+    const AmplitudePoint a = m.complex_stiffness(z, Definition::FirstHarmonic);
+    mk.x.push_back(z), mk.y.push_back(a.k.storage);
+    me.x.push_back(z), me.y.push_back(a.k.storage > 0 ? a.k.loss / a.k.storage : 0.0);
+  }
+  p.series = {pk, pe, mk, me};
+  return p;
+}
+
+std::string percent(double x) { return std::isfinite(x) ? fmt::format("{:.3g} %", 100.0 * x) : "n/a"; }
+
+}  // namespace
+
+int run_calibrate_frf(const std::vector<std::string>& data_files, const std::string& system_file,
+                      const std::string& out_dir) {
+  if (out_dir.empty()) throw InputError("--out: give a folder for the results");
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !fs::is_directory(out_dir, ec))
+    throw InputError(fmt::format("--out {}: exists and is not a folder", out_dir));
+  const fs::path out = fs::path(out_dir);
+  const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) throw InputError(fmt::format("--out {}: folder {} does not exist", out_dir, parent.string()));
+  if (::access(parent.c_str(), W_OK) != 0)
+    throw InputError(fmt::format("--out {}: folder {} is not writable", out_dir, parent.string()));
+
+  const System declared = io::read_system(system_file);
+  if (!(declared.mass_kg > 0.0))
+    throw InputError(fmt::format("{}: a system file is needed (mass_kg, isolators, isolator), not a bare isolator",
+                                 system_file));
+  const FrfData data = read_frf(data_files);
+
+  const CalibrationResult r = calibrate(data, declared, {}, [](const std::string& s) {
+    fmt::print(stderr, "wri calibrate: {}\n", s);
+  });
+  const System base_system = r.baseline.model.system(declared);
+  const System final_system = r.final_model.system(declared);
+  const std::vector<LevelError> final_all = level_errors(data, final_system, r.band_fraction, r.held_out);
+  const HbmCheck check = hbm_check(data, final_system, final_all);
+
+  nlohmann::json summary = r.summary_json();
+  summary["final_model_in_sample_error"] = rms_error(final_all);
+  summary["hbm_check"] = {{"harmonics", check.harmonics},
+                          {"rms_relative_difference", std::isfinite(check.rms) ? nlohmann::json(check.rms) : nlohmann::json(nullptr)},
+                          {"unconverged_points", check.unconverged}};
+  if (!check.note.empty()) summary["hbm_check"]["note"] = check.note;
+
+  // Staging folder beside the destination, renamed into place when every file is written.
+  const fs::path stage = parent / (out.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  fs::remove_all(stage, ec);
+  fs::create_directory(stage, ec);
+  if (ec) throw InputError(fmt::format("--out {}: cannot create {}: {}", out_dir, stage.string(), ec.message()));
+  try {
+    io::write_file_atomically((stage / "model.json").string(), model_json(r.final_model, declared).dump(2) + "\n");
+    io::write_file_atomically((stage / "baseline.json").string(), model_json(r.baseline.model, declared).dump(2) + "\n");
+    io::write_file_atomically((stage / "summary.json").string(), summary.dump(2) + "\n");
+    std::string plots_note;
+    try {
+      write_svg((stage / "curves.svg").string(), curve_plots(data, base_system, final_system, r));
+      write_svg((stage / "residual.svg").string(), {residual_plot(data, r)});
+      write_svg((stage / "identification.svg").string(), {kdyn_plot(r)});
+    } catch (const InputError& e) {
+      plots_note = std::string("\nPlots were not drawn: ") + e.what() + "\n";
+    }
+    std::string md = "# FRF calibration\n\n";
+    md += fmt::format("Data: {} ({} levels of {}); system: {} (m = {:g} kg, {} isolators).\n\n",
+                      fmt::format("{}", data.files.front()) + (data.files.size() > 1 ? " and others" : ""),
+                      data.levels.size(), to_string(data.kind), system_file, declared.mass_kg, declared.isolators);
+    md += fmt::format("Errors: RMS relative error of the {} over the resonance band (measured value >= {} x peak) "
+                      "of the levels held out of the fit.\n\n",
+                      to_string(data.kind), r.band_fraction);
+    md += "| level | fitted / held out | f_res [Hz] (eq. 6.5) | peak | k' of one isolator [N/m] | loss factor | Z [m] | "
+          "baseline error | final error |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t l = 0; l < data.levels.size(); ++l) {
+      const auto& e = r.estimates[l];
+      md += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.3g} | {:.3g} | {} | {} |\n", level_name(data.kind, e.level),
+                        r.baseline_levels[l].held_out ? "held out" : "fitted", e.frequency_hz, e.peak, e.k_storage_N_per_m,
+                        e.loss_factor, e.z_m, percent(r.baseline_levels[l].rms), percent(r.final_levels[l].rms));
+    }
+    md += fmt::format("\nSeed: {}.\n\nBaseline (Masing, {} elements, NLopt through the iterative solver: {}, {} "
+                      "evaluations): held-out error **{}**.\n\n",
+                      r.seed_note, r.seed.element_k.size(), r.baseline.status, r.baseline.evaluations,
+                      percent(r.baseline_error));
+    md += fmt::format("Noise estimate: {}.\n\n## Effects\n\n", percent(r.noise));
+    if (r.effects.empty()) md += "None added.\n\n";
+    for (const auto& e : r.effects) {
+      md += fmt::format("- **{}**: held-out error after {}. {}. Parameters:", e.name, percent(e.error_after), e.evidence);
+      for (const auto& [k, v] : e.parameters) md += fmt::format(" {} = {:.5g}", k, v);
+      md += "\n";
+    }
+    md += "\nRejected:\n\n";
+    for (const auto& x : r.rejected) md += fmt::format("- {}: {}\n", x.name, x.reason);
+    md += fmt::format("\nFinal held-out error **{}** (baseline {}). The delivered model (model.json) is refitted on "
+                      "every level; its in-sample error is {}.\n\n",
+                      percent(r.final_error), percent(r.baseline_error), percent(rms_error(final_all)));
+    md += fmt::format("Check with harmonic balance (H = {}): RMS relative difference from the iterative solver over the "
+                      "bands {}{}{}.\n\n",
+                      check.harmonics, percent(check.rms),
+                      check.unconverged ? fmt::format(" ({} points did not converge)", check.unconverged) : "",
+                      check.note.empty() ? "" : " — " + check.note);
+    md += "## Plots\n\n![measured and model curves per level](curves.svg)\n\n"
+          "![relative error before and after](residual.svg)\n\n"
+          "![eq. 6.5 identification](identification.svg)\n";
+    md += plots_note;
+    io::write_file_atomically((stage / "report.md").string(), md);
+  } catch (...) {
+    fs::remove_all(stage, ec);
+    throw;
+  }
+  // Into place: an old result folder is moved aside first and removed once the new one is there.
+  const fs::path old = parent / (out.filename().string() + ".old-" + std::to_string(::getpid()));
+  const bool had_old = fs::exists(out, ec);
+  if (had_old) fs::rename(out, old, ec);
+  if (ec) {
+    fs::remove_all(stage, ec);
+    throw InputError(fmt::format("--out {}: cannot replace the existing folder", out_dir));
+  }
+  fs::rename(stage, out, ec);
+  if (ec) {
+    if (had_old) fs::rename(old, out, ec);
+    fs::remove_all(stage, ec);
+    throw InputError(fmt::format("--out {}: cannot move the results into place", out_dir));
+  }
+  if (had_old) fs::remove_all(old, ec);
+
+  fmt::print("baseline held-out error {}, final {}; effects:", percent(r.baseline_error), percent(r.final_error));
+  if (r.effects.empty()) fmt::print(" none");
+  for (const auto& e : r.effects) fmt::print(" {}", e.name);
+  fmt::print("\nHBM (H = {}) against the iterative solver: {}\nwrote {}/model.json, baseline.json, summary.json, "
+             "report.md\n",
+             check.harmonics, percent(check.rms), out_dir);
+  return kOk;
+}
+
+}  // namespace wri::app

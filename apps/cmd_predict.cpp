@@ -1,0 +1,251 @@
+// wri predict: `wri sweep` (iterative solver, robust) with a fitted model (issue 8,
+// docs/frf_fit.md): the isolator, added mass and dashpot of MODEL.json (what `wri calibrate
+// --system` writes) on the mass and isolator count of --system, optionally overlaid with measured
+// curves (--measured) in the CSV and the plot.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "plot.hpp"
+#include "sweep_common.hpp"
+#include "wri/core/input_error.hpp"
+#include "wri/core/io.hpp"
+#include "wri/iterative/frf_fit.hpp"
+#include "wri/iterative/iterative.hpp"
+
+namespace wri::app {
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
+                   const std::vector<std::string>& inputs);
+namespace {
+using namespace wri::app::sweep;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = 3.14159265358979323846;
+
+struct PredictCli {
+  std::string model_path, system_path;
+  std::string base_amplitude, base_accel, force, freq;
+  std::vector<std::string> measured;
+  std::string out = "-", plot;
+  bool summary = false;
+};
+
+/// The system a fitted model predicts: MODEL's isolator; mass, count and preload of --system; the
+/// added mass of MODEL (added_mass_kg); the dashpot of MODEL per isolator times the count of
+/// --system when MODEL is a system file, else --system's own.
+System combine(const std::string& model_path, const System& declared) {
+  const System model = io::read_system(model_path);  // validated: any model or system file
+  System s = declared;
+  s.isolator = model.isolator;
+  std::ifstream in(model_path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(ss.str(), nullptr, false);
+  if (j.is_object() && !j.contains("model")) {
+    if (j.contains("added_mass_kg") && j["added_mass_kg"].is_number()) s.mass_kg += j["added_mass_kg"].get<double>();
+    s.viscous_Ns_per_m = model.viscous_Ns_per_m * declared.isolators / std::max(1, model.isolators);
+  }
+  return s;
+}
+
+iterative::Excitation to_iterative(ExcitationKind kind, double level) {
+  switch (kind) {
+    case ExcitationKind::BaseDisplacement: return iterative::Excitation::base_displacement(level);
+    case ExcitationKind::BaseAcceleration: return iterative::Excitation::base_acceleration(level);
+    case ExcitationKind::Force: return iterative::Excitation::force(level);
+  }
+  return {};
+}
+
+/// A plot series by field name (plot.hpp's Series may gain fields).
+Series make_series(std::string title, std::vector<double> x, std::vector<double> y, bool dashed, bool points, int axis,
+                   int color) {
+  Series s;
+  s.title = std::move(title);
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.dashed = dashed;
+  s.points = points;
+  s.axis = axis;
+  s.color = color;
+  return s;
+}
+
+/// Measured value at f by linear interpolation in (ln f, ln value) inside the measured band.
+double measured_at(const iterative::frf::FrfLevel& lv, double f) {
+  const auto& x = lv.frequency_hz;
+  if (f < x.front() || f > x.back()) return kNaN;
+  const auto it = std::lower_bound(x.begin(), x.end(), f);
+  const std::size_t i = static_cast<std::size_t>(it - x.begin());
+  if (x[i] == f) return lv.value[i];
+  const double t = (std::log(f) - std::log(x[i - 1])) / (std::log(x[i]) - std::log(x[i - 1]));
+  return std::exp((1 - t) * std::log(lv.value[i - 1]) + t * std::log(lv.value[i]));
+}
+
+int run(const PredictCli& o) {
+  const int given = !o.base_amplitude.empty() + !o.base_accel.empty() + !o.force.empty();
+  if (given > 1) throw CLI::ValidationError("excitation", "give at most one of --base-amplitude, --base-accel, --force");
+  if (given == 0 && o.measured.empty())
+    throw CLI::ValidationError("excitation", "give the levels (--base-amplitude, --base-accel or --force) or --measured");
+  if (o.freq.empty() && o.measured.empty()) throw CLI::ValidationError("--freq", "give --freq or --measured");
+  std::vector<double> grid;
+  if (!o.freq.empty()) grid = parse_frequency_grid(o.freq, "--freq");
+
+  const System declared = io::read_system(o.system_path);
+  if (!(declared.mass_kg > 0.0))
+    throw InputError(fmt::format("{}: --system needs a system file (mass_kg, isolators, isolator)", o.system_path));
+  std::vector<std::string> inputs{o.model_path, o.system_path};
+  inputs.insert(inputs.end(), o.measured.begin(), o.measured.end());
+  check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
+  const System system = combine(o.model_path, declared);
+
+  iterative::frf::FrfData measured;
+  if (!o.measured.empty()) measured = iterative::frf::read_frf(o.measured);
+  ExcitationSpec spec;
+  if (!o.base_amplitude.empty()) spec = {ExcitationKind::BaseDisplacement, parse_positive_list(o.base_amplitude, "--base-amplitude")};
+  else if (!o.base_accel.empty()) spec = {ExcitationKind::BaseAcceleration, parse_acceleration_list(o.base_accel, "--base-accel")};
+  else if (!o.force.empty()) spec = {ExcitationKind::Force, parse_positive_list(o.force, "--force")};
+  else {
+    spec.kind = measured.kind == iterative::frf::FrfKind::Transmissibility ? ExcitationKind::BaseDisplacement
+                                                                           : ExcitationKind::Force;
+    for (const auto& lv : measured.levels) spec.levels.push_back(lv.level);
+  }
+  const bool accel_response = spec.kind == ExcitationKind::Force && !o.measured.empty();
+  if (!o.measured.empty()) {
+    const bool base = spec.kind != ExcitationKind::Force;
+    if (base != (measured.kind == iterative::frf::FrfKind::Transmissibility))
+      throw CLI::ValidationError("--measured", fmt::format("the measured file holds {}, which does not go with these levels",
+                                                           iterative::frf::to_string(measured.kind)));
+  }
+  const auto measured_level = [&](double level) -> const iterative::frf::FrfLevel* {
+    if (spec.kind != ExcitationKind::BaseAcceleration)
+      for (const auto& lv : measured.levels)
+        if (std::abs(lv.level - level) <= 1e-9 * level) return &lv;
+    return nullptr;
+  };
+
+  const iterative::IterativeSolver solver(system, Definition::FirstHarmonic);
+  std::vector<SweepRow> rows;
+  std::vector<double> row_measured;
+  std::vector<LevelReport> reports;
+  std::size_t converged = 0;
+  for (double level : spec.levels) {
+    const iterative::frf::FrfLevel* ml = measured_level(level);
+    const std::vector<double>& g = !grid.empty() ? grid : (ml ? ml->frequency_hz : grid);
+    if (g.empty())
+      throw CLI::ValidationError("--freq", fmt::format("level {:g} is not in the measured file; give --freq", level));
+    const iterative::Excitation e = to_iterative(spec.kind, level);
+    const iterative::LevelSweep sw = iterative::sweep(solver, e, g);
+    const iterative::LevelSummary sum = iterative::summarize(solver, sw);
+    for (const iterative::PointResult& p : sw.points) {
+      const double mv = ml ? measured_at(*ml, p.frequency_hz) : kNaN;
+      if (p.count == 0) {
+        rows.push_back({"iterative", spec.kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
+                        std::string(iterative::to_string(p.status))});
+        row_measured.push_back(mv);
+        continue;
+      }
+      for (const iterative::Solution& x : p) {
+        if (x.converged()) ++converged;
+        rows.push_back({"iterative", spec.kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(),
+                        x.phase_deg(), x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(),
+                        x.iterations, x.stable, std::string(iterative::to_string(x.status))});
+        row_measured.push_back(mv);
+      }
+    }
+    LevelReport rep;
+    rep.kind = spec.kind;
+    rep.level = level;
+    rep.frequencies = sum.frequencies;
+    rep.solved = sum.solved_points;
+    if (sum.has_peak) rep.peak_hz = sum.peak_frequency_hz, rep.peak_value = sum.peak_response, rep.peak_z_m = sum.peak_z_m;
+    if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
+    rep.isolation_at_start = sum.isolation_at_start;
+    if (!sum.multiple_solution_bands.empty()) rep.notes.push_back("several solutions (a fold) in the band");
+    reports.push_back(std::move(rep));
+  }
+
+  // The model's value comparable to the measured one: |T|, or the accelerance w^2 |X/F|.
+  const auto model_value = [&](const SweepRow& r) {
+    const double w = 2.0 * kPi * r.frequency_hz;
+    return accel_response ? w * w * r.transmissibility : r.transmissibility;
+  };
+  if (o.measured.empty()) {
+    write_csv(o.out, rows);
+  } else {
+    std::string csv = to_csv(rows);
+    std::istringstream in(csv);
+    std::string line, text;
+    std::getline(in, line);
+    text = line + ",measured,model,relative_error\n";
+    std::size_t i = 0;
+    const auto cell = [](double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : std::string(); };
+    while (std::getline(in, line) && i < rows.size()) {
+      const double mv = row_measured[i], pv = rows[i].converged ? model_value(rows[i]) : kNaN;
+      text += line + "," + cell(mv) + "," + cell(pv) + "," + cell((pv - mv) / mv) + "\n";
+      ++i;
+    }
+    write_output(o.out, text);
+  }
+  if (!o.plot.empty()) {
+    if (o.measured.empty()) {
+      write_plot(o.plot, fmt::format("{} on {}: iterative", o.model_path, o.system_path), spec.kind, rows);
+    } else {
+      Plot p;
+      p.title = fmt::format("{} on {}: predicted (lines) and measured (points)", o.model_path, o.system_path);
+      p.xlabel = "frequency [Hz]";
+      p.ylabel = accel_response ? "|A/F| [m/s^2/N]" : "|T| = |X/Y|";
+      p.logx = p.logy = true;
+      for (std::size_t l = 0; l < spec.levels.size(); ++l) {
+        const double level = spec.levels[l];
+        Series pred = make_series(describe_level(spec.kind, level) + " predicted", {}, {}, false, false, 1,
+                                  static_cast<int>(l));
+        for (const SweepRow& r : rows)
+          if (r.level == level && r.converged && r.stable && r.branch == 0)
+            pred.x.push_back(r.frequency_hz), pred.y.push_back(model_value(r));
+        p.series.push_back(std::move(pred));
+        if (const auto* ml = measured_level(level))
+          p.series.push_back(make_series(describe_level(spec.kind, level) + " measured", ml->frequency_hz, ml->value,
+                                         false, true, 1, static_cast<int>(l)));
+      }
+      write_svg(o.plot, {p});
+    }
+  }
+  if (o.summary) std::fputs(format_reports(reports).c_str(), (o.out.empty() || o.out == "-") ? stderr : stdout);
+  if (converged == 0) {
+    fmt::print(stderr, "wri predict: error: no point converged; see the status column\n");
+    return kNotConverged;
+  }
+  return kOk;
+}
+
+const Registration registration{Command{
+    "predict", "response at other levels with a fitted model (wri calibrate --system): wri sweep on the model",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto o = std::make_shared<PredictCli>();
+      sub.add_option("model", o->model_path, "fitted model (DIR/model.json) or any model or system file")->required();
+      sub.add_option("--system", o->system_path, "system JSON file: mass_kg, isolators (its isolator is replaced)")->required();
+      auto* ya = sub.add_option("--base-amplitude", o->base_amplitude, "base displacement amplitudes Y [m]");
+      auto* aa = sub.add_option("--base-accel", o->base_accel, "base acceleration levels [m/s^2] or with g: 0.5g,1g");
+      auto* fa = sub.add_option("--force", o->force, "force amplitudes on the mass [N]");
+      ya->excludes(aa)->excludes(fa);
+      aa->excludes(fa);
+      sub.add_option("--freq", o->freq, "frequency grid START:STOP:COUNT[:log] (default: the measured frequencies)");
+      sub.add_option("--measured", o->measured, "measured frequency response CSV to overlay (repeatable)");
+      sub.add_option("--out", o->out, "CSV output file; - for stdout")->capture_default_str();
+      sub.add_option("--plot", o->plot, "SVG picture: predicted curves, measured points");
+      sub.add_flag("--summary", o->summary, "print per level: resonance, peak, isolation onset");
+      return [o] { return run(*o); };
+    }}};
+
+}  // namespace
+}  // namespace wri::app
