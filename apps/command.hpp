@@ -14,6 +14,7 @@ namespace wri::app {
 /// Exit codes (documented in README.md).
 enum ExitCode : int {
   kOk = 0,
+  kCheckFailed = 1,   ///< wri validate: a gated check failed (the report is still written)
   kUsage = 2,         ///< bad command line
   kBadInput = 3,      ///< malformed file, impossible parameter, NaN
   kNotConverged = 4,  ///< a solve that converged at no point

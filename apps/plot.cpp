@@ -1,11 +1,13 @@
 #include "plot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <unistd.h>
 
 #include <fmt/core.h>
@@ -83,13 +85,90 @@ void write_svg(const std::string& path, const std::vector<Plot>& plots) {
                                        "#e377c2", "#17becf", "#bcbd22", "#7f7f7f", "#000000", "#aec7e8"};
       const int c = (s.color >= 0 ? s.color : static_cast<int>(si)) % 12;
       gp << fmt::format("$D{}_{} using 1:2 axes x1y{} with {} lw 2 {} lc rgb '{}' title {}", pi, si, s.axis,
-                        s.points ? "points pt 7 ps 0.6" : "lines", s.dashed ? "dt 2" : "dt 1", kPalette[c],
+                        s.points ? fmt::format("points pt {} ps 0.6", s.point_type) : std::string("lines"), s.dashed ? "dt 2" : "dt 1", kPalette[c],
                         quoted(s.title));
     }
     if (p.series.empty()) gp << "NaN notitle";
     gp << "\n";
   }
   if (plots.size() > 1) gp << "unset multiplot\n";
+  gp << "set output\n";
+  {
+    std::ofstream f(script);
+    if (!f) throw InputError(fmt::format("cannot write {}: folder {} is not writable", path, dir.string()));
+    f << gp.str();
+  }
+  const std::string cmd = "gnuplot " + quoted(script.string()) + " 2>" + quoted(script.string() + ".err");
+  const int rc = std::system(cmd.c_str());
+  std::string err;
+  {
+    std::ifstream e(script.string() + ".err");
+    std::stringstream ss;
+    ss << e.rdbuf();
+    err = ss.str();
+  }
+  std::error_code ec;
+  fs::remove(script, ec);
+  fs::remove(script.string() + ".err", ec);
+  if (rc != 0 || !fs::exists(tmp_svg)) {
+    fs::remove(tmp_svg, ec);
+    throw InputError(fmt::format("gnuplot failed drawing {}: {}", path, err));
+  }
+  fs::rename(tmp_svg, target, ec);
+  if (ec) {
+    fs::remove(tmp_svg, ec);
+    throw InputError(fmt::format("cannot write {}: {}", path, ec.message()));
+  }
+}
+
+void write_heatmap_svg(const std::string& path, const HeatMap& map) {
+  if (map.z.size() != map.x.size() * map.y.size() || map.x.empty())
+    throw std::invalid_argument(fmt::format("heat map {}: {} values for a {} x {} grid", path, map.z.size(),
+                                            map.x.size(), map.y.size()));
+  if (!have_gnuplot())
+    throw InputError(fmt::format("cannot draw {}: gnuplot was not found (apt-get install gnuplot-nox)", path));
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string stem = fmt::format(".{}.{}", target.filename().string(), ::getpid());
+  const fs::path tmp_svg = dir / (stem + ".svg");
+  const fs::path script = dir / (stem + ".gp");
+  double zmax = 0.0;
+  for (double v : map.z)
+    if (std::isfinite(v)) zmax = std::max(zmax, std::abs(v));
+  if (zmax == 0.0) zmax = 1.0;
+  const auto range = [](const std::vector<double>& v, bool log) {
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    if (log) return fmt::format("[{:.10g}:{:.10g}]", *lo / 1.4, *hi * 1.4);
+    const double pad = (*hi - *lo) > 0 ? 0.1 * (*hi - *lo) : 1.0;
+    return fmt::format("[{:.10g}:{:.10g}]", *lo - pad, *hi + pad);
+  };
+  std::ostringstream gp;
+  gp << fmt::format("set terminal svg size {},{} dynamic enhanced font 'sans,12' background rgb 'white'\n", map.width,
+                    map.height);
+  gp << "set output " << quoted(tmp_svg.string()) << "\n";
+  gp << "set encoding utf8\nset grid lc rgb '#dddddd'\n";
+  gp << "set title " << quoted(map.title) << "\nset xlabel " << quoted(map.xlabel) << "\nset ylabel "
+     << quoted(map.ylabel) << "\nset cblabel " << quoted(map.zlabel) << "\n";
+  if (map.logx) gp << "set logscale x\n";
+  if (map.logy) gp << "set logscale y\n";
+  gp << "set xrange " << range(map.x, map.logx) << "\nset yrange " << range(map.y, map.logy) << "\n";
+  gp << "set xtics (";
+  for (std::size_t i = 0; i < map.x.size(); ++i) gp << (i ? ", " : "") << fmt::format("'{:g}' {:.10g}", map.x[i], map.x[i]);
+  gp << ")\nset ytics (";
+  for (std::size_t i = 0; i < map.y.size(); ++i) gp << (i ? ", " : "") << fmt::format("'{:g}' {:.10g}", map.y[i], map.y[i]);
+  gp << ")\n";
+  gp << "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\n";
+  gp << fmt::format("set cbrange [{:.10g}:{:.10g}]\n", -zmax, zmax);
+  gp << "$D << EOD\n";
+  for (std::size_t iy = 0; iy < map.y.size(); ++iy)
+    for (std::size_t ix = 0; ix < map.x.size(); ++ix) {
+      const double v = map.z[iy * map.x.size() + ix];
+      if (std::isfinite(v)) gp << fmt::format("{:.10g} {:.10g} {:.10g}\n", map.x[ix], map.y[iy], v);
+    }
+  gp << "EOD\n";
+  gp << "plot $D using 1:2:3 with points pt 5 ps 7 lc palette notitle, \\\n     $D using 1:2:(sprintf("
+     << quoted(map.value_format) << ", $3)) with labels font 'sans,10' notitle\n";
   gp << "set output\n";
   {
     std::ofstream f(script);

@@ -12,6 +12,7 @@
 
 #include <fmt/core.h>
 
+#include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
 #include "wri/core/dahl.hpp"
 #include "wri/core/input_error.hpp"
@@ -458,6 +459,13 @@ IsolatorModelPtr isolator_from_json(const json& j, const std::string& file, cons
                                          cx.number(j, where, "slip_force", Sign::NonNegative),
                                          cx.number(j, where, "u_c", Sign::Positive));
     }
+    if (model == "backlash") {  // free play in series with an inner isolator (core/backlash.hpp)
+      cx.only_keys(j, where, {"model", "gap_m", "inner"});
+      if (!j.contains("inner")) cx.fail(where, "missing key 'inner' (the isolator behind the free play)");
+      const double gap = cx.number(j, where, "gap_m", Sign::NonNegative);
+      return std::make_shared<BacklashModel>(isolator_from_json(j.at("inner"), file, join_path(where, "inner"), base_dir),
+                                             gap);
+    }
     if (model == "table") {
       cx.only_keys(j, where, {"model", "file", "frequency_hz", "preload_m"});
       if (!j.contains("file")) cx.fail(where, "missing key 'file' (a characterisation CSV, relative to this file)");
@@ -479,6 +487,21 @@ IsolatorModelPtr isolator_from_json(const json& j, const std::string& file, cons
                       model));
 }
 
+namespace {
+// A dashpot of one isolator, "viscous_Ns_per_m" inside the isolator object (what `wri calibrate`
+// writes, docs/calibration.md): the system's damping c gains n times it.
+json without_dashpot(const json& j) {
+  if (!j.is_object() || !j.contains("viscous_Ns_per_m")) return j;
+  json k = j;
+  k.erase("viscous_Ns_per_m");
+  return k;
+}
+double isolator_dashpot(const json& j, const JsonContext& cx, const std::string& where) {
+  if (!j.is_object()) return 0.0;
+  return cx.number(j, where, "viscous_Ns_per_m", Sign::NonNegative, false, 0.0);
+}
+}  // namespace
+
 System read_system(const std::string& path) {
   const json j = parse_json_file(path);
   const JsonContext cx{path};
@@ -490,18 +513,23 @@ System read_system(const std::string& path) {
   if (j.contains("model")) {  // a bare isolator file
     s.mass_kg = 0.0;
     s.isolators = 1;
-    s.isolator = isolator_from_json(j, path, "", base_dir);
+    s.isolator = isolator_from_json(without_dashpot(j), path, "", base_dir);
+    s.viscous_Ns_per_m = isolator_dashpot(j, cx, "");
     return s;
   }
-  cx.only_keys(j, "", {"mass_kg", "isolators", "isolator", "viscous_Ns_per_m", "preload_m"});
+  cx.only_keys(j, "", {"mass_kg", "isolators", "isolator", "viscous_Ns_per_m", "preload_m", "added_mass_kg"});
   s.mass_kg = cx.number(j, "", "mass_kg", Sign::Positive);
+  // A mass the test set-up adds to the payload (fixture, shaker coupling; issue 8, docs/frf_fit.md):
+  // the isolators carry mass_kg + added_mass_kg in every solver.
+  s.mass_kg += cx.number(j, "", "added_mass_kg", Sign::NonNegative, false, 0.0);
   const double n = cx.number(j, "", "isolators", Sign::Positive, false, 1.0);
   if (n != std::floor(n) || n > 1e6) cx.fail("isolators", fmt::format("must be a whole number >= 1, got {}", n));
   s.isolators = static_cast<int>(n);
   s.viscous_Ns_per_m = cx.number(j, "", "viscous_Ns_per_m", Sign::NonNegative, false, 0.0);
   s.preload_m = cx.number(j, "", "preload_m", Sign::Any, false, 0.0);
   if (!j.contains("isolator")) cx.fail("", "missing key 'isolator' (the model of one isolator)");
-  s.isolator = isolator_from_json(j.at("isolator"), path, "isolator", base_dir);
+  s.isolator = isolator_from_json(without_dashpot(j.at("isolator")), path, "isolator", base_dir);
+  s.viscous_Ns_per_m += s.isolators * isolator_dashpot(j.at("isolator"), cx, "isolator");
   return s;
 }
 
@@ -532,6 +560,8 @@ json isolator_to_json(const IsolatorModel& m) {
   if (const auto* d = dynamic_cast<const DahlModel*>(&m))
     return {{"model", "dahl"}, {"k", d->k()}, {"slip_force", d->slip_force()}, {"u_c", d->u_c()}};
   if (const auto* t = dynamic_cast<const TableModel*>(&m)) return {{"model", "table"}, {"file", t->source()}};
+  if (const auto* b = dynamic_cast<const BacklashModel*>(&m))
+    return {{"model", "backlash"}, {"gap_m", b->gap()}, {"inner", isolator_to_json(*b->inner())}};
   throw std::invalid_argument("isolator_to_json: unknown model kind " + m.kind());
 }
 
