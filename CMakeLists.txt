@@ -8,6 +8,7 @@ endif()
 
 option(WRI_BUILD_TESTS "Build the unit and integration tests" ON)
 option(WRI_BUILD_APPS "Build the wri command-line program" ON)
+option(WRI_BUILD_BENCH "Build the Google Benchmark suite in bench/ (when Google Benchmark is found)" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(WriDependencies)   # find_package for every dependency, naming the Debian package if missing
@@ -26,7 +27,7 @@ if(WRI_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(benchmark_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(WRI_BUILD_BENCH AND benchmark_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)   # Google Benchmark suite, JSON reports (bench/README.md)
 endif()
 
