@@ -28,6 +28,41 @@ std::string quoted(const std::string& s) {
 
 bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
+/// Writes the gnuplot `script_text` to `script`, runs it (it draws into `tmp_svg`), and renames
+/// the picture onto `target` only when gnuplot succeeded; the script and its stderr are removed.
+/// `path` (as the user gave it) and `dir` name the output in messages.
+void run_gnuplot(const std::string& script_text, const std::filesystem::path& script,
+                 const std::filesystem::path& tmp_svg, const std::filesystem::path& target,
+                 const std::string& path, const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  {
+    std::ofstream f(script);
+    if (!f) throw InputError(fmt::format("cannot write {}: folder {} is not writable", path, dir.string()));
+    f << script_text;
+  }
+  const std::string cmd = "gnuplot " + quoted(script.string()) + " 2>" + quoted(script.string() + ".err");
+  const int rc = std::system(cmd.c_str());
+  std::string err;
+  {
+    std::ifstream e(script.string() + ".err");
+    std::stringstream ss;
+    ss << e.rdbuf();
+    err = ss.str();
+  }
+  std::error_code ec;
+  fs::remove(script, ec);
+  fs::remove(script.string() + ".err", ec);
+  if (rc != 0 || !fs::exists(tmp_svg)) {
+    fs::remove(tmp_svg, ec);
+    throw InputError(fmt::format("gnuplot failed drawing {}: {}", path, err));
+  }
+  fs::rename(tmp_svg, target, ec);
+  if (ec) {
+    fs::remove(tmp_svg, ec);
+    throw InputError(fmt::format("cannot write {}: {}", path, ec.message()));
+  }
+}
+
 }  // namespace
 
 void write_svg(const std::string& path, const std::vector<Plot>& plots) {
@@ -93,32 +128,7 @@ void write_svg(const std::string& path, const std::vector<Plot>& plots) {
   }
   if (plots.size() > 1) gp << "unset multiplot\n";
   gp << "set output\n";
-  {
-    std::ofstream f(script);
-    if (!f) throw InputError(fmt::format("cannot write {}: folder {} is not writable", path, dir.string()));
-    f << gp.str();
-  }
-  const std::string cmd = "gnuplot " + quoted(script.string()) + " 2>" + quoted(script.string() + ".err");
-  const int rc = std::system(cmd.c_str());
-  std::string err;
-  {
-    std::ifstream e(script.string() + ".err");
-    std::stringstream ss;
-    ss << e.rdbuf();
-    err = ss.str();
-  }
-  std::error_code ec;
-  fs::remove(script, ec);
-  fs::remove(script.string() + ".err", ec);
-  if (rc != 0 || !fs::exists(tmp_svg)) {
-    fs::remove(tmp_svg, ec);
-    throw InputError(fmt::format("gnuplot failed drawing {}: {}", path, err));
-  }
-  fs::rename(tmp_svg, target, ec);
-  if (ec) {
-    fs::remove(tmp_svg, ec);
-    throw InputError(fmt::format("cannot write {}: {}", path, ec.message()));
-  }
+  run_gnuplot(gp.str(), script, tmp_svg, target, path, dir);
 }
 
 void write_heatmap_svg(const std::string& path, const HeatMap& map) {
@@ -170,32 +180,7 @@ void write_heatmap_svg(const std::string& path, const HeatMap& map) {
   gp << "plot $D using 1:2:3 with points pt 5 ps 7 lc palette notitle, \\\n     $D using 1:2:(sprintf("
      << quoted(map.value_format) << ", $3)) with labels font 'sans,10' notitle\n";
   gp << "set output\n";
-  {
-    std::ofstream f(script);
-    if (!f) throw InputError(fmt::format("cannot write {}: folder {} is not writable", path, dir.string()));
-    f << gp.str();
-  }
-  const std::string cmd = "gnuplot " + quoted(script.string()) + " 2>" + quoted(script.string() + ".err");
-  const int rc = std::system(cmd.c_str());
-  std::string err;
-  {
-    std::ifstream e(script.string() + ".err");
-    std::stringstream ss;
-    ss << e.rdbuf();
-    err = ss.str();
-  }
-  std::error_code ec;
-  fs::remove(script, ec);
-  fs::remove(script.string() + ".err", ec);
-  if (rc != 0 || !fs::exists(tmp_svg)) {
-    fs::remove(tmp_svg, ec);
-    throw InputError(fmt::format("gnuplot failed drawing {}: {}", path, err));
-  }
-  fs::rename(tmp_svg, target, ec);
-  if (ec) {
-    fs::remove(tmp_svg, ec);
-    throw InputError(fmt::format("cannot write {}: {}", path, ec.message()));
-  }
+  run_gnuplot(gp.str(), script, tmp_svg, target, path, dir);
 }
 
 }  // namespace wri::app
