@@ -1,7 +1,8 @@
 // The fast describing function of the Masing family (core/src/masing.cpp: elements sorted by slip
-// displacement, one branch-free loop with a polynomial arctangent, SSE2) against a straightforward
-// element-by-element implementation of DESIGN.md "Formulas" written here. No timing: speed is
-// measured in bench/bench_core.cpp.
+// displacement; the elements far past slip, d < a/4, summed in closed form from stored moments;
+// the others in one branch-free loop with a polynomial arctangent, SSE2) against a straightforward
+// element-by-element implementation of DESIGN.md "Formulas" written here, and the two fast paths
+// against each other. No timing: speed is measured in bench/bench_core.cpp.
 
 #include <gtest/gtest.h>
 
@@ -85,7 +86,8 @@ double rel_error(double got, long double want) {
 }
 
 /// Amplitudes over 12 decades plus every slip displacement and its neighbouring doubles, where
-/// an element changes from stuck to slipping.
+/// an element changes from stuck to slipping, and the same about 4 d, where it passes from the
+/// element loop to the series (r = d/a = 1/4).
 std::vector<double> amplitudes(const MasingModel& m) {
   std::vector<double> z;
   for (int i = 0; i <= 600; ++i) z.push_back(1e-10 * std::pow(10.0, i / 50.0));
@@ -96,6 +98,11 @@ std::vector<double> amplitudes(const MasingModel& m) {
     z.push_back(std::nextafter(d, 1.0));
     z.push_back(d * (1.0 + 1e-9));
     z.push_back(d * 1.5);
+    z.push_back(4.0 * d);
+    z.push_back(std::nextafter(4.0 * d, 0.0));
+    z.push_back(std::nextafter(4.0 * d, 1.0));
+    z.push_back(4.0 * d * (1.0 - 1e-9));
+    z.push_back(4.0 * d * (1.0 + 1e-9));
   }
   // Denormal neighbours of d = 0 belong to ExtremeAmplitudesUseTheElementForm.
   z.erase(std::remove_if(z.begin(), z.end(), [](double a) { return !(a > 1e-150); }), z.end());
@@ -174,6 +181,50 @@ TEST(FastMasingDescribingFunction, LoneJenkinsElementFarPastSlip) {
     EXPECT_LE(rel_error(got.storage, r.storage), kRelTol) << "a = " << a;
     EXPECT_LE(rel_error(got.loss, r.loss), kRelTol) << "a = " << a;
   }
+}
+
+/// One element through the series' whole range, densely where its polynomial error is largest
+/// (r = d/a from 1/4 down to 1/40) and across the switch at r = 1/4 from the element loop.
+TEST(FastMasingDescribingFunction, OneElementAcrossTheSeriesRange) {
+  const MasingModel m(0.0, {{2.0e4, 1.0}});  // d = 5e-5 m
+  const double d = 5e-5;
+  double worst = 0.0;
+  for (int i = 0; i <= 4000; ++i) {
+    const double a = d * std::pow(10.0, 3.0 * i / 4000.0);  // r = 1 .. 1e-3
+    const ComplexStiffness got = m.complex_stiffness(a, Definition::FirstHarmonic).k;
+    const Reference r = reference(m, a, Definition::FirstHarmonic, 0.0);
+    worst = std::max({worst, rel_error(got.storage, r.storage), rel_error(got.loss, r.loss)});
+  }
+  EXPECT_LE(worst, kRelTol);
+}
+
+/// The two fast paths against each other: a model whose slip displacements span less than 1e12
+/// (the series sums its elements far past slip) and the same model with one more element of
+/// slip displacement 1e-13 times the others' (the span is too wide for the stored moments, so
+/// every slipping element runs through the element loop). The extra element adds at most
+/// 1e-13 relative to k' and k'' at these amplitudes (k = 1e-3 N/m against 1e3 N/m elements),
+/// far below the tolerance.
+TEST(FastMasingDescribingFunction, SeriesAgreesWithTheElementLoop) {
+  std::mt19937_64 rng(91);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<JenkinsElement> el;
+  for (int i = 0; i < 23; ++i) el.push_back({1e3 * (1.0 + u(rng)), 1e-3 * std::pow(10.0, 3.0 * u(rng))});
+  const MasingModel series(0.0, el);
+  double d_min = 1.0;
+  for (const JenkinsElement& e : el) d_min = std::min(d_min, e.slip_force / e.k);
+  el.push_back({1e-3, 1e-3 * 1e-13 * d_min});
+  const MasingModel loop(0.0, el);
+  double worst = 0.0;
+  for (int i = 0; i <= 1000; ++i) {
+    const double a = 1.01 * d_min * std::pow(10.0, 7.0 * i / 1000.0);  // the extra element's loss: < 1e-14 relative
+    const ComplexStiffness s = series.complex_stiffness(a, Definition::FirstHarmonic).k;
+    const ComplexStiffness l = loop.complex_stiffness(a, Definition::FirstHarmonic).k;
+    worst = std::max({worst, std::abs(s.storage - l.storage) / l.storage, std::abs(s.loss - l.loss) / l.loss});
+    const Reference r = reference(loop, a, Definition::FirstHarmonic, 0.0);
+    EXPECT_LE(rel_error(l.storage, r.storage), kRelTol) << "element loop, a = " << a;
+    EXPECT_LE(rel_error(l.loss, r.loss), kRelTol) << "element loop, a = " << a;
+  }
+  EXPECT_LE(worst, kRelTol);
 }
 
 /// Outside the fast path's range (and at zero or negative amplitude) the element-by-element form

@@ -17,6 +17,7 @@ namespace wri {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr long double kPiL = 3.141592653589793238462643383279502884L;
 
 void check_elements(const std::vector<JenkinsElement>& elements) {
   for (std::size_t i = 0; i < elements.size(); ++i) {
@@ -137,6 +138,61 @@ double slipping_storage(const double* d, const double* sqrt_d, const double* k_o
   return sum;
 }
 
+// ---- elements far past slip: the sum in closed form -------------------------------------------
+// theta - sin(theta) cos(theta) = f(r) has df/dr = 8 sqrt(r (1 - r)), so f(r) = r^(3/2) g(r) with
+// g analytic on |r| < 1. On r in [0, 1/4] g is the polynomial sum_j c_j r^j below (Chebyshev
+// interpolant of degree 12, relative error 6.5e-17 against g's Taylor series in long double;
+// regenerate with bench/tools/masing_series.cpp). For the elements with r_i = d_i / a < 1/4 the
+// storage sum_i (k_i / pi) f(r_i) is then, with delta_i = d_i / s (s = the largest d_i) and
+// w = s / a,
+//   w^(3/2) sum_j w^j [c_j sum_i (k_i / pi) delta_i^(j + 3/2)],
+// where the bracket is a prefix sum over the sorted elements, stored at construction (row p of
+// SortedElements::series). Every term is positive and the polynomial's terms fall by at least 4
+// per degree (sum |c_j| (1/4)^j = 1.08 c_0), so the sum keeps full relative accuracy; it costs 13
+// multiply-adds whatever the number of elements. The loss of the same elements is
+// sum Y_i (a - d_i) = a sum Y_i - sum Y_i d_i, with cancellation at most (1 + 1/4) / (1 - 1/4).
+// The moments need delta_i^(13.5) in range: models whose slip displacements span more than 1e12
+// (or whose moments leave the normal range) keep the element loop for every amplitude.
+
+constexpr double kSeriesMaxRatio = 0.25;    // r = d / a below this: the series (a power of 2: r < 1/4 exactly)
+constexpr double kSeriesMinDelta = 1e-12;   // smallest d_i / d_max for the series
+constexpr double kSeriesMinMoment = 1e-280; // smallest stored moment (far from subnormal)
+constexpr std::size_t kSeriesTerms = 13;
+constexpr double kSeriesCoeff[kSeriesTerms] = {5.333333333333333,     -1.5999999999999897,
+                                               -0.2857142857166432,   -0.11111111090614889,
+                                               -0.056818191012953781, -0.033653602008624918,
+                                               -0.021879136837014812, -0.015118803363293409,
+                                               -0.011381348881583948, -0.0064681155177263115,
+                                               -0.012742051711449256, 0.0080852508544921875,
+                                               -0.018463134765625};
+constexpr std::size_t kSeriesStride = 16;  // a row: the 13 terms and zeros, in pairs for SSE2
+
+/// w^(3/2) sum_j row_j w^j for one row of SortedElements::series.
+double series_storage(const double* row, double w) noexcept {
+  const double w2 = w * w, w4 = w2 * w2;
+  double even, odd;  // sum over j = 0, 1 mod 2 of row_j w^(j - j mod 2)
+#if defined(__SSE2__)
+  // Four interleaved Horner chains in w^4 (j mod 4 = 0, 1 | 2, 3): a quarter of the latency.
+  const __m128d v4 = _mm_set1_pd(w4);
+  __m128d lo = _mm_loadu_pd(row + 12), hi = _mm_loadu_pd(row + 14);
+  for (int k = 2; k >= 0; --k) {
+    lo = _mm_add_pd(_mm_mul_pd(lo, v4), _mm_loadu_pd(row + 4 * k));
+    hi = _mm_add_pd(_mm_mul_pd(hi, v4), _mm_loadu_pd(row + 4 * k + 2));
+  }
+  double l[2], h[2];
+  _mm_storeu_pd(l, lo);
+  _mm_storeu_pd(h, hi);
+  even = l[0] + w2 * h[0];
+  odd = l[1] + w2 * h[1];
+#else
+  even = row[12];
+  odd = 0.0;
+  for (int j = 10; j >= 0; j -= 2) even = even * w2 + row[j];
+  for (int j = 11; j >= 1; j -= 2) odd = odd * w2 + row[j];
+#endif
+  return (w * std::sqrt(w)) * (even + w * odd);
+}
+
 /// sum over i < m of Y_i (a - d_i), with two accumulators (the energy per cycle / 4).
 double slipping_energy(const double* d, const double* slip_force, std::size_t m, double a) noexcept {
   double s0 = 0.0, s1 = 0.0;
@@ -215,6 +271,33 @@ void MasingModel::build_sorted() {
   for (std::size_t i = n; i-- > 0;) s.stuck_k[i] = s.stuck_k[i + 1] + m_elements[order[i]].k;
   s.slipping_y.assign(n + 1, 0.0);
   for (std::size_t i = 0; i < n; ++i) s.slipping_y[i + 1] = s.slipping_y[i] + s.slip_force[i];
+  s.slipping_yd.assign(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) s.slipping_yd[i + 1] = s.slipping_yd[i] + s.slip_force[i] * s.d[i];
+
+  // The series rows (see series_storage), summed in long double and rounded once.
+  const double d_max = n > 0 ? s.d.back() : 0.0;
+  bool series_ok = d_max > 0.0 && std::isfinite(d_max);
+  s.series.assign((n + 1) * kSeriesStride, 0.0);
+  long double moment[kSeriesTerms] = {};
+  for (std::size_t i = 0; i < n && series_ok; ++i) {
+    if (s.d[i] > 0.0) {
+      const long double delta = static_cast<long double>(s.d[i]) / d_max;
+      if (delta < kSeriesMinDelta) series_ok = false;
+      long double t = static_cast<long double>(m_elements[order[i]].k) / kPiL * delta * std::sqrt(delta);
+      for (std::size_t j = 0; j < kSeriesTerms; ++j, t *= delta) moment[j] += t;
+    }
+    for (std::size_t j = 0; j < kSeriesTerms; ++j) {
+      const double v = static_cast<double>(kSeriesCoeff[j] * moment[j]);
+      if (!std::isfinite(v) || (v != 0.0 && std::abs(v) < kSeriesMinMoment)) series_ok = false;
+      s.series[(i + 1) * kSeriesStride + j] = v;
+    }
+  }
+  if (series_ok) {
+    s.series_scale = d_max;
+  } else {
+    s.series.clear();
+    s.series_scale = 0.0;
+  }
 }
 
 ComplexStiffness MasingModel::elements_first_harmonic(double a) const noexcept {
@@ -228,12 +311,26 @@ ComplexStiffness MasingModel::elements_first_harmonic(double a) const noexcept {
     return k;
   }
   const SortedElements& s = m_sorted;
-  // Elements with d_i < a slip (jenkins_first_harmonic: a <= d is stuck).
-  const std::size_t m = static_cast<std::size_t>(std::lower_bound(s.d.begin(), s.d.end(), a) - s.d.begin());
+  // Elements with d_i < a slip (jenkins_first_harmonic: a <= d is stuck); of those, the first p
+  // (d_i < a/4) are summed by the series, the rest element by element.
+  const auto d_begin = s.d.begin();
+  const std::size_t m = static_cast<std::size_t>(std::lower_bound(d_begin, s.d.end(), a) - d_begin);
+  std::size_t p = 0;
+  double storage = 0.0, energy = 0.0;
+  if (s.series_scale > 0.0) {
+    p = static_cast<std::size_t>(
+        std::lower_bound(d_begin, d_begin + static_cast<std::ptrdiff_t>(m), kSeriesMaxRatio * a) - d_begin);
+    if (p > 0) {
+      storage = series_storage(s.series.data() + p * kSeriesStride, s.series_scale / a);
+      energy = a * s.slipping_y[p] - s.slipping_yd[p];
+    }
+  }
   const double inv_a = 1.0 / a;
-  k.storage = s.stuck_k[m] +
-              slipping_storage(s.d.data(), s.sqrt_d.data(), s.k_over_pi.data(), m, inv_a, std::sqrt(inv_a));
-  k.loss = m > 0 ? 4.0 * slipping_energy(s.d.data(), s.slip_force.data(), m, a) / (kPi * a * a) : 0.0;
+  storage += slipping_storage(s.d.data() + p, s.sqrt_d.data() + p, s.k_over_pi.data() + p, m - p, inv_a,
+                              std::sqrt(inv_a));
+  energy += slipping_energy(s.d.data() + p, s.slip_force.data() + p, m - p, a);
+  k.storage = s.stuck_k[m] + storage;
+  k.loss = m > 0 ? 4.0 * energy / (kPi * a * a) : 0.0;
   return k;
 }
 

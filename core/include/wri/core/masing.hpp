@@ -70,7 +70,9 @@ class MasingModel final : public IsolatorModel, public HysteresisLaw {
  private:
   /// The elements sorted by slip displacement, as arrays, for the describing function: element
   /// i < m slips at amplitude a when d_i < a, so one binary search splits the stuck from the
-  /// slipping ones and the slipping ones run through one branch-free loop (masing.cpp).
+  /// slipping ones. The elements far past slip (i < p, d_i < a/4) are summed in closed form from
+  /// per-prefix moments (`series`), the rest (p <= i < m) run through one branch-free loop
+  /// (masing.cpp).
   struct SortedElements {
     std::vector<double> d;            ///< d_i = Y_i / k_i, ascending [m]
     std::vector<double> sqrt_d;       ///< sqrt(d_i)
@@ -78,6 +80,11 @@ class MasingModel final : public IsolatorModel, public HysteresisLaw {
     std::vector<double> slip_force;   ///< Y_i
     std::vector<double> stuck_k;      ///< stuck_k[m] = sum of k_i over i >= m (size n + 1)
     std::vector<double> slipping_y;   ///< slipping_y[m] = sum of Y_i over i < m (size n + 1)
+    std::vector<double> slipping_yd;  ///< slipping_yd[m] = sum of Y_i d_i over i < m (size n + 1)
+    /// Row p (16 doubles) = c_j sum over i < p of (k_i / pi) (d_i / series_scale)^(j + 3/2):
+    /// the storage of elements 0 .. p-1 is w^(3/2) sum_j row_j w^j with w = series_scale / a.
+    std::vector<double> series;
+    double series_scale = 0.0;        ///< the largest d_i; 0: no series (element loop only)
   };
   void build_sorted();
   ComplexStiffness elements_first_harmonic(double a) const noexcept;
