@@ -40,8 +40,9 @@ struct PredictCli {
 };
 
 /// The system a fitted model predicts: MODEL's isolator; mass, count and preload of --system; the
-/// added mass of MODEL (added_mass_kg); the dashpot of MODEL per isolator times the count of
-/// --system when MODEL is a system file, else --system's own.
+/// added mass of MODEL (added_mass_kg); the dashpot and structural loss of MODEL per isolator
+/// times the count of --system when MODEL is a system file, else --system's own (a bare isolator
+/// file's own structural_loss_N_per_m replaces it).
 System combine(const std::string& model_path, const System& declared) {
   const System model = io::read_system(model_path);  // validated: any model or system file
   System s = declared;
@@ -53,6 +54,9 @@ System combine(const std::string& model_path, const System& declared) {
   if (j.is_object() && !j.contains("model")) {
     if (j.contains("added_mass_kg") && j["added_mass_kg"].is_number()) s.mass_kg += j["added_mass_kg"].get<double>();
     s.viscous_Ns_per_m = model.viscous_Ns_per_m * declared.isolators / std::max(1, model.isolators);
+    s.structural_loss_N_per_m = model.structural_loss_N_per_m * declared.isolators / std::max(1, model.isolators);
+  } else if (model.structural_loss_N_per_m > 0.0) {  // a bare isolator file with its own structural loss
+    s.structural_loss_N_per_m = model.structural_loss_N_per_m * declared.isolators;
   }
   return s;
 }

@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -427,3 +428,67 @@ TEST_F(IoTest, WriteFileAtomically) {
 }
 
 }  // namespace
+
+// ------------------------------------------------------------------------------------------
+// Structural (rate-independent) loss: "structural_loss_N_per_m" of one isolator inside the
+// isolator object (counted n times) and/or a total at the top level; System holds the total.
+
+TEST_F(IoTest, StructuralLossPerIsolatorAndTotal) {
+  const std::string per = write("per.json", R"({"mass_kg": 2.59, "isolators": 4,
+    "isolator": {"model": "bilinear", "k_inf": 5000, "k": 55000, "slip_force": 0.75, "structural_loss_N_per_m": 250}})");
+  const wri::System a = wri::io::read_system(per);
+  EXPECT_EQ(a.structural_loss_N_per_m, 4 * 250.0);
+  EXPECT_EQ(a.viscous_Ns_per_m, 0.0);
+  EXPECT_EQ(a.isolator->kind(), "masing");  // the key is not passed to the model
+  EXPECT_NO_THROW(a.validate());
+  const std::string both = write("both.json", R"({"mass_kg": 2.59, "isolators": 3, "structural_loss_N_per_m": 100,
+    "viscous_Ns_per_m": 2, "isolator": {"model": "jenkins", "k": 1e4, "slip_force": 0.3,
+    "structural_loss_N_per_m": 50, "viscous_Ns_per_m": 0.5}})");
+  const wri::System b = wri::io::read_system(both);
+  EXPECT_EQ(b.structural_loss_N_per_m, 100.0 + 3 * 50.0);
+  EXPECT_EQ(b.viscous_Ns_per_m, 2.0 + 3 * 0.5);
+  const std::string bare = write("bare.json", R"({"model": "jenkins", "k": 1e4, "slip_force": 0.3, "structural_loss_N_per_m": 70})");
+  EXPECT_EQ(wri::io::read_system(bare).structural_loss_N_per_m, 70.0);
+  EXPECT_EQ(wri::io::read_system(write("none.json", kSystemJson)).structural_loss_N_per_m, 0.0);
+
+  // Round trip through system_from_json on the parsed text, and the file's own reading.
+  std::ifstream in(both);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const wri::System c = wri::io::system_from_json(nlohmann::json::parse(ss.str()), "x", "", m_dir.string());
+  EXPECT_EQ(c.structural_loss_N_per_m, b.structural_loss_N_per_m);
+  EXPECT_EQ(c.viscous_Ns_per_m, b.viscous_Ns_per_m);
+  EXPECT_EQ(c.isolators, b.isolators);
+  EXPECT_EQ(c.mass_kg, b.mass_kg);
+}
+
+TEST_F(IoTest, StructuralLossBadValuesNameTheJsonPath) {
+  const std::string neg = write("neg.json", R"({"mass_kg": 1, "isolator": {"model": "jenkins", "k": 1, "slip_force": 0.3,
+    "structural_loss_N_per_m": -5}})");
+  expect_input_error([&] { wri::io::read_system(neg); }, {neg + ": at isolator.structural_loss_N_per_m:", ">= 0"});
+  const std::string top = write("top.json", R"({"mass_kg": 1, "structural_loss_N_per_m": -1e-3,
+    "isolator": {"model": "jenkins", "k": 1, "slip_force": 0.3}})");
+  expect_input_error([&] { wri::io::read_system(top); }, {top + ": at structural_loss_N_per_m:", ">= 0"});
+  const std::string str = write("str.json", R"({"mass_kg": 1, "isolator": {"model": "jenkins", "k": 1, "slip_force": 0.3,
+    "structural_loss_N_per_m": "250"}})");
+  expect_input_error([&] { wri::io::read_system(str); }, {str + ": at isolator.structural_loss_N_per_m:", "number"});
+  const std::string bare = write("bare.json", R"({"model": "jenkins", "k": 1, "slip_force": 0.3, "structural_loss_N_per_m": true})");
+  expect_input_error([&] { wri::io::read_system(bare); }, {bare + ": at structural_loss_N_per_m:", "number"});
+  // NaN is not JSON text (a syntax error with line:column), but a json value built in code can
+  // hold one: system_from_json names the path.
+  nlohmann::json j = {{"mass_kg", 1.0},
+                      {"isolator", {{"model", "jenkins"}, {"k", 1.0}, {"slip_force", 0.3},
+                                    {"structural_loss_N_per_m", std::numeric_limits<double>::quiet_NaN()}}}};
+  expect_input_error([&] { wri::io::system_from_json(j, "cases.jsonl:3", "system", "."); },
+                     {"cases.jsonl:3: at system.isolator.structural_loss_N_per_m:", "finite"});
+  j["isolator"].erase("structural_loss_N_per_m");
+  j["structural_loss_N_per_m"] = std::numeric_limits<double>::infinity();
+  expect_input_error([&] { wri::io::system_from_json(j, "cases.jsonl:3", "system", "."); },
+                     {"cases.jsonl:3: at system.structural_loss_N_per_m:", "finite"});
+  // System::validate() refuses what a program sets by hand.
+  wri::System s = wri::io::read_system(write("ok.json", kSystemJson));
+  s.structural_loss_N_per_m = -1.0;
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+  s.structural_loss_N_per_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+}

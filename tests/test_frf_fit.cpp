@@ -234,3 +234,39 @@ TEST(FrfFit, BadFilesNameFileLineColumn) {
 }
 
 }  // namespace
+
+namespace {
+// The loss_floor effect is the structural loss of one isolator (no dashpot conversion): the model
+// file carries it as isolator.structural_loss_N_per_m, FrfModel::system() and io::read_system
+// give the same total n k''_0, and the dashpot stays the fitted viscous one.
+TEST(FrfFit, LossFloorIsWrittenAsStructuralLoss) {
+  System declared = truth_system(2.59);
+  declared.viscous_Ns_per_m = 1.0;
+  FrfModel m;
+  m.k_inf = 5000.0;
+  m.element_k = {30000.0, 20000.0};
+  m.slip_displacement_m = {2e-5, 1e-4};
+  m.viscous_Ns_per_m = 0.5;
+  m.loss_floor_N_per_m = 150.0;
+  const System s = m.system(declared);
+  EXPECT_EQ(s.structural_loss_N_per_m, 4 * 150.0);
+  EXPECT_EQ(s.viscous_Ns_per_m, 1.5);
+  const nlohmann::json j = model_json(m, declared);
+  EXPECT_EQ(j.at("isolator").at("structural_loss_N_per_m").get<double>(), 150.0);
+  const System back = io::read_system(temp_file("loss_floor_model.json", j.dump(2)));
+  EXPECT_EQ(back.structural_loss_N_per_m, s.structural_loss_N_per_m);
+  EXPECT_EQ(back.viscous_Ns_per_m, s.viscous_Ns_per_m);
+  // and every frequency-domain solver sees the same system: one point, iterative vs the FrfModel's
+  const iterative::IterativeSolver a(s, Definition::FirstHarmonic), b(back, Definition::FirstHarmonic);
+  const auto e = iterative::Excitation::base_displacement(2e-5);
+  const auto pa = a.solve(e, 25.0), pb = b.solve(e, 25.0);
+  ASSERT_EQ(pa.count, pb.count);
+  ASSERT_GE(pa.count, 1);
+  EXPECT_EQ(pa.solutions[0].response, pb.solutions[0].response);
+  EXPECT_NEAR(pa.solutions[0].k_total.loss, 4 * a.model().at(pa.solutions[0].z_m).k.loss + s.structural_loss_N_per_m,
+              1e-12 * pa.solutions[0].k_total.loss);
+  // without a loss floor no key is written
+  m.loss_floor_N_per_m = 0.0;
+  EXPECT_FALSE(model_json(m, declared).at("isolator").contains("structural_loss_N_per_m"));
+}
+}  // namespace

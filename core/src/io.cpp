@@ -488,48 +488,63 @@ IsolatorModelPtr isolator_from_json(const json& j, const std::string& file, cons
 }
 
 namespace {
-// A dashpot of one isolator, "viscous_Ns_per_m" inside the isolator object (what `wri calibrate`
-// writes, docs/calibration.md): the system's damping c gains n times it.
-json without_dashpot(const json& j) {
-  if (!j.is_object() || !j.contains("viscous_Ns_per_m")) return j;
+// Linear terms of one isolator inside the isolator object (what `wri calibrate` writes,
+// docs/calibration.md): "viscous_Ns_per_m", a dashpot, and "structural_loss_N_per_m", a
+// rate-independent loss k''_s; the system's totals gain n times each.
+constexpr const char* kIsolatorLinearKeys[] = {"viscous_Ns_per_m", "structural_loss_N_per_m"};
+json without_linear_terms(const json& j) {
+  if (!j.is_object()) return j;
   json k = j;
-  k.erase("viscous_Ns_per_m");
+  for (const char* key : kIsolatorLinearKeys) k.erase(key);
   return k;
 }
-double isolator_dashpot(const json& j, const JsonContext& cx, const std::string& where) {
+double isolator_term(const json& j, const JsonContext& cx, const std::string& where, const char* key) {
   if (!j.is_object()) return 0.0;
-  return cx.number(j, where, "viscous_Ns_per_m", Sign::NonNegative, false, 0.0);
+  return cx.number(j, where, key, Sign::NonNegative, false, 0.0);
 }
 }  // namespace
 
-System read_system(const std::string& path) {
-  const json j = parse_json_file(path);
-  const JsonContext cx{path};
-  if (!j.is_object()) cx.fail("", "expected a JSON object (a system or an isolator)");
-  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() : ".";
+System system_from_json(const json& j, const std::string& file, const std::string& where,
+                        const std::string& base_dir) {
+  const JsonContext cx{file};
+  if (!j.is_object()) cx.fail(where, "expected a JSON object (a system or an isolator)");
   System s;
-  s.name = j.contains("name") && j.at("name").is_string() ? j.at("name").get<std::string>()
-                                                           : fs::path(path).stem().string();
-  if (j.contains("model")) {  // a bare isolator file
+  if (j.contains("name") && j.at("name").is_string()) s.name = j.at("name").get<std::string>();
+  if (j.contains("model")) {  // a bare isolator
     s.mass_kg = 0.0;
     s.isolators = 1;
-    s.isolator = isolator_from_json(without_dashpot(j), path, "", base_dir);
-    s.viscous_Ns_per_m = isolator_dashpot(j, cx, "");
+    s.isolator = isolator_from_json(without_linear_terms(j), file, where, base_dir);
+    s.viscous_Ns_per_m = isolator_term(j, cx, where, "viscous_Ns_per_m");
+    s.structural_loss_N_per_m = isolator_term(j, cx, where, "structural_loss_N_per_m");
     return s;
   }
-  cx.only_keys(j, "", {"mass_kg", "isolators", "isolator", "viscous_Ns_per_m", "preload_m", "added_mass_kg"});
-  s.mass_kg = cx.number(j, "", "mass_kg", Sign::Positive);
+  cx.only_keys(j, where, {"mass_kg", "isolators", "isolator", "viscous_Ns_per_m", "structural_loss_N_per_m",
+                          "preload_m", "added_mass_kg"});
+  s.mass_kg = cx.number(j, where, "mass_kg", Sign::Positive);
   // A mass the test set-up adds to the payload (fixture, shaker coupling; issue 8, docs/frf_fit.md):
   // the isolators carry mass_kg + added_mass_kg in every solver.
-  s.mass_kg += cx.number(j, "", "added_mass_kg", Sign::NonNegative, false, 0.0);
-  const double n = cx.number(j, "", "isolators", Sign::Positive, false, 1.0);
-  if (n != std::floor(n) || n > 1e6) cx.fail("isolators", fmt::format("must be a whole number >= 1, got {}", n));
+  s.mass_kg += cx.number(j, where, "added_mass_kg", Sign::NonNegative, false, 0.0);
+  const double n = cx.number(j, where, "isolators", Sign::Positive, false, 1.0);
+  if (n != std::floor(n) || n > 1e6)
+    cx.fail(join_path(where, "isolators"), fmt::format("must be a whole number >= 1, got {}", n));
   s.isolators = static_cast<int>(n);
-  s.viscous_Ns_per_m = cx.number(j, "", "viscous_Ns_per_m", Sign::NonNegative, false, 0.0);
-  s.preload_m = cx.number(j, "", "preload_m", Sign::Any, false, 0.0);
-  if (!j.contains("isolator")) cx.fail("", "missing key 'isolator' (the model of one isolator)");
-  s.isolator = isolator_from_json(without_dashpot(j.at("isolator")), path, "isolator", base_dir);
-  s.viscous_Ns_per_m += s.isolators * isolator_dashpot(j.at("isolator"), cx, "isolator");
+  s.viscous_Ns_per_m = cx.number(j, where, "viscous_Ns_per_m", Sign::NonNegative, false, 0.0);
+  s.structural_loss_N_per_m = cx.number(j, where, "structural_loss_N_per_m", Sign::NonNegative, false, 0.0);
+  s.preload_m = cx.number(j, where, "preload_m", Sign::Any, false, 0.0);
+  if (!j.contains("isolator")) cx.fail(where, "missing key 'isolator' (the model of one isolator)");
+  const json& iso = j.at("isolator");
+  const std::string iso_where = join_path(where, "isolator");
+  s.isolator = isolator_from_json(without_linear_terms(iso), file, iso_where, base_dir);
+  s.viscous_Ns_per_m += s.isolators * isolator_term(iso, cx, iso_where, "viscous_Ns_per_m");
+  s.structural_loss_N_per_m += s.isolators * isolator_term(iso, cx, iso_where, "structural_loss_N_per_m");
+  return s;
+}
+
+System read_system(const std::string& path) {
+  const json j = parse_json_file(path);
+  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() : ".";
+  System s = system_from_json(j, path, "", base_dir);
+  if (!(j.is_object() && j.contains("name") && j.at("name").is_string())) s.name = fs::path(path).stem().string();
   return s;
 }
 

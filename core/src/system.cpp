@@ -14,6 +14,9 @@ void System::validate() const {
   if (!isolator) throw std::invalid_argument("the system has no isolator model");
   if (!(std::isfinite(viscous_Ns_per_m) && viscous_Ns_per_m >= 0.0))
     throw std::invalid_argument(fmt::format("viscous_Ns_per_m must be finite and >= 0, got {}", viscous_Ns_per_m));
+  if (!(std::isfinite(structural_loss_N_per_m) && structural_loss_N_per_m >= 0.0))
+    throw std::invalid_argument(
+        fmt::format("structural_loss_N_per_m must be finite and >= 0, got {}", structural_loss_N_per_m));
   if (!std::isfinite(preload_m)) throw std::invalid_argument("preload_m must be finite");
 }
 

@@ -88,7 +88,7 @@ Curve trace(HarmonicBalance::Impl& s, double p_from, double p_to, const Continua
   const double w = s.omega_at(p_from);
   const Excitation e0 = s.excitation_at(p_from);
   const std::complex<double> zl = HarmonicBalance::Impl::rhs(e0, w, s.mass) /
-                                  std::complex<double>(s.k0 - s.mass * w * w, s.damping * w);
+                                  std::complex<double>(s.k0 - s.mass * w * w, s.damping * w + s.structural);
   Vec x = Vec::Zero(nq);
   for (int k = 0; k < nq; ++k) {
     const auto i = static_cast<std::size_t>(s.active[static_cast<std::size_t>(k)]);

@@ -92,6 +92,7 @@ HarmonicBalance::Impl::Impl(const System& s, Options o)
   iso = system.isolators;
   mass = system.mass_kg;
   damping = system.viscous_Ns_per_m;
+  structural = system.structural_loss_N_per_m;
   u_s = system.preload_m;
   f_s = model.static_force(u_s);
   k0 = iso * hl->small_amplitude_stiffness(u_s);
@@ -225,7 +226,8 @@ bool HarmonicBalance::Impl::eval(const Excitation& e, double w, const double* q,
   r_full[0] = iso * (f_hat[0] - f_s);
   for (int hh = 1; hh <= h; ++hh) {
     const std::size_t ia = static_cast<std::size_t>(2 * hh - 1), ib = ia + 1;
-    const double a = q_full[ia], b = q_full[ib], kd = -mass * hh * hh * w * w, cd = damping * hh * w;
+    // cd: the loss of harmonic h beyond the law, viscous c h w plus structural k''_s (h >= 1 only)
+    const double a = q_full[ia], b = q_full[ib], kd = -mass * hh * hh * w * w, cd = damping * hh * w + structural;
     r_full[ia] = kd * a + cd * b + iso * f_hat[ia] - (hh == 1 ? big_r : 0.0);
     r_full[ib] = kd * b - cd * a + iso * f_hat[ib];
   }
@@ -266,10 +268,10 @@ bool HarmonicBalance::Impl::eval(const Excitation& e, double w, const double* q,
     const double a = q_full[static_cast<std::size_t>(i % 2 == 1 ? i : i - 1)];
     const double b = q_full[static_cast<std::size_t>(i % 2 == 1 ? i + 1 : i)];
     if (i % 2 == 1) {  // a_h row; b_h is the next unknown
-      jac(k, k + 1) += damping * hh * w;
+      jac(k, k + 1) += damping * hh * w + structural;
       drdw[k] = -2.0 * mass * hh * hh * w * a + damping * hh * b - (hh == 1 ? dr : 0.0);
     } else {
-      jac(k, k - 1) -= damping * hh * w;
+      jac(k, k - 1) -= damping * hh * w + structural;
       drdw[k] = -2.0 * mass * hh * hh * w * b - damping * hh * a;
     }
   }
@@ -368,7 +370,9 @@ void HarmonicBalance::Impl::hill(Point& pt) {
   if (law->has_memory()) {
     // Floquet multipliers of the sampled perturbation map (aft.hpp), exponents ln|mu| / T.
     Eigen::MatrixXd mono;
-    law->monodromy(u.data(), w, mass, damping, iso, mono);
+    // A structural loss has no time-domain law: the perturbation map gets the dashpot with the
+    // same loss at the fundamental, c + k''_s / w (docs/hbm.md "Structural loss").
+    law->monodromy(u.data(), w, mass, damping + structural / w, iso, mono);
     double mu = 0.0;
     Eigen::EigenSolver<Eigen::MatrixXd> es(mono, false);
     if (es.info() == Eigen::Success) {
@@ -397,6 +401,12 @@ void HarmonicBalance::Impl::hill(Point& pt) {
   a.bottomLeftCorner(n_q, n_q) = -jac / mass;
   a.bottomRightCorner(n_q, n_q) = -2.0 * d;
   a.bottomRightCorner(n_q, n_q).diagonal().array() -= damping / mass;
+  // A structural loss k''_s acts on harmonic h as the dashpot k''_s / (h w) (J already holds its
+  // k''_s cross terms); the static term has none (docs/hbm.md "Structural loss").
+  for (int k = 0; k < n_q && structural > 0.0; ++k) {
+    const int hh = harmonic_of[static_cast<std::size_t>(k)];
+    if (hh > 0) a(n_q + k, n_q + k) -= structural / (hh * w) / mass;
+  }
   Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
   if (es.info() != Eigen::Success) return;
   std::vector<std::complex<double>> ev(es.eigenvalues().data(), es.eigenvalues().data() + 2 * n_q);
@@ -485,7 +495,7 @@ Point HarmonicBalance::solve(const Excitation& excitation, double frequency_hz, 
     for (int k = 0; k < s.n_q; ++k) x[k] = initial[static_cast<std::size_t>(s.active[static_cast<std::size_t>(k)])] / s.length;
   } else {
     const std::complex<double> z = Impl::rhs(excitation, w, s.mass) /
-                                   std::complex<double>(s.k0 - s.mass * w * w, s.damping * w);
+                                   std::complex<double>(s.k0 - s.mass * w * w, s.damping * w + s.structural);
     for (int k = 0; k < s.n_q; ++k) {
       if (s.active[static_cast<std::size_t>(k)] == 1) x[k] = z.real() / s.length;
       if (s.active[static_cast<std::size_t>(k)] == 2) x[k] = -z.imag() / s.length;

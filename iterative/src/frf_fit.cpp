@@ -168,20 +168,14 @@ MasingModel FrfModel::masing() const {
   return MasingModel(k_inf, std::move(el));
 }
 
-double FrfModel::total_dashpot(int isolators) const noexcept {
-  double c = viscous_Ns_per_m;
-  if (loss_floor_N_per_m > 0.0 && reference_frequency_hz > 0.0)
-    c += isolators * loss_floor_N_per_m / (2.0 * kPi * reference_frequency_hz);
-  return c;
-}
-
 System FrfModel::system(const System& declared) const {
   System s;
   s.name = declared.name;
   s.mass_kg = declared.mass_kg + added_mass_kg;
   s.isolators = declared.isolators;
   s.preload_m = declared.preload_m;
-  s.viscous_Ns_per_m = declared.viscous_Ns_per_m + total_dashpot(declared.isolators);
+  s.viscous_Ns_per_m = declared.viscous_Ns_per_m + viscous_Ns_per_m;
+  s.structural_loss_N_per_m = declared.structural_loss_N_per_m + declared.isolators * loss_floor_N_per_m;
   s.isolator = std::make_shared<MasingModel>(masing());
   return s;
 }
@@ -194,9 +188,11 @@ nlohmann::json model_json(const FrfModel& model, const System& declared) {
   j["mass_kg"] = declared.mass_kg;
   j["added_mass_kg"] = model.added_mass_kg;
   j["isolators"] = declared.isolators;
-  j["viscous_Ns_per_m"] = declared.viscous_Ns_per_m + model.total_dashpot(declared.isolators);
+  j["viscous_Ns_per_m"] = declared.viscous_Ns_per_m + model.viscous_Ns_per_m;
+  if (declared.structural_loss_N_per_m > 0.0) j["structural_loss_N_per_m"] = declared.structural_loss_N_per_m;
   j["preload_m"] = declared.preload_m;
   j["isolator"] = {{"model", "masing"}, {"k_inf", m.k_inf()}, {"elements", elements}};
+  if (model.loss_floor_N_per_m > 0.0) j["isolator"]["structural_loss_N_per_m"] = model.loss_floor_N_per_m;
   return j;
 }
 

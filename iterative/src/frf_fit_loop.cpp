@@ -359,11 +359,8 @@ CalibrationResult calibrate(const FrfData& data, const System& declared, const C
   const std::vector<std::size_t>& scored = res.held_out.empty() ? res.fit_levels : res.held_out;
 
   std::vector<ResonanceEstimate> fit_estimates;
-  double log_f = 0.0;
   for (std::size_t l : res.fit_levels) fit_estimates.push_back(res.estimates[l]);
-  for (const auto& e : res.estimates) log_f += std::log(e.frequency_hz);
   res.seed = seed_model(fit_estimates, options.fit.elements, &res.seed_note);
-  res.seed.reference_frequency_hz = std::exp(log_f / L);
 
   say("fitting the Masing baseline");
   res.baseline = fit(data, declared, res.fit_levels, res.seed, {}, options.fit);
@@ -438,10 +435,8 @@ CalibrationResult calibrate(const FrfData& data, const System& declared, const C
         eff.parameters["viscous_Ns_per_m"] = m.viscous_Ns_per_m;
         active.viscous = true;
       } else {
-        eff.parameters["loss_stiffness_N_per_m"] = m.loss_floor_N_per_m;
-        eff.parameters["reference_frequency_hz"] = m.reference_frequency_hz;
-        eff.parameters["equivalent_viscous_Ns_per_m"] =
-            declared.isolators * m.loss_floor_N_per_m / (2.0 * kPi * m.reference_frequency_hz);
+        // what model.json carries: the structural loss of one isolator (isolator.structural_loss_N_per_m)
+        eff.parameters["structural_loss_N_per_m"] = m.loss_floor_N_per_m;
         active.loss_floor = true;
       }
       eff.error_after = best->error;

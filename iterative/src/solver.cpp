@@ -196,6 +196,9 @@ IterativeSolver::IterativeSolver(std::shared_ptr<const AmplitudeModel> model, Pl
   if (!(std::isfinite(m_plant.viscous_Ns_per_m) && m_plant.viscous_Ns_per_m >= 0.0))
     throw std::invalid_argument(
         fmt::format("viscous_Ns_per_m must be finite and >= 0, got {}", m_plant.viscous_Ns_per_m));
+  if (!(std::isfinite(m_plant.structural_loss_N_per_m) && m_plant.structural_loss_N_per_m >= 0.0))
+    throw std::invalid_argument(fmt::format("structural_loss_N_per_m must be finite and >= 0, got {}",
+                                            m_plant.structural_loss_N_per_m));
   std::string why;
   if (!m_options.is_valid(&why)) throw std::invalid_argument(why);
   if (m_options.z_min_m == 0.0 || m_options.z_max_m == 0.0)
@@ -255,7 +258,7 @@ Solution IterativeSolver::make_solution(double omega, const Excitation& e, doubl
   Solution s;
   const double n = m_plant.isolators, m = m_plant.mass_kg, c = m_plant.viscous_Ns_per_m;
   s.z_m = z;
-  s.k_total = {n * k.k.storage, n * k.k.loss};
+  s.k_total = {n * k.k.storage, n * k.k.loss + m_plant.structural_loss_N_per_m};
   s.range = k.range;
   // D = kc - m w^2 with kc = n k' + j (n k'' + c w); written out (no library complex division)
   const double kr = s.k_total.storage, ki = s.k_total.loss + c * omega;
@@ -284,7 +287,7 @@ int IterativeSolver::frequencies_at(const Excitation& e, double z, double* f_hz)
   if (!(std::isfinite(z) && z > 0.0 && std::isfinite(e.level) && e.level > 0.0)) return 0;
   const double n = m_plant.isolators, m = m_plant.mass_kg, c = m_plant.viscous_Ns_per_m;
   const AmplitudePoint kp = m_model->at(z);
-  const double a = n * kp.k.storage, b = n * kp.k.loss;
+  const double a = n * kp.k.storage, b = n * kp.k.loss + m_plant.structural_loss_N_per_m;
   // (a - m w^2)^2 + (b + c w)^2 - (R(w) / Z)^2 = 0 as c4 w^4 + c2 w^2 + c1 w + c0
   double coef[5] = {a * a + b * b, 2.0 * b * c, c * c - 2.0 * a * m, 0.0, m * m};
   switch (e.kind) {
@@ -316,7 +319,7 @@ PointResult IterativeSolver::solve(const Excitation& e, double f_hz) const noexc
   const int nodes = t.size();
   const double n = m_plant.isolators, m = m_plant.mass_kg, c = m_plant.viscous_Ns_per_m;
   const double w = 2.0 * kPi * f_hz;
-  const double p = m * w * w, q = c * w;
+  const double p = m * w * w, q = c * w + m_plant.structural_loss_N_per_m;  // loss beyond n k''(Z)
   const double r = rhs(e, m, w), r2 = r * r, inv_r = 1.0 / r;
   const double tol = m_options.residual_tolerance;
   const int max_eval = m_options.max_evaluations;
@@ -533,7 +536,7 @@ PointResult IterativeSolver::solve_fixed_point(const Excitation& e, double f_hz,
   out.status = PointStatus::Ok;
   const double n = m_plant.isolators, m = m_plant.mass_kg, c = m_plant.viscous_Ns_per_m;
   const double w = 2.0 * kPi * f_hz;
-  const double p = m * w * w, q = c * w;
+  const double p = m * w * w, q = c * w + m_plant.structural_loss_N_per_m;  // loss beyond n k''(Z)
   const double r = rhs(e, m, w);
   const detail::NodeTable& t = *m_table;
   const double z_limit = 1e3 * t.z.back();

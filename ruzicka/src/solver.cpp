@@ -64,6 +64,11 @@ BilinearParameters bilinear_parameters(const System& system) {
         "ruzicka: Ruzicka's form has no viscous damping; system '{}' has viscous_Ns_per_m = {} "
         "(use the iterative or hbm solver)",
         system.name, system.viscous_Ns_per_m));
+  if (system.structural_loss_N_per_m > 0.0)
+    throw std::invalid_argument(fmt::format(
+        "ruzicka: Ruzicka's form has no structural loss beyond the slip element; system '{}' has "
+        "structural_loss_N_per_m = {} (use the iterative or hbm solver)",
+        system.name, system.structural_loss_N_per_m));
   // preload_m is deliberately not used: see the file comment of solver.hpp.
   const double n = system.isolators;
   const JenkinsElement& e = masing->elements().front();

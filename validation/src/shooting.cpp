@@ -299,6 +299,11 @@ ShootingResult shoot(const System& system, const Excitation& excitation, double 
   if (!options.is_valid(&why)) throw std::invalid_argument("ShootingOptions: " + why);
   if (!system.isolator->hysteresis_law())
     throw std::invalid_argument("shoot: the isolator model has no time-domain law (measured table)");
+  if (system.structural_loss_N_per_m != 0.0)
+    throw std::invalid_argument("shoot: a structural loss (structural_loss_N_per_m = " +
+                                std::to_string(system.structural_loss_N_per_m) +
+                                " N/m) has no time-domain law; system '" + system.name +
+                                "' can be solved in the frequency domain only (iterative or hbm solver)");
   ShootingResult r;
   r.frequency_hz = frequency_hz;
   r.excitation = excitation;

@@ -60,6 +60,15 @@ std::vector<BreakPoint> read_backbone(const std::string& path);
 IsolatorModelPtr isolator_from_json(const nlohmann::json& j, const std::string& file,
                                     const std::string& where, const std::string& base_dir);
 
+/// A system object (mass_kg, isolators, isolator, viscous_Ns_per_m, structural_loss_N_per_m,
+/// preload_m, added_mass_kg; the isolator object may carry its own "viscous_Ns_per_m" and
+/// "structural_loss_N_per_m", counted n times) or a bare isolator object, as in a system file.
+/// Messages read "FILE: at WHERE.key: ..." (`file` may be "cases.jsonl:12", `where` a JSON path
+/// prefix or empty); `base_dir` resolves table files. The name is the "name" key, else empty.
+/// Does not call System::validate().
+System system_from_json(const nlohmann::json& j, const std::string& file, const std::string& where,
+                        const std::string& base_dir);
+
 /// A system file, or a bare isolator file (then mass 0 and one isolator: usable wherever only a
 /// model is needed; System::validate() rejects it for solvers).
 System read_system(const std::string& path);

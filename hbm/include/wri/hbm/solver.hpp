@@ -14,8 +14,11 @@
 /// convention, theta = w t). Each harmonic of the residual is
 ///
 ///   r_0   = n (F_0 - f_s)
-///   r_a,h = -m (h w)^2 a_h + c h w b_h + n F_a,h - R(w) [h = 1]
-///   r_b,h = -m (h w)^2 b_h - c h w a_h + n F_b,h
+///   r_a,h = -m (h w)^2 a_h + (c h w + k''_s) b_h + n F_a,h - R(w) [h = 1]
+///   r_b,h = -m (h w)^2 b_h - (c h w + k''_s) a_h + n F_b,h
+///
+/// with k''_s = System::structural_loss_N_per_m, a structural (rate-independent) loss that adds
+/// j k''_s Z_h to the force of every harmonic h >= 1 and nothing to the static term.
 ///
 /// where F_h are the harmonics of f over one steady period, obtained by AFT: z(theta_j) at N
 /// samples by an inverse real FFT, the law marched over the sampled period from a consistent
@@ -195,6 +198,11 @@ class HarmonicBalance {
   ///   sample grid. Stable when max |mu| <= 1 + 1e-6 (an element that never slips is neutral,
   ///   mu = 1). The exponent is ln max|mu| / T, and slip-onset timing is resolved to one sample
   ///   (docs/hbm.md).
+  /// - A structural loss k''_s has no time-domain law. Hill's method gives harmonic h the dashpot
+  ///   k''_s / (h w) with the same loss at h w (exact for the balance Jacobian; for the
+  ///   perturbation, exact at exponents whose frequency is h w); the Floquet map gets the dashpot
+  ///   k''_s / w of the fundamental. Both are the standard equivalent-viscous reading of a
+  ///   structural loss near the periodic solution (docs/hbm.md "Structural loss").
   void stability(Point& point);
 
   /// The dimensional balance residual r (harmonics as above, excitation included) at the

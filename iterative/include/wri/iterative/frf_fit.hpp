@@ -18,9 +18,9 @@
 /// 4. Effects of system tests (each a term of the system file that every solver uses):
 ///    `added_mass` (fixture or shaker coupling, §6.2.6: "added_mass_kg", the isolators carry
 ///    m + dm), `viscous` (a dashpot c between base and mass: "viscous_Ns_per_m") and `loss_floor`
-///    (a loss stiffness k''_0 per isolator that does not vanish at small amplitude, entered as the
-///    dashpot n k''_0 / (2 pi f_ref) that has that loss at the reference frequency f_ref, the
-///    geometric mean of the measured resonance frequencies). One is added only when it lowers the
+///    (a loss stiffness k''_0 per isolator that does not vanish at small amplitude and does not
+///    grow with frequency: the structural loss "structural_loss_N_per_m" of the isolator, which
+///    the iterative and HBM solvers add as j k''_0 per isolator). One is added only when it lowers the
 ///    error on levels HELD OUT of the fit by a margin noise cannot explain (CalibrationOptions).
 ///
 /// The library never prints; progress goes to an optional callback. Bad files throw InputError
@@ -92,18 +92,18 @@ struct FrfModel {
   std::vector<double> element_k;            ///< k_j [N/m]; Y_j = k_j d_j
   double added_mass_kg = 0.0;               ///< effect `added_mass`
   double viscous_Ns_per_m = 0.0;            ///< effect `viscous`: total dashpot c
-  double loss_floor_N_per_m = 0.0;          ///< effect `loss_floor`: k''_0 of one isolator
-  double reference_frequency_hz = 0.0;      ///< f_ref of the loss floor
+  double loss_floor_N_per_m = 0.0;          ///< effect `loss_floor`: structural loss k''_0 of one isolator
 
   MasingModel masing() const;
-  /// Dashpot the solvers get: c + n k''_0 / (2 pi f_ref) [N s/m].
-  double total_dashpot(int isolators) const noexcept;
-  /// `declared` (mass, count, preload) with this isolator, added mass and dashpot.
+  /// `declared` (mass, count, preload, damping) with this isolator, added mass, dashpot c and
+  /// structural loss n k''_0 added to the declared ones.
   System system(const System& declared) const;
 };
 
 /// The model file: a system file {"mass_kg": m, "added_mass_kg": dm, "isolators": n,
-/// "viscous_Ns_per_m": c_total, "preload_m": u_s, "isolator": {"model": "masing", ...}}, readable
+/// "viscous_Ns_per_m": c_total, "preload_m": u_s, "isolator": {"model": "masing", ...,
+/// "structural_loss_N_per_m": k''_0 (when the loss floor was fitted)}} (a declared structural loss
+/// stays at the top level), readable
 /// by io::read_system (every solver) and by `wri predict`.
 nlohmann::json model_json(const FrfModel& model, const System& declared);
 

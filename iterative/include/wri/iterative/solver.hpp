@@ -4,9 +4,10 @@
 /// eq. 3.36-3.38, Table 3.3). At angular frequency w the amplitude Z of the isolator deflection
 /// satisfies
 ///
-///   |D(w, Z)| Z = R(w),   D(w, Z) = n k'(Z) + j (n k''(Z) + c w) - m w^2          (eq. 3.37)
+///   |D(w, Z)| Z = R(w),   D(w, Z) = n k'(Z) + j (n k''(Z) + k''_s + c w) - m w^2   (eq. 3.37)
 ///
-/// with k'(Z) + j k''(Z) = k(Z)(1 + j eta(Z)) of ONE isolator from an AmplitudeModel and R(w) set by
+/// with k'(Z) + j k''(Z) = k(Z)(1 + j eta(Z)) of ONE isolator from an AmplitudeModel, k''_s the
+/// total structural (rate-independent) loss of the isolator set (Plant, System) and R(w) set by
 /// the excitation (excitation.hpp). Two methods solve it:
 ///
 /// - **robust** (`solve`): every solution with 0 < Z <= z_max. For a fixed Z the equation is a
@@ -58,11 +59,15 @@ struct Plant {
   double mass_kg = 0.0;           ///< m
   int isolators = 1;              ///< n, identical isolators in parallel
   double viscous_Ns_per_m = 0.0;  ///< c, total viscous damping between base and mass
+  /// k''_s, total structural loss of the isolators [N/m]: j k''_s added to n k*(Z), constant in
+  /// amplitude and frequency (System::structural_loss_N_per_m).
+  double structural_loss_N_per_m = 0.0;
 };
 
 struct Options {
   /// Amplitude grid: Z_j = z_min 10^(j / nodes_per_decade) up to z_max [m]. For a System, 0 means
-  /// z_min = 1e-2 and z_max = 1e4 times the isolator's characteristic_displacement(); a bare
+  /// z_min = 1e-2 and z_max = 1e4 times the isolator's characteristic_displacement() (z_max at
+  /// most the model's validity_limit(), isolator_model.hpp); a bare
   /// AmplitudeModel needs both given.
   double z_min_m = 0.0;
   double z_max_m = 0.0;
@@ -110,7 +115,7 @@ struct Solution {
   /// X/Y (base excitation; |.| is the absolute transmissibility, eq. 3.38 with c) or X/F
   /// (force excitation, receptance [m/N]); phase positive when the response leads.
   std::complex<double> response{0.0, 0.0};
-  ComplexStiffness k_total;  ///< n k'(Z) + j n k''(Z) of the isolator set [N/m]
+  ComplexStiffness k_total;  ///< n k'(Z) + j (n k''(Z) + k''_s) of the isolator set [N/m]
   RangeStatus range = RangeStatus::Inside;  ///< where Z lies relative to a table's data
   SolutionStatus status = SolutionStatus::NotConverged;
   bool stable = false;     ///< dG/dZ > 0: stable in the saddle-node sense

@@ -98,7 +98,7 @@ class Solver {
   /// Extracts K, N K, F from `system`. Throws std::invalid_argument when the system is invalid
   /// (System::validate()), when its isolator is not a bilinear `masing` model ("Ruzicka's form
   /// applies to the bilinear model only"), when k_inf <= 0 or k_1 <= 0, or when
-  /// viscous_Ns_per_m > 0.
+  /// viscous_Ns_per_m > 0 or structural_loss_N_per_m > 0.
   explicit Solver(const System& system);
   /// From the parameters directly (same checks).
   explicit Solver(const BilinearParameters& parameters);
