@@ -22,6 +22,7 @@
 
 #include "command.hpp"
 #include "sweep_common.hpp"
+#include "sweep_hbm.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/iterative/iterative.hpp"
@@ -68,6 +69,8 @@ struct Case {
   iterative::SweepOptions sweep;
   iterative::Options options;
   bool z_max_given = false;
+  bool hbm = false;         ///< "solver": "hbm" (wri sweep --solver hbm), else the iterative solver
+  HbmSettings hbm_settings;  ///< "harmonics", "samples", "odd_only", "direction"
 };
 
 /// A level list: an array of numbers, or the text `wri sweep` takes ("0.5g,1g" for accelerations).
@@ -91,50 +94,6 @@ std::vector<double> levels_of(const Origin& o, const json& j, const std::string&
   return out;
 }
 
-/// An inline system object: the keys of a system file (mass_kg, isolators, isolator,
-/// viscous_Ns_per_m, preload_m, added_mass_kg), with table files relative to the .jsonl.
-System inline_system(const Origin& o, const json& j, const std::string& base_dir) {
-  static const std::set<std::string> keys{"name",          "description", "comment",  "mass_kg", "isolators",
-                                          "isolator",      "viscous_Ns_per_m",       "preload_m", "added_mass_kg"};
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (!keys.count(it.key()))
-      o.fail("system." + it.key(), fmt::format("unknown key '{}' (expected mass_kg, isolators, isolator, "
-                                               "viscous_Ns_per_m, preload_m or added_mass_kg)",
-                                               it.key()));
-  const auto num = [&](const char* key, bool positive, bool required, double fallback) {
-    if (!j.contains(key)) {
-      if (required) o.fail("system", fmt::format("missing key '{}'", key));
-      return fallback;
-    }
-    const json& v = j.at(key);
-    const std::string path = std::string("system.") + key;
-    if (!v.is_number() || !std::isfinite(v.get<double>())) o.fail(path, fmt::format("expected a finite number, got {}", v.dump()));
-    const double x = v.get<double>();
-    if (positive && !(x > 0.0)) o.fail(path, fmt::format("must be > 0, got {}", x));
-    if (!positive && std::string(key) != "preload_m" && !(x >= 0.0)) o.fail(path, fmt::format("must be >= 0, got {}", x));
-    return x;
-  };
-  System s;
-  s.mass_kg = num("mass_kg", true, true, 0.0) + num("added_mass_kg", false, false, 0.0);
-  const double n = num("isolators", true, false, 1.0);
-  if (n != std::floor(n) || n > 1e6) o.fail("system.isolators", fmt::format("must be a whole number >= 1, got {}", n));
-  s.isolators = static_cast<int>(n);
-  s.viscous_Ns_per_m = num("viscous_Ns_per_m", false, false, 0.0);
-  s.preload_m = num("preload_m", false, false, 0.0);
-  if (!j.contains("isolator")) o.fail("system", "missing key 'isolator' (the model of one isolator)");
-  json iso = j.at("isolator");
-  if (iso.is_object() && iso.contains("viscous_Ns_per_m")) {  // a dashpot inside the isolator, as in system files
-    const json& c = iso.at("viscous_Ns_per_m");
-    if (!c.is_number() || !(c.get<double>() >= 0.0) || !std::isfinite(c.get<double>()))
-      o.fail("system.isolator.viscous_Ns_per_m", fmt::format("expected a finite number >= 0, got {}", c.dump()));
-    s.viscous_Ns_per_m += s.isolators * c.get<double>();
-    iso.erase("viscous_Ns_per_m");
-  }
-  s.isolator = io::isolator_from_json(iso, o.where, "system.isolator", base_dir);
-  s.name = j.contains("name") && j.at("name").is_string() ? j.at("name").get<std::string>() : std::string();
-  return s;
-}
-
 bool safe_id(const std::string& id) {
   if (id.empty() || id.size() > 200 || id == "." || id == "..") return false;
   for (char c : id)
@@ -147,12 +106,14 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
   static const std::set<std::string> keys{
       "id",     "system",           "base_amplitude", "base_accel", "force",        "freq",
       "method", "definition",       "start",          "relaxation", "tolerance",    "max_iterations",
-      "residual_tolerance", "z_min", "z_max",          "nodes_per_decade", "comment", "description"};
+      "residual_tolerance", "z_min", "z_max",          "nodes_per_decade", "comment", "description",
+      "solver", "harmonics", "samples", "odd_only", "direction"};
   for (auto it = j.begin(); it != j.end(); ++it)
     if (!keys.count(it.key()))
       o.fail(it.key(), fmt::format("unknown key '{}' (expected id, system, base_amplitude | base_accel | force, freq, "
                                    "method, definition, start, relaxation, tolerance, max_iterations, "
-                                   "residual_tolerance, z_min, z_max, nodes_per_decade)",
+                                   "residual_tolerance, z_min, z_max, nodes_per_decade, solver, harmonics, "
+                                   "samples, odd_only, direction)",
                                    it.key()));
   Case c;
   if (!j.contains("id")) o.fail("", "missing key 'id' (the name of the result file DIR/<id>.csv)");
@@ -170,7 +131,8 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
       o.fail("system", e.what());
     }
   } else if (sys.is_object()) {
-    c.system = inline_system(o, sys, base_dir);
+    // the keys and rules of a system file (io::system_from_json), table files relative to the .jsonl
+    c.system = io::system_from_json(sys, o.where, "system", base_dir);
   } else {
     o.fail("system", "expected a file path (string) or a system object");
   }
@@ -191,6 +153,45 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
     c.frequencies = parse_frequency_grid(o.text(j, "freq"), "freq");
   } catch (const CLI::Error& e) {
     o.fail("freq", e.what());
+  }
+
+  if (j.contains("solver")) {
+    const std::string solver = o.text(j, "solver");
+    if (solver == "hbm") c.hbm = true;
+    else if (solver != "iterative") o.fail("solver", fmt::format("'{}' is not iterative or hbm", solver));
+  }
+  // As wri sweep: the harmonic-balance settings belong to "solver": "hbm", the iterative ones
+  // (method, definition, tolerances, amplitude grid) to the iterative solver.
+  static const std::vector<const char*> kHbmKeys{"harmonics", "samples", "odd_only", "direction"};
+  static const std::vector<const char*> kIterativeKeys{"method",         "definition",         "start", "relaxation",
+                                                       "tolerance",      "max_iterations",     "z_min", "z_max",
+                                                       "nodes_per_decade", "residual_tolerance"};
+  for (const char* key : c.hbm ? kIterativeKeys : kHbmKeys)
+    if (j.contains(key))
+      o.fail(key, c.hbm ? "an iterative-solver setting; this case has \"solver\": \"hbm\""
+                        : "a harmonic-balance setting; give \"solver\": \"hbm\"");
+  if (c.hbm) {
+    for (const char* key : {"harmonics", "samples"}) {
+      if (!j.contains(key)) continue;
+      const double v = o.number(j, key, std::string(key) == "harmonics");
+      if (v != std::floor(v) || v > 1e9) o.fail(key, fmt::format("must be a whole number, got {}", v));
+      (std::string(key) == "harmonics" ? c.hbm_settings.harmonics : c.hbm_settings.samples) = static_cast<int>(v);
+    }
+    if (j.contains("odd_only")) {
+      if (!j.at("odd_only").is_boolean()) o.fail("odd_only", fmt::format("expected true or false, got {}", j.at("odd_only").dump()));
+      c.hbm_settings.odd_only = j.at("odd_only").get<bool>();
+    }
+    try {
+      if (j.contains("direction")) parse_direction(o.text(j, "direction"), c.hbm_settings);
+    } catch (const CLI::Error& e) {
+      o.fail("direction", e.what());
+    }
+    try {
+      check_hbm_settings(c.hbm_settings);
+    } catch (const CLI::Error& e) {  // names --harmonics or --samples
+      o.fail(std::string(e.what()).find("--samples") != std::string::npos ? "samples" : "harmonics", e.what());
+    }
+    return c;
   }
 
   if (j.contains("definition")) {
@@ -260,8 +261,18 @@ std::string solution_status(const iterative::PointResult& p, const iterative::So
   return s;
 }
 
-/// The rows `wri sweep --solver iterative` writes for this case; `converged` counts solutions.
-std::vector<SweepRow> run_case(const Case& c, std::size_t& converged) {
+/// The rows `wri sweep --solver iterative` (or `--solver hbm`) writes for this case; `converged`
+/// counts solutions.
+std::vector<SweepRow> run_case(const Origin& o, const Case& c, std::size_t& converged) {
+  if (c.hbm) {
+    try {
+      SolverOutput out = run_hbm(c.system, c.excitation, c.frequencies, c.hbm_settings, 1);
+      converged = out.converged;
+      return std::move(out.rows);
+    } catch (const CLI::Error& e) {  // odd_only where the steady state is not odd-symmetric
+      o.fail("odd_only", e.what());
+    }
+  }
   const iterative::IterativeSolver solver(c.system, c.definition, c.options);
   std::vector<SweepRow> rows;
   converged = 0;
@@ -372,9 +383,9 @@ int run(const BatchCli& o) {
       const Case c = parse_case(origin, j, base_dir);
       const auto t = std::chrono::steady_clock::now();
       std::size_t converged = 0;
-      const std::vector<SweepRow> rows = run_case(c, converged);
+      const std::vector<SweepRow> rows = run_case(origin, c, converged);
       const std::string path = (fs::path(o.out) / (c.id + ".csv")).string();
-      io::write_file_atomically(path, to_csv(rows));
+      io::write_file_atomically(path, to_csv(rows, c.hbm));
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
       const std::size_t missing =
           std::count_if(rows.begin(), rows.end(), [](const SweepRow& r) { return !r.converged; });

@@ -123,3 +123,41 @@ TEST_F(Batch, DuplicateIdsAndUnknownKeysAreReported) {
 }
 
 }  // namespace
+
+// "solver": "hbm" runs `wri sweep --solver hbm`'s code path: the per-case file is byte-identical;
+// inline systems follow io's system-file rules (structural_loss_N_per_m included).
+TEST_F(Batch, HbmCasesAndInlineSystemsEqualWriSweep) {
+  std::ofstream(dir / "loss.json")
+      << R"({"mass_kg": 2.59, "isolators": 4, "isolator": {"model": "masing", "k_inf": 5000, "elements": [{"k": 55000, "slip_force": 0.75}], "structural_loss_N_per_m": 200}})";
+  const std::string cases = (dir / "hbm.jsonl").string();
+  std::ofstream(cases)
+      << R"({"id": "hbm", "system": "bilinear.json", "solver": "hbm", "harmonics": 3, "direction": "both", "base_amplitude": [0.05e-3], "freq": "10:40:12:log"})"
+      << "\n"
+      << R"({"id": "loss-inline", "system": {"mass_kg": 2.59, "isolators": 4, "isolator": {"model": "masing", "k_inf": 5000, "elements": [{"k": 55000, "slip_force": 0.75}], "structural_loss_N_per_m": 200}}, "base_amplitude": [0.05e-3], "freq": "5:80:30:log"})"
+      << "\n"
+      << R"({"id": "bad-h", "system": "bilinear.json", "solver": "hbm", "harmonics": 0, "force": [1], "freq": "5:80:30"})"
+      << "\n"
+      << R"({"id": "mixed", "system": "bilinear.json", "solver": "hbm", "method": "robust", "force": [1], "freq": "5:80:30"})"
+      << "\n"
+      << R"({"id": "bad-loss", "system": {"mass_kg": 2.59, "structural_loss_N_per_m": "high", "isolator": {"model": "jenkins", "k": 1, "slip_force": 0.3}}, "force": [1], "freq": "5:80:30"})"
+      << "\n";
+  const auto b = run_wri("batch " + cases + " --out " + (dir / "out").string());
+  EXPECT_EQ(b.code, 3) << b.err;
+  EXPECT_NE(b.err.find(cases + ":3: at harmonics:"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find(cases + ":4: at method:"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find(cases + ":5: at system.structural_loss_N_per_m: expected a number"), std::string::npos) << b.err;
+  for (const char* id : {"bad-h", "mixed", "bad-loss"}) EXPECT_FALSE(fs::exists(dir / "out" / (std::string(id) + ".csv")));
+
+  const auto s1 = run_wri("sweep " + (dir / "bilinear.json").string() +
+                          " --solver hbm --harmonics 3 --direction both --base-amplitude 0.05e-3 --freq 10:40:12:log");
+  ASSERT_EQ(s1.code, 0) << s1.err;
+  EXPECT_NE(s1.out.find("peak_accel_ratio,harmonics,status"), std::string::npos);
+  EXPECT_EQ(read(dir / "out" / "hbm.csv"), s1.out);
+  const auto s2 = run_wri("sweep " + (dir / "loss.json").string() + " --base-amplitude 0.05e-3 --freq 5:80:30:log");
+  ASSERT_EQ(s2.code, 0) << s2.err;
+  EXPECT_EQ(read(dir / "out" / "loss-inline.csv"), s2.out);
+  // the loss is in the numbers: the same case without it differs
+  const auto s3 = run_wri("sweep " + (dir / "bilinear.json").string() + " --base-amplitude 0.05e-3 --freq 5:80:30:log");
+  ASSERT_EQ(s3.code, 0) << s3.err;
+  EXPECT_NE(s2.out, s3.out);
+}
