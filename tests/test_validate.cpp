@@ -2,6 +2,7 @@
 // command end to end in --quick mode.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -120,12 +121,10 @@ TEST(ValidationBlocks, GatedChecksDecideTheVerdict) {
   EXPECT_EQ(r.failed_gated().front(), "c");
 }
 
-// DISABLED (issue 6 is open): `wri validate --quick` does not yet finish in its time budget. The
-// bouc-wen-benchmark cross-check runs the iterative solver, whose Bouc-Wen describing-function
-// table ends at 3 yield displacements for a non-saturating law; every amplitude above is an exact
-// steady-loop integration (ms each), and the robust search asks for thousands. Enable this test
-// when that path is fast (run it by hand: --gtest_also_run_disabled_tests).
-TEST(ValidateCommand, DISABLED_QuickReportIsCompleteAndEveryGateHolds) {
+// `wri validate --quick` end to end (~12 s Release on a loaded 2-core machine): every section of
+// the issue, every linked SVG drawn, summary.json in the issue's schema, every gated check passing
+// with the issue's thresholds.
+TEST(ValidateCommand, QuickReportIsCompleteAndEveryGateHolds) {
   const fs::path dir = fs::temp_directory_path() / ("wri_validate_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const auto r = wri::test::run_wri("validate --quick --out " + dir.string());
@@ -148,14 +147,33 @@ TEST(ValidateCommand, DISABLED_QuickReportIsCompleteAndEveryGateHolds) {
   }
   for (const std::string& f : figures) {
     EXPECT_TRUE(fs::exists(dir / f)) << f;
-    EXPECT_NE(slurp(dir / f).find("<svg"), std::string::npos) << f;
+    const std::string svg = slurp(dir / f);
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << f;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << f << ": truncated";
   }
+  // Each section opens with its sentences before any figure or table.
+  for (std::size_t at = md.find("\n## "); at != std::string::npos; at = md.find("\n## ", at + 1)) {
+    const std::size_t para = md.find("\n\n", at + 1);
+    ASSERT_NE(para, std::string::npos);
+    const char first = md[para + 2];
+    EXPECT_TRUE(std::isalpha(static_cast<unsigned char>(first)) || first == '*')
+        << md.substr(at + 1, md.find('\n', at + 1) - at - 1) << ": does not open with a sentence";
+  }
+  // The heat map is drawn as one: labelled axes and a colour box.
+  const std::string map = slurp(dir / "ruzicka_error_map.svg");
+  EXPECT_NE(map.find("Psi"), std::string::npos);
+  EXPECT_NE(map.find("peak error"), std::string::npos);
   // summary.json: every gated check passes, with the thresholds the issue specifies.
   const nlohmann::json j = nlohmann::json::parse(slurp(dir / "summary.json"));
   ASSERT_TRUE(j.contains("checks"));
   std::set<std::string> names;
   for (const auto& c : j["checks"]) {
-    ASSERT_TRUE(c.contains("name") && c.contains("value") && c.contains("threshold") && c.contains("pass"));
+    ASSERT_TRUE(c.contains("name") && c.contains("value") && c.contains("threshold") && c.contains("pass") &&
+                c.contains("gated"))
+        << c.dump();
+    EXPECT_TRUE(c["name"].is_string() && c["pass"].is_boolean() && c["gated"].is_boolean()) << c.dump();
+    EXPECT_TRUE(c["threshold"].is_number()) << c.dump();
+    EXPECT_TRUE(c["value"].is_number() || c["value"].is_null()) << c.dump();  // null: not computed
     const std::string name = c["name"];
     names.insert(name);
     if (c["gated"].get<bool>()) {
@@ -178,6 +196,7 @@ TEST(ValidateCommand, DISABLED_QuickReportIsCompleteAndEveryGateHolds) {
        {"gate.iterative_vs_hbm_h1.thesis-bilinear", "gate.iterative_vs_hbm_h1.typeB-masing23",
         "gate.hbm_vs_shooting_peak.thesis-bilinear", "gate.hbm_vs_shooting_peak.bouc-wen-benchmark",
         "gate.ruzicka_locked_formula.thesis-bilinear", "gate.ruzicka_slipping_formula.thesis-bilinear",
+        "gate.typeB.resonance_falls_with_level", "report.iterative_vs_hbm_h1.bouc-wen-benchmark",
         "oracle.jenkins.a=0.45", "oracle.caughey.A=2", "oracle.caughey.A=4", "report.ruzicka_map.worst_peak_error"})
     EXPECT_TRUE(names.count(required)) << required;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/core.h>
@@ -39,6 +40,7 @@ BoucWenModel::BoucWenModel(double k_inf, BoucWenParameters p)
   if (!(std::isfinite(k_inf) && k_inf >= 0.0))
     throw std::invalid_argument(fmt::format("k_inf must be finite and >= 0, got {}", k_inf));
   check(p);
+  m_validity_limit = compute_validity_limit();
 }
 
 BoucWenModel::BoucWenModel(std::array<double, 3> poly, double b, double c, BoucWenParameters p)
@@ -49,6 +51,7 @@ BoucWenModel::BoucWenModel(std::array<double, 3> poly, double b, double c, BoucW
   if (!std::isfinite(c)) throw std::invalid_argument("c must be finite");
   m_log_b = std::log(b);
   check(p);
+  m_validity_limit = compute_validity_limit();
 }
 
 double BoucWenModel::z_rate(double z, int s) const noexcept {
@@ -91,10 +94,16 @@ std::unique_ptr<AmplitudeModel> BoucWenModel::amplitude_model(Definition definit
   TabulatedDescribingFunction::Options opt;
   const double d = characteristic_displacement();
   opt.z_min = std::max(1e-12, 1e-5 * d);
-  // Above a few yield displacements a law whose loading branch does not saturate
-  // (gamma + beta <= 0) hardens exponentially; there the table would need many panels, so those
-  // amplitudes are evaluated directly.
-  opt.z_max = std::min(1.0, (m_p.gamma + m_p.beta > 0.0 ? 30.0 : 3.0) * d);
+  // The table covers every amplitude the solvers search (the iterative solver's automatic grid
+  // ends at min(1e4 d, validity_limit())): a saturating law is smooth in ln Z well before 30 d and
+  // is evaluated exactly above; a law that never saturates is tabulated up to its validity limit,
+  // where its exponential hardening costs a few extra panels (bouc-wen-benchmark: see
+  // tests/test_validity_limit.cpp for accuracy and build time).
+  opt.z_max = std::min(validity_limit(), (m_p.gamma + m_p.beta > 0.0 ? 30.0 : 1e4) * d);
+  // Panels two e-folds wide to start with: k(Z) is smooth in ln Z, and every exact evaluation is
+  // a loop integration (~2 ms); bouc-wen-benchmark to its limit: 8 panels, 152 evaluations,
+  // 4e-8 worst error against the exact values, against 16 panels and twice the time at one e-fold.
+  opt.panel_width = 2.0;
   auto self = std::make_shared<const BoucWenModel>(*this);
   return std::make_unique<TabulatedDescribingFunction>(
       [self, definition, u_s](double a) { return self->complex_stiffness(a, definition, u_s).k; },
@@ -113,6 +122,39 @@ double BoucWenModel::characteristic_displacement() const noexcept {
   const double coef = sat > 0.0 ? sat : std::max(std::abs(m_p.gamma - m_p.beta), std::abs(sat));
   const double z_y = std::pow(m_p.alpha / coef, 1.0 / m_p.n);
   return z_y / m_p.alpha;
+}
+
+double BoucWenModel::validity_limit() const noexcept { return m_validity_limit; }
+
+double BoucWenModel::compute_validity_limit() const noexcept {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double R = kHardeningLimit;
+  double limit = kInf;
+  // The modified form's factor b^(c u) = e^(c ln b u) alone reaches R at |u| = ln R / |c ln b|.
+  if (m_modified && m_c * m_log_b != 0.0) limit = std::log(R) / std::abs(m_c * m_log_b);
+  const double s = m_p.gamma + m_p.beta;
+  if (s >= 0.0) return limit;  // the loading branch saturates (s > 0) or stays linear (s = 0)
+  // Loading branch (z > 0, du > 0): dz/du = alpha + |s| z^n. The tangent k_0 + |s| z^n reaches
+  // R k_0 at z_R; the travel to get there from z = 0 is u_R = int_0^z_R dz / (alpha + |s| z^n).
+  const double a = m_p.alpha, b = -s, n = m_p.n;
+  const double k0 = std::max(a, small_amplitude_stiffness(0.0));
+  const double z_r = std::pow((R - 1.0) * k0 / b, 1.0 / n);
+  double travel;
+  if (n == 1.0) {
+    travel = std::log1p(b * z_r / a) / b;
+  } else {
+    // In v = ln z: int e^v / (a + b e^(n v)) dv, from v_R - 60 (the rest, below z_R e^-60,
+    // contributes z / a there: negligible) to v_R; Simpson's rule on a smooth integrand.
+    constexpr int kIntervals = 4000;
+    const double v1 = std::log(z_r), v0 = v1 - 60.0, h = (v1 - v0) / kIntervals;
+    auto g = [&](double v) { return std::exp(v) / (a + b * std::exp(n * v)); };
+    double sum = g(v0) + g(v1);
+    for (int i = 1; i < kIntervals; ++i) sum += (i % 2 ? 4.0 : 2.0) * g(v0 + i * h);
+    travel = sum * h / 3.0 + std::exp(v0) / a;
+  }
+  // A steady loop of amplitude Z loads over 2 Z, part of it with z < 0 (where the law relaxes
+  // towards z = 0): its loop tip stiffens by at most R while 2 Z <= u_R.
+  return std::min(limit, 0.5 * travel);
 }
 
 void BoucWenModel::virgin_state(double* state) const noexcept {

@@ -41,8 +41,10 @@ TabulatedDescribingFunction::TabulatedDescribingFunction(Evaluator exact, Defini
     : m_exact(std::move(exact)), m_definition(definition), m_k0(small_amplitude_k), m_opt(options) {
   if (!(m_opt.z_min > 0.0 && m_opt.z_max > m_opt.z_min))
     throw std::invalid_argument("tabulation range must satisfy 0 < z_min < z_max");
+  if (!(m_opt.panel_width > 0.0 && std::isfinite(m_opt.panel_width)))
+    throw std::invalid_argument("tabulation panel_width must be finite and > 0");
   const double x0 = std::log(m_opt.z_min), x1 = std::log(m_opt.z_max);
-  const int initial = std::max(1, static_cast<int>(std::ceil(x1 - x0)));  // one panel per e-fold
+  const int initial = std::max(1, static_cast<int>(std::ceil((x1 - x0) / m_opt.panel_width - 1e-9)));
   for (int i = 0; i < initial; ++i) build(x0 + (x1 - x0) * i / initial, x0 + (x1 - x0) * (i + 1) / initial, 0);
 }
 

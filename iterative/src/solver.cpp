@@ -172,7 +172,9 @@ IterativeSolver::IterativeSolver(const System& system, Definition definition, Op
       throw std::invalid_argument(fmt::format(
           "the isolator model gives no characteristic displacement ({}); set z_min_m and z_max_m", zc));
     if (m_options.z_min_m == 0.0) m_options.z_min_m = 1e-2 * zc;
-    if (m_options.z_max_m == 0.0) m_options.z_max_m = 1e4 * zc;
+    // Capped where the model stops meaning anything (a Bouc-Wen law that never saturates): a
+    // response above the cap is reported as PointStatus::AboveAmplitudeRange, not solved.
+    if (m_options.z_max_m == 0.0) m_options.z_max_m = std::min(1e4 * zc, system.isolator->validity_limit());
     if (!(m_options.z_max_m > m_options.z_min_m))
       throw std::invalid_argument(fmt::format("z_max_m ({}) must exceed z_min_m ({})",
                                               m_options.z_max_m, m_options.z_min_m));

@@ -66,11 +66,20 @@ std::vector<double> linear_grid(double from, double to, int count) {
 
 MethodCurve iterative_curve(const System& system, Definition definition, const Excitation& excitation,
                             const std::vector<double>& f, const MethodCurve* follow) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const iterative::IterativeSolver solver(system, definition);
+  MethodCurve c = iterative_curve(solver, excitation, f, follow);
+  c.seconds = seconds_since(t0);  // the table build included
+  return c;
+}
+
+MethodCurve iterative_curve(const iterative::IterativeSolver& solver, const Excitation& excitation,
+                            const std::vector<double>& f, const MethodCurve* follow) {
   if (follow && follow->frequency_hz.size() != f.size())
     throw std::invalid_argument("iterative_curve: the curve to follow has another grid");
   const auto t0 = std::chrono::steady_clock::now();
-  MethodCurve c = empty_curve(definition == Definition::Secant ? "iterative (secant)" : "iterative", f);
-  const iterative::IterativeSolver solver(system, definition);
+  MethodCurve c = empty_curve(
+      solver.model().definition() == Definition::Secant ? "iterative (secant)" : "iterative", f);
   for (std::size_t i = 0; i < f.size(); ++i) {
     const iterative::PointResult r = solver.solve(excitation, f[i]);
     double best = kNaN, best_score = std::numeric_limits<double>::infinity();

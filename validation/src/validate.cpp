@@ -8,6 +8,7 @@
 
 #include <fmt/core.h>
 
+#include "wri/core/bouc_wen.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/steady_loop.hpp"
 #include "wri/hbm/solver.hpp"
@@ -30,6 +31,12 @@ constexpr double kGateHbmShooting = 2e-3;     // HBM converged = shooting, peak 
 constexpr double kGateRuzickaForm = 1e-12;    // Ruzicka = its own closed form
 constexpr double kClosedForm = 1e-12;         // library value = closed-form formula
 constexpr double kHalfDigit5 = 0.5e-5;        // DESIGN.md quotes 5 decimals: half a unit of the last
+// HBM H = 1 on smooth laws (Bouc-Wen): the AFT's loop quadrature converges as 1/N^2; at the default
+// 256 samples it differs from the exact describing function by ~7e-5 in |T| near resonance.
+constexpr int kH1SmoothSamples = 1 << 14;
+// Reported (not gated) thresholds, from the thesis's own uncertainty (see level_section()).
+constexpr double kStickSlipReading = 0.05;    // eq. 6.6: k_slip ~ 5 N/mm read to one digit
+constexpr double kModalSpread = (49.06 - 48.38 + 0.125) / 48.38;  // Table 6.2 spread + one bin
 
 // Settings of one run (quick or full).
 struct Settings {
@@ -427,7 +434,7 @@ class Run {
     std::string body = "| Y [mm] | resonance [Hz] | peak \\|T\\| | isolation above [Hz] |\n|---|---|---|---|\n";
     for (double y : levels_mm) {
       const Excitation e = Excitation::base_displacement(y * 1e-3);
-      const MethodCurve c = iterative_curve(sys, Definition::FirstHarmonic, e, f);
+      const MethodCurve c = iterative_curve(solver, e, f);
       p.series.push_back(series_of(c, fmt::format("Y = {} mm", g4(y))));
       const iterative::LevelSweep sw = iterative::sweep(solver, e, f);
       const iterative::LevelSummary sm = iterative::summarize(solver, sw);
@@ -465,8 +472,9 @@ class Run {
     h1.harmonics = 1;
     // N = 2^17 only for the Jenkins cases the gate is about; smooth laws keep the default.
     if (sys.isolator->kind() == "masing") h1.samples = m_s.h1_samples;
+    else h1.samples = kH1SmoothSamples;
     r.hbm1 = hbm_curve(sys, h1, e, r.grid);
-    r.iterative = iterative_curve(sys, Definition::FirstHarmonic, e, r.grid, &r.hbm1);
+    r.iterative = iterative_curve(fh, e, r.grid, &r.hbm1);
     hbm::Options hc;
     hc.harmonics = m_s.hbm_harmonics;
     r.hbm = hbm_curve(sys, hc, e, r.grid);
@@ -513,17 +521,25 @@ class Run {
       add(make_check(fmt::format("{}.iterative_vs_hbm_h1.{}", gated ? "gate" : "report", name),
                      missing == 0 ? worst_relative_error(c) : kNaN, gated ? kGateIterativeHbm1 : 1e-6, gated,
                      fmt::format("{}: worst relative |T| difference, iterative robust vs HBM H = 1 (N = {}), {} frequencies{}{}",
-                                 name, m_s.h1_samples, r.grid.size(),
+                                 name, h1.samples, r.grid.size(),
                                  missing ? fmt::format(", {} not converged in one of them", missing) : "",
                                  gated ? "" : " (not gated: the iterative Bouc-Wen describing function is a Chebyshev table "
                                               "accurate to ~1e-7)")));
     }
-    // Gate: HBM converged = shooting on the peak. Both at the same three frequencies around the HBM
-    // peak, each refined by the same parabola.
+    // Gate: HBM converged = shooting on the peak. The HBM peak is located by golden-section search
+    // between the grid neighbours of the largest grid value (a parabola through the coarse grid
+    // misses it by ~2 % on the steep, asymmetric bilinear peak); then both methods are solved at the
+    // same three frequencies 0.1 % apart around it, each refined by the same parabola.
     {
-      const PeakEstimate hp = parabolic_peak(r.hbm.frequency_hz, r.hbm.value, r.hbm.valid);
+      hbm::HarmonicBalance hb_peak(sys, hc);
+      const PeakEstimate hp = golden_peak(
+          [&](double fr) {
+            const hbm::Point p = hb_peak.solve(e, fr);
+            return p.converged() ? p.transmissibility() : kNaN;
+          },
+          r.grid, 30);
       if (hp.found) {
-        const double d = 0.004 * hp.x;
+        const double d = 0.001 * hp.x;
         const std::vector<double> f3 = {hp.x - d, hp.x, hp.x + d};
         const MethodCurve h3 = hbm_curve(sys, hc, e, f3);
         const MethodCurve s3 = shooting_curve(sys, m_s.shooting, e, f3);
@@ -572,10 +588,15 @@ class Run {
                                  name, g4(e.level * 1e3), n_locked)));
       add(make_check("gate.ruzicka_slipping_formula." + name, n_slip ? err_slip : kNaN, kGateRuzickaForm, true,
                      fmt::format("{}: Ruzicka solver vs corrected eq. 3.34 at its {} slipping points", name, n_slip)));
+      // Threshold: the first-harmonic (Table 3.3) method's own peak error on the same system. Ruzicka's
+      // closed form simplifies that method; where it errs more, the simplification costs accuracy of
+      // its own (a fixed 5 % would be a number without a source).
       const double ruz_peak = ruzicka::resonant_peak(N, psi).transmissibility;
-      add(make_check("report.ruzicka_vs_exact_peak." + name, rel(ruz_peak, r.peak_shoot), 0.05, false,
-                     fmt::format("{}, Y = {} mm: Ruzicka resonant peak {} vs the exact (shooting) peak {} - the finding, not gated",
-                                 name, g4(e.level * 1e3), g6(ruz_peak), g6(r.peak_shoot))));
+      const double fh_err = rel(r.iter_peak.value, r.peak_shoot);
+      add(make_check("report.ruzicka_vs_exact_peak." + name, rel(ruz_peak, r.peak_shoot), fh_err, false,
+                     fmt::format("{}, Y = {} mm: Ruzicka resonant peak {} vs the exact (shooting) peak {}; threshold: the "
+                                 "first-harmonic (iterative) peak's own error ({}) - the finding, not gated",
+                                 name, g4(e.level * 1e3), g6(ruz_peak), g6(r.peak_shoot), g6(r.iter_peak.value))));
     }
     m_cases_done.push_back(std::move(r));
   }
@@ -602,16 +623,27 @@ class Run {
     p.series.push_back(series_of(r.hbm, fmt::format("HBM H = {}", m_s.hbm_harmonics)));
     p.series.push_back(series_of(r.shooting, "shooting (exact)", false, true));
     fig.panels.push_back(std::move(p));
-    const auto peak_row = [&](const MethodCurve& c) {
-      const PeakEstimate pk = parabolic_peak(c.frequency_hz, c.value, c.valid);
-      return fmt::format("| {} | {} | {} | {:.3f} s |\n", c.method, pk.found ? g6(pk.x) : "–", pk.found ? g6(pk.value) : "–",
-                         c.seconds);
+    // Peaks refined per method (not a parabola through the coarse grid, which misses this steep,
+    // asymmetric peak by percents): iterative from its sweep summary (200 frequencies, refined),
+    // Ruzicka's closed-form maximum, HBM by golden-section search, shooting at HBM's peak.
+    const ruzicka::Solver rs(m_cases.thesis_bilinear);
+    const auto& rp = rs.parameters();
+    const ruzicka::Peak ruz = ruzicka::resonant_peak(rp.N(), rp.F_N / (rp.K_N_per_m * r.excitation.level));
+    const auto row = [&](const std::string& method, double f, double v, const std::string& how, double seconds) {
+      return fmt::format("| {} | {} | {} | {} | {} s |\n", method, g6(f), g6(v), how, g4(seconds));
     };
-    std::string body = "| method | peak frequency [Hz] | peak \\|T\\| | time |\n|---|---|---|---|\n";
-    body += peak_row(r.iterative) + peak_row(r.ruzicka) + peak_row(r.hbm) + peak_row(r.shooting);
-    body += fmt::format("\nPeaks are the largest grid value refined by a parabola through its neighbours; the gated "
-                        "HBM/shooting peak comparison uses three dedicated frequencies around {} Hz: HBM {} vs shooting {}.\n",
-                        g6(r.peak_f), g6(r.peak_hbm), g6(r.peak_shoot));
+    std::string body = "| method | peak frequency [Hz] | peak \\|T\\| | how the peak was found | time of the curve |\n"
+                       "|---|---|---|---|---|\n";
+    body += row("iterative (first harmonic)", r.iter_peak.f, r.iter_peak.value, "robust sweep, 200 frequencies, refined",
+                r.iterative.seconds);
+    body += row("Ruzicka", ruz.beta * rs.natural_frequency_hz(), ruz.transmissibility, "closed-form maximum over beta",
+                r.ruzicka.seconds);
+    body += row(fmt::format("HBM H = {}", m_s.hbm_harmonics), r.peak_f, r.peak_hbm,
+                "golden-section search, then a parabola through 3 points 0.1 % apart", r.hbm.seconds);
+    body += row("shooting (exact)", r.peak_f, r.peak_shoot, "the same 3 points, same parabola", r.shooting.seconds);
+    body += fmt::format("\nAgainst the exact (shooting) peak, Ruzicka's peak is {} off and the first-harmonic "
+                        "(iterative) peak {}.\n",
+                        pct(ruz.transmissibility / r.peak_shoot - 1), pct(r.iter_peak.value / r.peak_shoot - 1));
     Section s;
     s.heading = "Fig. 3.15: iterative, Ruzicka, HBM and shooting at 0.075 mm";
     s.intro = "Thesis Fig. 3.15 compares the iterative first-harmonic solution with Ruzicka's closed form at Y = 0.075 mm; "
@@ -676,7 +708,7 @@ class Run {
     map.y = m_s.map_N;
     std::string body = "| N | Psi | exact peak \\|T\\| | at beta | Ruzicka peak | Ruzicka error | first-harmonic peak | "
                        "first-harmonic error |\n|---|---|---|---|---|---|---|---|\n";
-    double worst = 0.0;
+    double worst = 0.0, worst_fh = 0.0;
     for (double N : m_s.map_N)
       for (double psi : m_s.map_psi) {
         System sys;
@@ -703,12 +735,14 @@ class Run {
         const double err_fh = exact.found && ip.found ? (ip.value - exact.value) / exact.value : kNaN;
         map.z.push_back(100 * err);
         if (std::isfinite(err)) worst = std::max(worst, std::abs(err));
+        if (std::isfinite(err_fh)) worst_fh = std::max(worst_fh, std::abs(err_fh));
         body += fmt::format("| {} | {} | {} | {} | {} | {} | {}{} | {} |\n", g4(N), g4(psi),
                             exact.found ? g6(exact.value) : "not converged", exact.found ? g4(exact.x / f0) : "–",
                             g6(rp.transmissibility), pct(err), g6(ip.value), ip.unbounded ? " (unbounded)" : "", pct(err_fh));
       }
-    add(make_check("report.ruzicka_map.worst_peak_error", worst, 0.05, false,
-                   "largest |Ruzicka peak - exact peak| / exact over the (N, Psi) map - the finding, not gated"));
+    add(make_check("report.ruzicka_map.worst_peak_error", worst, worst_fh, false,
+                   "largest |Ruzicka peak - exact peak| / exact over the (N, Psi) map; threshold: the largest error of "
+                   "the first-harmonic (iterative) peak over the same map - the finding, not gated"));
     Figure fig;
     fig.file = "ruzicka_error_map";
     fig.caption = "Ruzicka's peak-transmissibility error against the exact answer over N and Psi";
@@ -719,7 +753,9 @@ class Run {
     s.intro = fmt::format("Ruzicka's closed-form resonant peak against the exact peak of the same bilinear isolator "
                           "(harmonic balance, H = {}, converged in H to about 1e-4), over a grid of the stiffness ratio N "
                           "and the friction parameter Psi; positive errors mean Ruzicka over-predicts. The first-harmonic "
-                          "(iterative) peak is listed beside it. Psi <= pi/4 is left out: Ruzicka's resonance is unbounded there.",
+                          "(iterative) peak is listed beside it: Ruzicka's form simplifies that method, so its reported check is held "
+                          "to the first-harmonic method's own worst error on the map. Psi <= pi/4 is left out: Ruzicka's "
+                          "resonance is unbounded there.",
                           m_s.map_harmonics);
     s.figures.push_back(std::move(fig));
     s.body = body + fmt::format("\nSystem: m = 2.59 kg, K = 20 000 N/m, Y = 0.075 mm, N K and F = Psi K Y varied; "
@@ -743,10 +779,14 @@ class Run {
     for (const auto& [sys, name] : cases) {
       const IsolatorModel& model = *sys->isolator;
       const double d = model.characteristic_displacement();
-      const auto z = geometric_grid(0.1 * d, 1000 * d, m_s.kz_points);
+      // Up to 1000 d, or the model's validity limit (bouc-wen-benchmark never saturates: 46 d).
+      const double lim = model.validity_limit();
+      const auto z = geometric_grid(0.1 * d, std::min(1000 * d, lim), m_s.kz_points);
+      const std::vector<double> shown = {d, 10 * d, std::min(100 * d, 0.5 * lim)};
+      const bool capped = 100 * d > 0.5 * lim;
       const auto fh = model.amplitude_model(Definition::FirstHarmonic);
       const auto sec = model.amplitude_model(Definition::Secant);
-      FigureSeries kf{"k' first-harmonic", {}, {}}, ks{"k_dyn secant", {}, {}, true};
+      FigureSeries kf{"k' first-harmonic", {}, {}}, ks{"k_{dyn} secant", {}, {}, true};
       FigureSeries ef{"eta first-harmonic", {}, {}}, es{"eta secant", {}, {}, true};
       for (double zi : z) {
         const ComplexStiffness a = fh->at(zi).k, b = sec->at(zi).k;
@@ -755,7 +795,7 @@ class Run {
         ef.x.push_back(zi * 1e3), ef.y.push_back(a.loss_factor());
         es.x.push_back(zi * 1e3), es.y.push_back(b.loss_factor());
       }
-      for (double zi : {d, 10 * d, 100 * d}) {
+      for (double zi : shown) {
         const ComplexStiffness a = fh->at(zi).k, b = sec->at(zi).k;
         body += fmt::format("| {} | {} | {} | {} | {} | {} |\n", name, g4(zi * 1e3), g6(a.storage), g6(b.storage),
                             g4(a.loss_factor()), g4(b.loss_factor()));
@@ -766,7 +806,7 @@ class Run {
       FigurePanel pk, pe;
       pk.title = name + ": storage stiffness of one isolator";
       pk.xlabel = pe.xlabel = "displacement amplitude Z [mm]";
-      pk.ylabel = "k'(Z), k_dyn(Z) [N/m]";
+      pk.ylabel = "k'(Z), k_{dyn}(Z) [N/m]";
       pk.logx = pk.logy = pe.logx = true;
       pe.title = name + ": loss factor";
       pe.ylabel = "eta(Z) [-]";
@@ -791,8 +831,9 @@ class Run {
       if (law) {
         Figure lf;
         lf.file = "loops_" + name;
-        lf.caption = name + ": steady force-displacement loops at Z = d, 10 d, 100 d";
-        for (double zi : {d, 10 * d, 100 * d}) {
+        lf.caption = name + ": steady force-displacement loops at Z = d, 10 d, " +
+                     (capped ? fmt::format("{:.3g} d (half the validity limit)", shown[2] / d) : std::string("100 d"));
+        for (double zi : shown) {
           const SteadyLoop loop = steady_loop(*law, zi, 0.0, 400);
           FigurePanel pl;
           pl.title = fmt::format("{}: steady loop at Z = {} mm{}", name, g4(zi * 1e3), loop.periodic ? "" : " (not periodic!)");
@@ -822,7 +863,15 @@ class Run {
                           "the typeB-masing23 model's own secant values at its amplitudes: k_dyn within {}, eta within {} "
                           "(the table was written with 6 digits).\n", e2(worst_k), e2(worst_eta));
     }
-    body += "\nd is the model's characteristic (first-slip) displacement.\n";
+    body += "\nd is the model's characteristic (first-slip) displacement.";
+    const double bw_lim = m_cases.bouc_wen_benchmark.isolator->validity_limit();
+    if (std::isfinite(bw_lim))
+      body += fmt::format(" bouc-wen-benchmark never saturates (gamma + beta < 0): its loading branch stiffens "
+                          "exponentially, and the model is taken to mean nothing above its validity limit Z = {} mm "
+                          "(where a steady loop has stiffened {:g}-fold; BoucWenModel::validity_limit), so its curves "
+                          "end there and every solver refuses amplitudes above it.",
+                          g4(bw_lim * 1e3), BoucWenModel::kHardeningLimit);
+    body += "\n";
     s.body = body;
     m_sections_back.push_back(std::move(s));
   }
@@ -837,15 +886,19 @@ class Run {
     const iterative::IterativeSolver solver(sys, Definition::FirstHarmonic);
     const auto levels = geometric_grid(0.001, 3.0, m_s.level_count);
     const auto f = geometric_grid(5, 80, m_s.level_freq_points);
-    FigureSeries fr{"first-harmonic resonance", {}, {}}, fst{"stuck limit f_stick", {}, {}, true},
-        fsl{"slipping limit f_slip", {}, {}, true}, fme{"measured 48.38 Hz (Table 6.2)", {}, {}, false, true};
+    FigureSeries fr{"first-harmonic resonance", {}, {}}, fst{"stuck limit f_{stick}", {}, {}, true},
+        fsl{"slipping limit f_{slip}", {}, {}, true}, fme{"measured 48.38 Hz (Table 6.2)", {}, {}, false, true};
     std::string body = "| base level [g] | resonance [Hz] | peak \\|T\\| |\n|---|---|---|\n";
     double f_small = kNaN, prev = std::numeric_limits<double>::infinity(), rise = 0.0;
+    int unbounded = 0;
     for (double g : levels) {
       const IterPeak p = iterative_peak(solver, Excitation::base_acceleration(g * kG), f);
       fr.x.push_back(g), fr.y.push_back(p.found ? p.f : kNaN);
       if (std::isnan(f_small) && p.found) f_small = p.f;
-      if (p.found) rise = std::max(rise, (p.f - prev) / prev), prev = p.f;
+      // An unbounded peak (the response reaches the top of the amplitude grid: all elements slip and
+      // the viscous-free k_inf resonance is undamped) has no resonance frequency, only a bound.
+      if (p.found && !p.unbounded) rise = std::max(rise, (p.f - prev) / prev), prev = p.f;
+      else if (p.unbounded) ++unbounded;
       body += fmt::format("| {} | {} | {}{} |\n", g4(g), g6(p.f), g6(p.value), p.unbounded ? " (lower bound)" : "");
     }
     fst.x = fsl.x = {levels.front(), levels.back()};
@@ -854,15 +907,23 @@ class Run {
     fme.x = {levels.front()};
     fme.y = {48.38};
     const double ratio = f_stick / f_slip;
-    add(make_check("report.typeB.stick_slip_ratio", std::abs(ratio - 3.5) / 3.5, 0.02, false,
-                   fmt::format("typeB-masing23 f_stick / f_slip = {} / {} = {} vs about 3.5 (eq. 6.6)", g6(f_stick),
-                               g6(f_slip), g4(ratio))));
-    add(make_check("report.typeB.small_amplitude_resonance", rel(f_small, 48.38), 0.01, false,
-                   fmt::format("typeB-masing23 resonance at {} g = {} Hz vs 48.38 Hz measured (thesis Table 6.2)",
+    // Eq. 6.6: sqrt(k_stick / k_slip) ~ sqrt(60 / 5) = 3.464 with k_slip ~ 5 N/mm read to one digit
+    // (+-0.5 N/mm, 10 %), which alone moves the ratio by 5 %: that is the threshold.
+    const double ratio_thesis = std::sqrt(60.0 / 5.0);
+    add(make_check("report.typeB.stick_slip_ratio", rel(ratio, ratio_thesis), kStickSlipReading, false,
+                   fmt::format("typeB-masing23 f_stick / f_slip = {} / {} = {} vs sqrt(60/5) = {} (eq. 6.6, 'about 3.5'); "
+                               "threshold: k_slip ~ 5 N/mm is quoted to one digit (+-10 %, +-5 % in the ratio)",
+                               g6(f_stick), g6(f_slip), g4(ratio), g4(ratio_thesis))));
+    // Table 6.2: four modal tests gave 48.38-49.06 Hz (spread 1.4 %) at a resolution of 0.0625-0.125 Hz;
+    // a model identified from sample tests cannot be held closer than that spread plus one bin.
+    add(make_check("report.typeB.small_amplitude_resonance", rel(f_small, 48.38), kModalSpread, false,
+                   fmt::format("typeB-masing23 resonance at {} g = {} Hz vs 48.38 Hz measured (thesis Table 6.2); "
+                               "threshold: the spread of the four modal tests (48.38-49.06 Hz) plus one 0.125 Hz bin",
                                g4(levels.front()), g6(f_small))));
     add(make_check("gate.typeB.resonance_falls_with_level", rise, 1e-6, true,
-                   "typeB-masing23: the first-harmonic resonance frequency never rises with level (softening "
-                   "Masing backbone): largest relative rise between consecutive levels"));
+                   fmt::format("typeB-masing23: the first-harmonic resonance frequency never rises with level (softening "
+                               "Masing backbone): largest relative rise between consecutive levels with a bounded peak "
+                               "({} of {} levels are unbounded and left out)", unbounded, levels.size())));
     Figure fig;
     fig.file = "typeB_resonance_vs_level";
     fig.caption = "typeB-masing23: resonance frequency versus base acceleration level (Fig. 6.16 kind)";
@@ -877,7 +938,9 @@ class Run {
     s.heading = "typeB-masing23: resonance frequency versus level";
     s.intro = "As the base acceleration grows, more Jenkins elements of the 23-element Masing model slip and the resonance "
               "moves from the stuck limit toward the slipping limit (Fig. 6.16 kind). The stuck and slipping limits are "
-              "the linear resonances with all elements stuck (k_inf + sum k_i) and all slipping (k_inf).";
+              "the linear resonances with all elements stuck (k_inf + sum k_i) and all slipping (k_inf). The two reported "
+              "checks are held to the thesis's own uncertainty: eq. 6.6 reads k_slip ~ 5 N/mm to one digit (+-5 % in "
+              "the ratio), and the four modal tests of Table 6.2 spread over 48.38-49.06 Hz (1.4 %, plus one 0.125 Hz bin).";
     s.figures.push_back(std::move(fig));
     s.body = fmt::format("f_stick = {} Hz, f_slip = {} Hz, ratio {} (eq. 6.6: about 3.5). Smallest level ({} g): "
                          "resonance {} Hz, {} from the 48.38 Hz the thesis measured on this system (Table 6.2).\n\n",
@@ -911,7 +974,9 @@ class Run {
       fig.file = "acceleration_" + r.name;
       fig.caption = r.name + ": peak acceleration ratio against the first-harmonic response";
       FigurePanel p;
-      p.title = r.name + (r.base ? ": max|x''| / max|y''| and |X1/Y|" : ": max|x''| / F and w^2 |X1/F|");
+      // (Figure text is gnuplot enhanced text: _{..} subscripts, ^2 superscripts; no x'' - gnuplot
+      // 5.4 cannot read two escaped quotes in a row.)
+      p.title = r.name + (r.base ? ": max|a_{mass}| / max|a_{base}| and |X_1/Y|" : ": max|a_{mass}| / F and {/Symbol w}^2 |X_1/F|");
       p.xlabel = "frequency [Hz]";
       p.ylabel = r.base ? "acceleration ratio, transmissibility [-]" : "acceleration per force [(m/s^2)/N]";
       p.logx = p.logy = true;

@@ -44,6 +44,8 @@ class BacklashModel final : public IsolatorModel, public HysteresisLaw {
   std::optional<Definition> native_definition() const noexcept override { return m_inner->native_definition(); }
   double static_force(double preload_m) const override;
   double characteristic_displacement() const noexcept override;
+  /// The inner model's limit plus the gap: the inner isolator moves at most Z - gap at amplitude Z.
+  double validity_limit() const noexcept override { return m_inner->validity_limit() + m_gap; }
 
   // HysteresisLaw
   std::size_t state_size() const noexcept override { return 2 + m_law->state_size(); }

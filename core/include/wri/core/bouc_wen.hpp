@@ -49,6 +49,23 @@ class BoucWenModel final : public IsolatorModel, public HysteresisLaw {
   const HysteresisLaw* hysteresis_law() const noexcept override { return this; }
   double static_force(double preload_m) const override;
   double characteristic_displacement() const noexcept override;
+  /// +inf when the loading branch saturates (gamma + beta > 0) and the modified form has no
+  /// exponential factor (c ln b = 0). Otherwise the amplitude at which the law has stiffened by
+  /// kHardeningLimit: on a loading branch (z > 0, du > 0) dz/du = alpha + |gamma + beta| z^n grows
+  /// without bound, and a steady loop of amplitude Z loads over at most 2 Z with z >= 0, so the
+  /// limit is half the travel u_R = int_0^z_R dz / (alpha + |gamma + beta| z^n) that raises the
+  /// tangent k_0 + |gamma + beta| z^n to kHardeningLimit k_0 (k_0 = small_amplitude_stiffness(0));
+  /// for n = 1, u_R = ln(1 + (R - 1) k_0 / alpha) / |gamma + beta| (bouc-wen-benchmark: 12.7 mm = 24 d).
+  /// The modified form's factor b^(c u) reaches R at |u| = ln R / |c ln b|; the smaller limit holds.
+  double validity_limit() const noexcept override;
+
+  /// Stiffening factor taken as the end of the model's meaning. Physically: wire rope isolators
+  /// stiffen by a factor of a few over their stroke, so a response that needs a thousandfold has
+  /// left any range a fit of this law can have seen. Numerically: beyond it the steady-loop
+  /// integration behind complex_stiffness() loses accuracy on the exponential branch
+  /// (bouc-wen-benchmark: run-to-run scatter 3e-9 of k at 25 d, 4e-7 at 40 d, d = 0.53 mm), so
+  /// results there could not be held to the solvers' tolerances anyway.
+  static constexpr double kHardeningLimit = 1e3;
 
   // HysteresisLaw: state = [last direction, z]
   std::size_t state_size() const noexcept override { return 2; }
@@ -63,6 +80,8 @@ class BoucWenModel final : public IsolatorModel, public HysteresisLaw {
   std::array<double, 3> m_poly;  // plain: {k_inf, 0, 0}
   double m_b = 1.0, m_c = 0.0, m_log_b = 0.0;
   BoucWenParameters m_p;
+  double m_validity_limit = 0.0;  // set by the constructors (compute_validity_limit)
+  double compute_validity_limit() const noexcept;
 };
 
 }  // namespace wri

@@ -30,6 +30,9 @@ class TabulatedDescribingFunction final : public AmplitudeModel {
     double tolerance = 1e-7;   ///< relative interpolation error at check points
     int degree = 12;           ///< Chebyshev degree per panel
     int max_panels = 512;
+    /// Width in ln Z of the initial panels (split further where the check fails); wider panels
+    /// cost fewer exact evaluations where k(Z) is smooth.
+    double panel_width = 1.0;
   };
 
   TabulatedDescribingFunction(Evaluator exact, Definition definition, double small_amplitude_k,

@@ -5,6 +5,7 @@
 /// HysteresisLaw (time domain) for harmonic balance and time integration. Measured tables have no
 /// time-domain law.
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,7 +46,21 @@ class IsolatorModel {
   /// A displacement that marks where the model turns nonlinear (smallest yield displacement)
   /// [m]; used to choose amplitude grids.
   virtual double characteristic_displacement() const noexcept = 0;
+
+  /// Largest amplitude about the operating point at which the model still means something [m];
+  /// +inf (the default) when it holds at every amplitude. Solvers cap their automatic amplitude
+  /// search here and report a response that would lie above it by a status, never as a result.
+  /// Finite only where the law's own equations leave physics behind: a Bouc-Wen law whose loading
+  /// branch never saturates (gamma + beta <= 0) stiffens without bound (exponentially for n = 1;
+  /// see BoucWenModel::validity_limit). Masing, Dahl and measured-table models are inf (a table
+  /// flags amplitudes outside its data per point by RangeStatus instead); wrappers forward their
+  /// inner model's limit (BacklashModel adds its gap).
+  virtual double validity_limit() const noexcept;
 };
+
+inline double IsolatorModel::validity_limit() const noexcept {
+  return std::numeric_limits<double>::infinity();
+}
 
 using IsolatorModelPtr = std::shared_ptr<const IsolatorModel>;
 

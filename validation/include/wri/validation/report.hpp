@@ -25,6 +25,7 @@
 #include "wri/core/system.hpp"
 #include "wri/hbm/solver.hpp"
 #include "wri/iterative/excitation.hpp"
+#include "wri/iterative/solver.hpp"
 #include "wri/validation/accuracy.hpp"
 #include "wri/validation/shooting.hpp"
 
@@ -99,6 +100,9 @@ struct MethodCurve {
 /// the one closest in |T| to `follow` (same grid) is taken, else the stable one with the largest
 /// |T|.
 MethodCurve iterative_curve(const System& system, Definition definition, const Excitation& excitation,
+                            const std::vector<double>& frequency_hz, const MethodCurve* follow = nullptr);
+/// The same on an existing solver (its table is built once; a Bouc-Wen table costs ~0.1 s).
+MethodCurve iterative_curve(const iterative::IterativeSolver& solver, const Excitation& excitation,
                             const std::vector<double>& frequency_hz, const MethodCurve* follow = nullptr);
 /// Harmonic balance, every point solved from the linear start (HarmonicBalance::solve without an
 /// initial guess), so a point never inherits the branch of its neighbour.
