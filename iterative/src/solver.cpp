@@ -165,7 +165,7 @@ IterativeSolver::IterativeSolver(const System& system, Definition definition, Op
   m_model = std::shared_ptr<const AmplitudeModel>(
       system.isolator->amplitude_model(definition, system.preload_m));
   if (!m_model) throw std::invalid_argument("the isolator model gave no amplitude model");
-  m_plant = {system.mass_kg, system.isolators, system.viscous_Ns_per_m};
+  m_plant = {system.mass_kg, system.isolators, system.viscous_Ns_per_m, system.structural_loss_N_per_m};
   const double zc = system.isolator->characteristic_displacement();
   if (m_options.z_min_m == 0.0 || m_options.z_max_m == 0.0) {
     if (!(std::isfinite(zc) && zc > 0.0))
