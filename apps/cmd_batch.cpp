@@ -33,7 +33,6 @@ namespace {
 using json = nlohmann::json;
 using namespace wri::app::sweep;
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kStandardG = 9.80665;
 
 /// Where a case came from, for messages: "cases.jsonl:12".
@@ -68,7 +67,6 @@ struct Case {
   bool auto_definition = true;
   iterative::SweepOptions sweep;
   iterative::Options options;
-  bool z_max_given = false;
   bool hbm = false;         ///< "solver": "hbm" (wri sweep --solver hbm), else the iterative solver
   HbmSettings hbm_settings;  ///< "harmonics", "samples", "odd_only", "direction"
 };
@@ -221,44 +219,17 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
   if (j.contains("residual_tolerance")) c.options.residual_tolerance = o.number(j, "residual_tolerance", true);
   if (j.contains("z_min")) c.options.z_min_m = o.number(j, "z_min", false);
   if (j.contains("z_max")) c.options.z_max_m = o.number(j, "z_max", false);
-  c.z_max_given = j.contains("z_max") && c.options.z_max_m > 0.0;
   for (const char* key : {"max_iterations", "nodes_per_decade"}) {
     if (!j.contains(key)) continue;
     const double v = o.number(j, key, true);
     if (v != std::floor(v) || v > 1e7) o.fail(key, fmt::format("must be a whole number >= 1, got {}", v));
     (std::string(key) == "max_iterations" ? c.options.max_iterations : c.options.nodes_per_decade) = static_cast<int>(v);
   }
-  // As wri sweep: the automatic amplitude grid is extended to 10 x the largest base amplitude.
-  if (!c.z_max_given && c.excitation.kind != ExcitationKind::Force) {
-    constexpr double kLargestBaseZ_m = 1e3;
-    const double zc = c.system.isolator->characteristic_displacement();
-    const double w_min = 2.0 * 3.14159265358979323846 * *std::min_element(c.frequencies.begin(), c.frequencies.end());
-    double y_max = *std::max_element(c.excitation.levels.begin(), c.excitation.levels.end());
-    if (c.excitation.kind == ExcitationKind::BaseAcceleration) y_max /= w_min * w_min;
-    const double wanted = std::min(10.0 * y_max, kLargestBaseZ_m);
-    if (std::isfinite(zc) && zc > 0.0 && wanted > 1e4 * zc && !(c.options.z_min_m > 0.0 && wanted <= c.options.z_min_m))
-      c.options.z_max_m = wanted;
-  }
+  // As wri sweep: the automatic amplitude grid is extended for large base motions.
+  c.options = iterative_options(c.system, c.excitation, c.frequencies, c.options);
   std::string why;
   if (!c.options.is_valid(&why)) o.fail("", why);
   return c;
-}
-
-iterative::Excitation to_iterative(ExcitationKind kind, double level) {
-  switch (kind) {
-    case ExcitationKind::BaseDisplacement: return iterative::Excitation::base_displacement(level);
-    case ExcitationKind::BaseAcceleration: return iterative::Excitation::base_acceleration(level);
-    case ExcitationKind::Force: return iterative::Excitation::force(level);
-  }
-  return {};
-}
-
-std::string solution_status(const iterative::PointResult& p, const iterative::Solution& x) {
-  std::string s(iterative::to_string(x.status));
-  if (x.range != RangeStatus::Inside) s += ";" + std::string(to_string(x.range));
-  if (p.status == iterative::PointStatus::AboveAmplitudeRange) s += ";more_above_z_max";
-  if (p.status == iterative::PointStatus::TooManySolutions) s += ";too_many_solutions";
-  return s;
 }
 
 /// The rows `wri sweep --solver iterative` (or `--solver hbm`) writes for this case; `converged`
@@ -276,24 +247,10 @@ std::vector<SweepRow> run_case(const Origin& o, const Case& c, std::size_t& conv
   const iterative::IterativeSolver solver(c.system, c.definition, c.options);
   std::vector<SweepRow> rows;
   converged = 0;
-  for (double level : c.excitation.levels) {
-    const iterative::LevelSweep sw = iterative::sweep(solver, to_iterative(c.excitation.kind, level), c.frequencies, c.sweep);
-    for (const iterative::PointResult& p : sw.points) {
-      if (p.count == 0) {
-        rows.push_back({"iterative", c.excitation.kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0,
-                        false,
-                        p.status == iterative::PointStatus::AboveAmplitudeRange ? "no_solution_below_z_max"
-                                                                               : std::string(iterative::to_string(p.status))});
-        continue;
-      }
-      for (const iterative::Solution& x : p) {
-        converged += x.converged();
-        rows.push_back({"iterative", c.excitation.kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(),
-                        x.phase_deg(), x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(),
-                        x.iterations, x.stable, solution_status(p, x)});
-      }
-    }
-  }
+  for (double level : c.excitation.levels)
+    converged += append_iterative_rows(
+        iterative::sweep(solver, to_iterative(c.excitation.kind, level), c.frequencies, c.sweep), c.excitation.kind, level,
+        rows);
   return rows;
 }
 

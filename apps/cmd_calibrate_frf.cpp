@@ -15,6 +15,7 @@
 
 #include "command.hpp"
 #include "plot.hpp"
+#include "sweep_common.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/hbm/solver.hpp"
@@ -191,10 +192,7 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
   if (::access(parent.c_str(), W_OK) != 0)
     throw InputError(fmt::format("--out {}: folder {} is not writable", out_dir, parent.string()));
 
-  const System declared = io::read_system(system_file);
-  if (!(declared.mass_kg > 0.0))
-    throw InputError(fmt::format("{}: a system file is needed (mass_kg, isolators, isolator), not a bare isolator",
-                                 system_file));
+  const System declared = sweep::read_payload_system(system_file, "--system");
   const FrfData data = read_frf(data_files);
 
   const CalibrationResult r = calibrate(data, declared, {}, [](const std::string& s) {

@@ -61,15 +61,6 @@ System combine(const std::string& model_path, const System& declared) {
   return s;
 }
 
-iterative::Excitation to_iterative(ExcitationKind kind, double level) {
-  switch (kind) {
-    case ExcitationKind::BaseDisplacement: return iterative::Excitation::base_displacement(level);
-    case ExcitationKind::BaseAcceleration: return iterative::Excitation::base_acceleration(level);
-    case ExcitationKind::Force: return iterative::Excitation::force(level);
-  }
-  return {};
-}
-
 /// A plot series by field name (plot.hpp's Series may gain fields).
 Series make_series(std::string title, std::vector<double> x, std::vector<double> y, bool dashed, bool points, int axis,
                    int color) {
@@ -104,9 +95,7 @@ int run(const PredictCli& o) {
   std::vector<double> grid;
   if (!o.freq.empty()) grid = parse_frequency_grid(o.freq, "--freq");
 
-  const System declared = io::read_system(o.system_path);
-  if (!(declared.mass_kg > 0.0))
-    throw InputError(fmt::format("{}: --system needs a system file (mass_kg, isolators, isolator)", o.system_path));
+  const System declared = read_payload_system(o.system_path, "--system");
   std::vector<std::string> inputs{o.model_path, o.system_path};
   inputs.insert(inputs.end(), o.measured.begin(), o.measured.end());
   check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
@@ -137,7 +126,12 @@ int run(const PredictCli& o) {
     return nullptr;
   };
 
-  const iterative::IterativeSolver solver(system, Definition::FirstHarmonic);
+  // The options of wri sweep on the frequencies this run solves (--freq, else the measured ones).
+  std::vector<double> all_frequencies = grid;
+  if (grid.empty())
+    for (const auto& lv : measured.levels) all_frequencies.insert(all_frequencies.end(), lv.frequency_hz.begin(), lv.frequency_hz.end());
+  const iterative::IterativeSolver solver(system, Definition::FirstHarmonic,
+                                          iterative_options(system, spec, all_frequencies, {}));
   std::vector<SweepRow> rows;
   std::vector<double> row_measured;
   std::vector<LevelReport> reports;
@@ -150,22 +144,10 @@ int run(const PredictCli& o) {
     const iterative::Excitation e = to_iterative(spec.kind, level);
     const iterative::LevelSweep sw = iterative::sweep(solver, e, g);
     const iterative::LevelSummary sum = iterative::summarize(solver, sw);
-    for (const iterative::PointResult& p : sw.points) {
-      const double mv = ml ? measured_at(*ml, p.frequency_hz) : kNaN;
-      if (p.count == 0) {
-        rows.push_back({"iterative", spec.kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
-                        std::string(iterative::to_string(p.status))});
-        row_measured.push_back(mv);
-        continue;
-      }
-      for (const iterative::Solution& x : p) {
-        if (x.converged()) ++converged;
-        rows.push_back({"iterative", spec.kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(),
-                        x.phase_deg(), x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(),
-                        x.iterations, x.stable, std::string(iterative::to_string(x.status))});
-        row_measured.push_back(mv);
-      }
-    }
+    const std::size_t first_row = rows.size();
+    converged += append_iterative_rows(sw, spec.kind, level, rows);  // the rows of wri sweep
+    for (std::size_t k = first_row; k < rows.size(); ++k)
+      row_measured.push_back(ml ? measured_at(*ml, rows[k].frequency_hz) : kNaN);
     LevelReport rep;
     rep.kind = spec.kind;
     rep.level = level;

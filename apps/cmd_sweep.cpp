@@ -70,29 +70,12 @@ ExcitationSpec excitation_of(const SweepCli& o) {
 // ------------------------------------------------------------------------------------------
 // --solver iterative
 
-iterative::Excitation to_iterative(ExcitationKind kind, double level) {
-  switch (kind) {
-    case ExcitationKind::BaseDisplacement: return iterative::Excitation::base_displacement(level);
-    case ExcitationKind::BaseAcceleration: return iterative::Excitation::base_acceleration(level);
-    case ExcitationKind::Force: return iterative::Excitation::force(level);
-  }
-  return {};
-}
-
 std::string band_list(const std::vector<iterative::FrequencyBand>& bands) {
   std::string s;
   for (const auto& b : bands)
     s += fmt::format("{}{}", s.empty() ? "" : ", ",
                      b.from_hz == b.to_hz ? fmt::format("{:.5g} Hz", b.from_hz)
                                           : fmt::format("{:.5g}–{:.5g} Hz", b.from_hz, b.to_hz));
-  return s;
-}
-
-std::string solution_status(const iterative::PointResult& p, const iterative::Solution& x) {
-  std::string s(iterative::to_string(x.status));
-  if (x.range != RangeStatus::Inside) s += ";" + std::string(to_string(x.range));  // as wri describe
-  if (p.status == iterative::PointStatus::AboveAmplitudeRange) s += ";more_above_z_max";
-  if (p.status == iterative::PointStatus::TooManySolutions) s += ";too_many_solutions";
   return s;
 }
 
@@ -156,20 +139,8 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
   opt.residual_tolerance = o.residual_tolerance;
   opt.z_min_m = o.z_min;
   opt.z_max_m = o.z_max;
-  if (o.z_max == 0.0 && spec.kind != ExcitationKind::Force && !grid.empty()) {
-    // The automatic grid (1e4 x the characteristic displacement) ends below the deflections a large
-    // base motion drives (Y = 1 m on a 14 um element): extend it to 10 x the largest base amplitude
-    // the run asks for, up to kLargestBaseZ_m, so those points are solved instead of flagged.
-    constexpr double kLargestBaseZ_m = 1e3;
-    const double zc = system.isolator->characteristic_displacement();
-    const double w_min = 2.0 * 3.14159265358979323846 * *std::min_element(grid.begin(), grid.end());
-    double y_max = *std::max_element(spec.levels.begin(), spec.levels.end());
-    if (spec.kind == ExcitationKind::BaseAcceleration) y_max /= w_min * w_min;
-    const double wanted = std::min(10.0 * y_max, kLargestBaseZ_m);
-    if (std::isfinite(zc) && zc > 0.0 && wanted > 1e4 * zc && !(o.z_min > 0.0 && wanted <= o.z_min))
-      opt.z_max_m = wanted;
-  }
   opt.nodes_per_decade = o.nodes_per_decade;
+  opt = iterative_options(system, spec, grid, opt);  // z_max extended for large base motions (sweep_common.hpp)
   std::string why;
   if (!opt.is_valid(&why)) throw CLI::ValidationError("options", why);
   const iterative::IterativeSolver solver(system, definition, opt);
@@ -209,26 +180,16 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
   std::vector<iterative::LevelSummary> summaries(sweeps.size());
   parallel_for(sweeps.size(), o.threads,
                [&](std::size_t l) { summaries[l] = iterative::summarize(solver, sweeps[l]); });
+  std::size_t row_count = 0;  // reserved: growing the rows one by one cost 14 % of a large sweep (perf)
+  for (const iterative::LevelSweep& sw : sweeps)
+    for (const iterative::PointResult& p : sw.points) row_count += p.count > 0 ? static_cast<std::size_t>(p.count) : 1;
+  out.rows.reserve(out.rows.size() + row_count);
   for (std::size_t l = 0; l < sweeps.size(); ++l) {
     const double level = spec.levels[l];
     const iterative::LevelSweep& sw = sweeps[l];
     const iterative::LevelSummary& sum = summaries[l];
-    for (const iterative::PointResult& p : sw.points) {
-      ++out.points;
-      if (p.count == 0) {
-        SweepRow r{"iterative", spec.kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
-                   p.status == iterative::PointStatus::AboveAmplitudeRange ? "no_solution_below_z_max"
-                                                                          : std::string(iterative::to_string(p.status))};
-        out.rows.push_back(std::move(r));
-        continue;
-      }
-      for (const iterative::Solution& x : p) {
-        if (x.converged()) ++out.converged;
-        out.rows.push_back({"iterative", spec.kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(),
-                            x.phase_deg(), x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(),
-                            x.iterations, x.stable, solution_status(p, x)});
-      }
-    }
+    out.points += sw.points.size();
+    out.converged += append_iterative_rows(sw, spec.kind, level, out.rows);
     LevelReport rep;
     rep.kind = spec.kind;
     rep.level = level;

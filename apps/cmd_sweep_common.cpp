@@ -14,6 +14,7 @@
 #include "command.hpp"
 #include "plot.hpp"
 #include "sweep_common.hpp"
+#include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 
 namespace wri::app::sweep {
@@ -132,6 +133,73 @@ std::string csv_header(bool harmonic_columns) {
   return std::string("solver,excitation,level,frequency_hz,branch,z_amplitude_m,transmissibility,phase_deg,"
                      "storage_N_per_m,loss_factor,converged,iterations,stable,") +
          (harmonic_columns ? "peak_accel_ratio,harmonics," : "") + "status";
+}
+
+iterative::Excitation to_iterative(ExcitationKind kind, double level) {
+  switch (kind) {
+    case ExcitationKind::BaseDisplacement: return iterative::Excitation::base_displacement(level);
+    case ExcitationKind::BaseAcceleration: return iterative::Excitation::base_acceleration(level);
+    case ExcitationKind::Force: return iterative::Excitation::force(level);
+  }
+  return {};
+}
+
+iterative::Options iterative_options(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                                     iterative::Options opt) {
+  if (opt.z_max_m == 0.0 && spec.kind != ExcitationKind::Force && !grid.empty() && !spec.levels.empty()) {
+    // The automatic grid (1e4 x the characteristic displacement) ends below the deflections a large
+    // base motion drives (Y = 1 m on a 14 um element): extend it to 10 x the largest base amplitude
+    // the run asks for, up to kLargestBaseZ_m, so those points are solved instead of flagged.
+    constexpr double kLargestBaseZ_m = 1e3;
+    const double zc = system.isolator->characteristic_displacement();
+    const double w_min = 2.0 * 3.14159265358979323846 * *std::min_element(grid.begin(), grid.end());
+    double y_max = *std::max_element(spec.levels.begin(), spec.levels.end());
+    if (spec.kind == ExcitationKind::BaseAcceleration) y_max /= w_min * w_min;
+    // Never above the model's validity limit (a Bouc-Wen law that never saturates).
+    const double wanted = std::min({10.0 * y_max, kLargestBaseZ_m, system.isolator->validity_limit()});
+    if (std::isfinite(zc) && zc > 0.0 && wanted > 1e4 * zc && !(opt.z_min_m > 0.0 && wanted <= opt.z_min_m))
+      opt.z_max_m = wanted;
+  }
+  return opt;
+}
+
+System read_payload_system(const std::string& path, const std::string& option) {
+  System s = io::read_system(path);
+  if (!(s.mass_kg > 0.0))
+    throw InputError(fmt::format("{}: {} needs a system file (mass_kg, isolators, isolator), not a bare isolator file",
+                                 path, option));
+  return s;
+}
+
+namespace {
+std::string solution_status(const iterative::PointResult& p, const iterative::Solution& x) {
+  std::string s(iterative::to_string(x.status));
+  if (x.range != RangeStatus::Inside) s += ";" + std::string(to_string(x.range));  // as wri describe
+  if (p.status == iterative::PointStatus::AboveAmplitudeRange) s += ";more_above_z_max";
+  if (p.status == iterative::PointStatus::TooManySolutions) s += ";too_many_solutions";
+  return s;
+}
+}  // namespace
+
+std::size_t append_iterative_rows(const iterative::LevelSweep& sweep, ExcitationKind kind, double level,
+                                  std::vector<SweepRow>& rows) {
+  std::size_t converged = 0;
+  for (const iterative::PointResult& p : sweep.points) {
+    if (p.count == 0) {
+      rows.push_back({"iterative", kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
+                      p.status == iterative::PointStatus::AboveAmplitudeRange
+                          ? "no_solution_below_z_max"
+                          : std::string(iterative::to_string(p.status))});
+      continue;
+    }
+    for (const iterative::Solution& x : p) {
+      if (x.converged()) ++converged;
+      rows.push_back({"iterative", kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(), x.phase_deg(),
+                      x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(), x.iterations, x.stable,
+                      solution_status(p, x)});
+    }
+  }
+  return converged;
 }
 
 std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns) {

@@ -16,6 +16,10 @@
 #include <thread>
 #include <vector>
 
+#include "wri/core/system.hpp"
+#include "wri/iterative/solver.hpp"
+#include "wri/iterative/sweep.hpp"
+
 namespace wri::app::sweep {
 
 /// Standard gravity for "0.5g" levels [m/s^2].
@@ -49,6 +53,23 @@ std::vector<double> parse_positive_list(const std::string& text, const std::stri
 /// A level as a person reads it: "Y = 0.075 mm", "A = 0.5 g (4.903 m/s^2)", "F = 2 N".
 std::string describe_level(ExcitationKind kind, double level);
 
+/// The library's excitation of one level.
+iterative::Excitation to_iterative(ExcitationKind kind, double level);
+
+/// The iterative solver's options for `system` swept over `grid` at the levels of `spec`, as every
+/// command running the iterative solver sets them (wri sweep, predict, batch): `given`
+/// (tolerances, grid density, z_min, z_max from the command line or the case) with, when z_max is
+/// not given (0) and the excitation moves the base, the amplitude grid extended to 10 x the largest
+/// base amplitude the run asks for (Y = A / w_min^2 for accelerations), at most 1e3 m and the
+/// model's validity limit, so large base motions are solved instead of flagged. Not validated
+/// (Options::is_valid is the caller's, for its own message).
+iterative::Options iterative_options(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                                     iterative::Options given);
+
+/// A system file for a command that needs a mass on isolators (`option` names it, e.g. --system):
+/// io::read_system, and InputError naming the file when it is a bare isolator file.
+System read_payload_system(const std::string& path, const std::string& option);
+
 /// One CSV row: one frequency, level and branch. A frequency with no solution has one row with
 /// branch -1, no values (empty cells) and converged = false.
 struct SweepRow {
@@ -71,6 +92,13 @@ struct SweepRow {
   double peak_accel_ratio = std::numeric_limits<double>::quiet_NaN();
   int harmonics = 0;            ///< H of the harmonic balance; 0: not a harmonic-balance row (empty cell)
 };
+
+/// Appends the rows of one level's iterative sweep as `wri sweep --solver iterative` writes them
+/// (a frequency without a solution: one converged=false row, status no_solution_below_z_max or
+/// the point's status; each solution's status with ;range, ;more_above_z_max,
+/// ;too_many_solutions). Returns the number of converged solutions.
+std::size_t append_iterative_rows(const iterative::LevelSweep& sweep, ExcitationKind kind, double level,
+                                  std::vector<SweepRow>& rows);
 
 /// The header row, without newline. `harmonic_columns` inserts `peak_accel_ratio,harmonics`
 /// before `status` (--solver hbm and all), so `status` is always the last column.

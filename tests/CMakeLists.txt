@@ -4,15 +4,19 @@ foreach(file ${WRI_TEST_SOURCES})
   wri_add_test_file(${file} LIBS wri::core wri::iterative wri::hbm wri::ruzicka wri::validation fmt::fmt)
 endforeach()
 
-# find_package(wri) from an installed tree, linking wri::core.
+# find_package(wri) from an installed tree, linking wri::core (install_and_run.cmake).
 add_test(NAME package_config
          COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/package_consumer
-                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer/run.cmake)
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -DEXE=consumer
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_run.cmake)
 
-# apps/examples/optimise_design.cpp built against the installed package (find_package(wri)) and run.
+# apps/examples/optimise_design.cpp built against the installed package (find_package(wri)) and run
+# on the shipped catalogue isolator; it must find a feasible design.
 add_test(NAME example_optimise
          COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}/apps/examples
-                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/example_optimise -P ${CMAKE_CURRENT_SOURCE_DIR}/example_optimise.cmake)
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/example_optimise -DTARGET=optimise_design -DEXE=optimise_design
+                 -DARGS=${PROJECT_SOURCE_DIR}/apps/examples/typeB-hardening.json "-DEXPECT=optimum: [0-9]+ isolators"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_run.cmake)
 
 # libFuzzer targets for the readers and the models (tests/fuzz, issue 10): clang and -DWRI_FUZZ=ON.
 option(WRI_FUZZ "build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
