@@ -154,7 +154,8 @@ Plot loop_plot(const loops::TestAnalysis& t, const CalibrationResult& r) {
       u2[i] = u2[n + i] = u[i];
     }
     const auto law = r.final.model.law();  // the Masing law, behind the free play when backlash was found
-    const auto fm = loops::simulate_force(*law, t2, u2, r.final.model.total_dashpot());
+    // A sine test at one frequency: the structural loss k''_0 acts there as the dashpot k''_0/(2 pi f).
+    const auto fm = loops::simulate_force(*law, t2, u2, r.final.model.dashpot_for_test(t.frequency_hz));
     for (std::size_t i = 0; i < n; ++i) {
       f.x.push_back(u[i] * 1e3);
       f.y.push_back(fm[n + i]);
@@ -179,6 +180,11 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
                    "(k {:.4f}, eta {:.4f}, force/cycle {:.4f}).\n\n",
                    r.baseline.error, r.baseline.error_k, r.baseline.error_eta, r.baseline.error_force, r.final.error,
                    r.final.error_k, r.final.error_eta, r.final.error_force);
+  if (!r.explained())
+    s += fmt::format("**The final model does not explain the data to the noise**: its held-out error {:.4f} is {:.1f} x "
+                     "the noise estimate {:.4f}. Something none of the candidate effects (nor the Masing family) can "
+                     "follow is in the data; use the model with that error in mind.\n\n",
+                     r.final.error, r.final.error / std::max(r.noise, 1e-300), r.noise);
   s += "## Residual of the baseline against every variable\n\n| variable | statistic |\n|---|---|\n";
   for (const auto& [k, v] : r.diagnostics) s += fmt::format("| {} | {} |\n", k, v);
   s += "\n## Effects added\n\n";
@@ -192,8 +198,21 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
   for (const auto& x : r.rejected) s += fmt::format("- {}: {}\n", x.name, x.reason);
   const CalibratedModel& m = r.final.model;
   s += fmt::format("\n## Final model (model.json)\n\nspring g1 = {:.6g} N/m, g2 = {:.6g} N/m^2, g3 = {:.6g} N/m^3; "
-                   "{} Jenkins elements; dashpot {:.6g} N s/m per isolator.\n",
-                   m.g1, m.g2, m.g3, m.masing().elements().size(), m.total_dashpot());
+                   "{} Jenkins elements; dashpot `viscous_Ns_per_m` = {:.6g} N s/m and structural loss "
+                   "`structural_loss_N_per_m` = {:.6g} N/m per isolator{}.\n",
+                   m.g1, m.g2, m.g3, m.masing().elements().size(), m.viscous_Ns_per_m, m.loss_floor_N_per_m,
+                   m.backlash_gap_m > 0.0 ? fmt::format("; free play gap_m = {:.6g} m", m.backlash_gap_m) : std::string());
+  if (!r.conditioning.empty()) {
+    s += "\n## Cycles used (conditioning of the sine tests)\n\nCycles are counted from 0 at the first upward crossing "
+         "of the mean displacement. The fit used the stabilised cycles of every test (from the first stable cycle to "
+         "the last); model.json is that stabilised loop, which is what the steady-state solvers need. The drift "
+         "before it is reported here and in summary.json (`conditioning`), not in the model file (no steady-state "
+         "solver has a cycle count).\n\n| test | file:line | cycles | cycles used | drift per cycle | trend |\n"
+         "|---|---|---|---|---|---|\n";
+    for (const auto& c : r.conditioning)
+      s += fmt::format("| {} | {}:{} | {} | {}..{} | {:+.4f} | {} |\n", c.test_id, c.file, c.line, c.cycles,
+                       c.first_stable_cycle, c.cycles - 1, c.drift_per_cycle, c.trend);
+  }
   s += "\n## Plots\n\n";
   if (!plot_note.empty()) s += plot_note + "\n";
   for (const auto& f : svgs) s += fmt::format("![{}]({})\n\n", f, f);
@@ -249,6 +268,9 @@ int run(const CalibrateOptions& o) {
   desc += "; effects:";
   for (const auto& e : r.effects) desc += " " + e.name;
   if (r.effects.empty()) desc += " none";
+  if (!r.conditioning.empty())
+    desc += "; the stabilised loop of each sine test (the cycles used and the drift before them are in summary.json, "
+            "conditioning)";
   model["description"] = desc;
   stage_text("model.json", model.dump(2) + "\n");
   nlohmann::json base = calibrated_model_json(r.baseline.model);
@@ -286,6 +308,10 @@ int run(const CalibrateOptions& o) {
     fs::rename(stage / f, dir / f, ec);
     if (ec) throw InputError(fmt::format("cannot write {}: {}", (dir / f).string(), ec.message()));
   }
+  if (!r.explained())
+    fmt::print(stderr, "calibrate: warning: the final model does not explain the data to the noise (held-out error "
+                       "{:.4f} = {:.1f} x the noise {:.4f}); see report.md\n",
+               r.final.error, r.final.error / std::max(r.noise, 1e-300), r.noise);
   fmt::print("baseline error {:.4f}, final error {:.4f}, noise {:.4f}; effects:", r.baseline.error, r.final.error, r.noise);
   for (const auto& e : r.effects) fmt::print(" {}", e.name);
   if (r.effects.empty()) fmt::print(" none");

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "wri/core/bouc_wen.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/loop_analysis.hpp"
@@ -169,6 +170,37 @@ TEST(LoopAnalysis, DetectsCyclicHardeningAndSoftening) {
       EXPECT_NEAR(r.k_secant, k * (1.0 + drift_cycles * rate), k * (noise > 0.0 ? 0.01 : kAnalyticTol));
       EXPECT_EQ(r.stable_time_s.front(), r.cycles[drift_cycles].begin / (5.0 * 1000));
     }
+  }
+}
+
+TEST(LoopAnalysis, DriftOverTwoCyclesIsStillCyclicHardening) {
+  // The shortest drift that is not a start-up transient: two cycles differ from their successors.
+  const TestAnalysis r = analyse_test(drifting(0.03, 2));
+  EXPECT_EQ(r.trend, Trend::Hardening);
+  EXPECT_EQ(r.first_stable_cycle, 2);
+  EXPECT_GT(r.drift_per_cycle, 0.005);
+}
+
+TEST(LoopAnalysis, BoucWenFromRestIsATransientNotHardening) {
+  // Regression: the Noel-Schoukens Bouc-Wen law (DESIGN.md bouc-wen-benchmark) started from rest
+  // needs one cycle to forget its virgin loading (cycle 0's k_secant is 0.7 % low at 1 mm), which
+  // was reported as cyclic hardening. Nothing drifts here: the trend is stable, no drift is
+  // reported, and the first stable cycle is the first from which every cycle agrees with the law's
+  // own steady loop (core steady_loop, independent of the analysis) within the stability tolerance.
+  const BoucWenModel bw(5e4, BoucWenParameters{5e4, 800.0, -1100.0, 1.0});
+  const AnalysisOptions opt;
+  for (double a : {1e-3, 3e-3}) {
+    SCOPED_TRACE(fmt::format("a = {} m", a));
+    const TestAnalysis r = analyse_test(synthesise_sine_test(bw, a, 10.0, 0.0, 8, 400), opt);
+    EXPECT_EQ(r.trend, Trend::Stable);
+    EXPECT_EQ(r.drift_per_cycle, 0.0);
+    const double k_steady = bw.complex_stiffness(a, Definition::Secant).k.storage;
+    int expected = static_cast<int>(r.cycles.size());
+    while (expected > 0 &&
+           std::abs(r.cycles[expected - 1].k_secant / k_steady - 1.0) <= opt.stable_tolerance)
+      --expected;
+    EXPECT_EQ(r.first_stable_cycle, expected);
+    EXPECT_LT(rel(r.k_secant, k_steady), opt.stable_tolerance);
   }
 }
 

@@ -3,6 +3,7 @@
 #include "wri/core/calibration.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -137,7 +138,96 @@ struct Rows {
   std::vector<double> a, as, b, c;  // n x p each, row-major
   std::vector<std::size_t> index;   // the points used
   int p = 0;
+  /// The loop-shape term of the used sine tests, sum over tests of the mean squared force error
+  /// relative to the force amplitude, as normal equations: x^T G x - 2 h^T x + c0 (p x p, p, 1).
+  std::vector<double> G, h;
+  double c0 = 0.0;
 };
+
+/// Fraction of the force amplitude below which a sample of a loop behind free play is left out
+/// of the loop-shape term: there the gap may be open (zero force), which the linear term cannot
+/// say; the gap itself is chosen on the full simulated force (fit()).
+constexpr double kContactBand = 0.1;
+
+/// Adds the loop-shape rows of sine test `t`: the model force at each stabilised sample is linear
+/// in the parameters for a Masing-family law at fixed slip displacements (each element's force is
+/// k_j times a function of the displacement history). Behind free play of half-width g, a sample
+/// in contact (|F| above kContactBand of the amplitude) has the inner displacement w = u - g sgn(F),
+/// and along a stroke these w are monotone, so the inner law driven through them alone gives the
+/// exact contact forces (a Masing branch depends only on its reversal point and w). The history is
+/// run twice and the second pass used (a steady loop). Dashpot and loss floor act on the outer
+/// velocity: c u' and k''_0 / (2 pi f) u' for a test at frequency f.
+void add_loop_rows(const loops::TestAnalysis& t, const Layout& l, const Scales& sc, const CalibratedModel& shape,
+                   Rows& r) {
+  const auto& u = t.stable_displacement_m;
+  const auto& tt = t.stable_time_s;
+  const auto& f = t.stable_force_N;
+  const std::size_t n = u.size();
+  if (n < 8 || tt.size() != n || f.size() != n) return;
+  const auto [lo, hi] = std::minmax_element(f.begin(), f.end());
+  const double amp = 0.5 * (*hi - *lo);
+  if (!(amp > 0.0)) return;
+  const double gap = shape.backlash_gap_m;
+  std::vector<std::size_t> keep;
+  std::vector<double> w;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (gap > 0.0) {
+      if (std::abs(f[i]) < kContactBand * amp) continue;
+      w.push_back(u[i] - gap * (f[i] > 0.0 ? 1.0 : -1.0));
+    } else {
+      w.push_back(u[i]);
+    }
+    keep.push_back(i);
+  }
+  const std::size_t m = keep.size();
+  if (m < 8) return;
+  std::vector<double> w2(2 * m), t2(2 * m);
+  for (std::size_t i = 0; i < m; ++i) {
+    w2[i] = w2[m + i] = w[i];
+    t2[i] = static_cast<double>(i);
+    t2[m + i] = static_cast<double>(m + i);
+  }
+  // Outer velocity at the kept samples (central differences on the recorded history).
+  std::vector<double> vel(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::size_t i = keep[k], a = i > 0 ? i - 1 : 0, b = i + 1 < n ? i + 1 : n - 1;
+    vel[k] = (u[b] - u[a]) / (tt[b] - tt[a]);
+  }
+  const int p = r.p;
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(m), p);
+  CalibratedModel unit = shape;
+  unit.backlash_gap_m = 0.0;
+  std::vector<double> x(p, 0.0);
+  // Each sample of one cycle is one residual (the repeated stabilised cycles are averaged).
+  const double cycles = std::max(1.0, static_cast<double>(t.cycles.size() - t.first_stable_cycle));
+  const double w_test = 1.0 / (cycles * amp * amp);
+  for (int q = 0; q < p; ++q) {
+    std::fill(x.begin(), x.end(), 0.0);
+    x[q] = 1.0;
+    unpack(l, sc, x.data(), unit);
+    const double c = unit.dashpot_for_test(t.frequency_hz);
+    std::vector<double> fq;
+    try {
+      fq = loops::simulate_force(unit.masing(), t2, w2, 0.0);
+    } catch (const std::exception&) {
+      return;
+    }
+    for (std::size_t k = 0; k < m; ++k) A(static_cast<Eigen::Index>(k), q) = fq[m + k] + c * vel[k];
+  }
+  Eigen::VectorXd b(static_cast<Eigen::Index>(m));
+  for (std::size_t k = 0; k < m; ++k) b(static_cast<Eigen::Index>(k)) = f[keep[k]];
+  const Eigen::MatrixXd G = w_test * (A.transpose() * A);
+  const Eigen::VectorXd h = w_test * (A.transpose() * b);
+  if (r.G.empty()) {
+    r.G.assign(static_cast<std::size_t>(p) * p, 0.0);
+    r.h.assign(p, 0.0);
+  }
+  for (int i = 0; i < p; ++i) {
+    r.h[i] += h(i);
+    for (int j = 0; j < p; ++j) r.G[static_cast<std::size_t>(i) * p + j] += G(i, j);
+  }
+  r.c0 += w_test * b.squaredNorm();
+}
 
 Rows make_rows(const Problem& pr, const std::vector<char>& use, const Layout& l, const Scales& s,
                const CalibratedModel& shape) {
@@ -165,6 +255,10 @@ Rows make_rows(const Problem& pr, const std::vector<char>& use, const Layout& l,
       r.b[k * r.p + q] = z.loss;
       r.c[k * r.p + q] = m.g2 + 3.0 * m.g3 * o.preload_m;
     }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const Observation& o = pr.d.points[r.index[k]];
+    if (o.test >= 0) add_loop_rows(pr.d.tests[o.test], l, s, shape, r);
   }
   return r;
 }
@@ -217,6 +311,18 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
       if (grad)
         for (int q = 0; q < p; ++q) grad[q] += 2.0 * ra * h * (C[q] * ks - num * As[q]) / (ks * ks);
     }
+  }
+  // The loop shape of the used sine tests (normal equations, see add_loop_rows).
+  if (!r.G.empty()) {
+    double quad = 0.0, lin = 0.0;
+    for (int i = 0; i < p; ++i) {
+      double gi = 0.0;
+      for (int q = 0; q < p; ++q) gi += r.G[static_cast<std::size_t>(i) * p + q] * x[q];
+      quad += x[i] * gi;
+      lin += r.h[i] * x[i];
+      if (grad) grad[i] += 2.0 * (gi - r.h[i]);
+    }
+    j += quad - 2.0 * lin + r.c0;
   }
   // Smoothness of the element distribution over ln d (Tikhonov on second differences): it makes
   // the dense basis well posed between measured amplitudes and below the smallest one.
@@ -404,7 +510,7 @@ double force_residual(const loops::TestAnalysis& t, const CalibratedModel& m) {
   }
   std::vector<double> fm;
   try {
-    fm = loops::simulate_force(*m.law(), t2, u2, m.total_dashpot());
+    fm = loops::simulate_force(*m.law(), t2, u2, m.dashpot_for_test(t.frequency_hz));
   } catch (const std::exception&) {
     return 1.0;
   }
@@ -559,12 +665,76 @@ std::vector<double> model_force(const loops::TestAnalysis& t, const CalibratedMo
     u2[i] = u2[n + i] = u[i];
   }
   try {
-    const auto fm = loops::simulate_force(*m.law(), t2, u2, m.total_dashpot());
+    const auto fm = loops::simulate_force(*m.law(), t2, u2, m.dashpot_for_test(t.frequency_hz));
     return std::vector<double>(fm.begin() + static_cast<std::ptrdiff_t>(n), fm.end());
   } catch (const std::exception&) {
     return {};
   }
 }
+
+/// Free play means zero stiffness while the gap is open. Over the samples where the fitted
+/// BacklashModel carries no force (the gap open), the measured force of each run is fitted by a
+/// straight line in u; the median over the tests of |slope| / k_secant. Free play gives about 0
+/// (noise); a law that merely turns round softly at reversal (Dahl, Bouc-Wen) keeps a stiffness
+/// there and gives order 1, so a gap fitted to it is refused.
+double plateau_slope_ratio(const Problem& p, const CalibratedModel& m) {
+  if (!(m.backlash_gap_m > 0.0)) return 0.0;
+  std::vector<double> ratios;
+  for (const auto& t : p.d.tests) {
+    const auto& u = t.stable_displacement_m;
+    const auto& tt = t.stable_time_s;
+    const auto& f = t.stable_force_N;
+    const std::size_t n = u.size();
+    if (n < 8 || tt.size() != n || !(t.k_secant > 0.0)) continue;
+    std::vector<double> t2(2 * n), u2(2 * n);
+    const double period = tt.back() - tt.front() + (tt[1] - tt[0]);
+    for (std::size_t i = 0; i < n; ++i) {
+      t2[i] = tt[i] - period;
+      t2[n + i] = tt[i];
+      u2[i] = u2[n + i] = u[i];
+    }
+    std::vector<double> fm;
+    try {
+      fm = loops::simulate_force(*m.law(), t2, u2, 0.0);  // the law alone: exactly 0 in the gap
+    } catch (const std::exception&) {
+      continue;
+    }
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < n;) {
+      if (fm[n + i] != 0.0) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j < n && fm[n + j] == 0.0) ++j;
+      if (j - i >= 3) {
+        double mu = 0, mf = 0;
+        for (std::size_t k = i; k < j; ++k) {
+          mu += u[k];
+          mf += f[k];
+        }
+        mu /= static_cast<double>(j - i);
+        mf /= static_cast<double>(j - i);
+        double suu = 0, suf = 0;
+        for (std::size_t k = i; k < j; ++k) {
+          suu += (u[k] - mu) * (u[k] - mu);
+          suf += (u[k] - mu) * (f[k] - mf);
+        }
+        if (suu > 0.0) {
+          num += std::abs(suf / suu) * static_cast<double>(j - i);
+          den += static_cast<double>(j - i);
+        }
+      }
+      i = j;
+    }
+    if (den > 0.0) ratios.push_back(num / den / t.k_secant);
+  }
+  return ratios.empty() ? 0.0 : median(ratios);
+}
+
+/// Free play is refused when the measured force over the fitted gap has a stiffness above this
+/// fraction of the loop's secant stiffness (plateau_slope_ratio).
+constexpr double kPlateauSlope = 0.25;
 
 // ------------------------------------------------------------------ residual statistics
 struct Corr {
@@ -711,7 +881,6 @@ CalibratedModel initial_model(const Problem& p, std::string& reference, std::str
   CalibratedModel m;
   m.slip_displacement_m = p.basis;
   m.element_k.assign(p.basis.size(), 0.0);
-  m.reference_frequency_hz = p.f_ref;
   KdynIdentificationOptions ko;
   ko.elements = 23;
   const IdentificationResult id = table.size() >= 2 ? masing_from_kdyn(table, ko) : IdentificationResult{};
@@ -867,20 +1036,23 @@ std::map<std::string, double> parameters_of(int e, const CalibratedModel& m) {
     case kAsymmetry: return {{"g2_N_per_m2", m.g2}};
     case kHardening: return {{"g3_N_per_m3", m.g3}};
     case kLossFloor:
-      return {{"loss_stiffness_N_per_m", m.loss_floor_N_per_m},
-              {"as_dashpot_Ns_per_m", m.reference_frequency_hz > 0 ? m.loss_floor_N_per_m / (2 * kPi * m.reference_frequency_hz) : 0.0},
-              {"reference_frequency_hz", m.reference_frequency_hz}};
+      return {{"structural_loss_N_per_m", m.loss_floor_N_per_m}};
     case kCyclic: return {{"drift_per_cycle", m.drift_per_cycle}, {"stable_after_cycles", m.stable_after_cycles}};
     case kBacklash: return {{"gap_m", m.backlash_gap_m}};
     default: return {};
   }
 }
 
-/// Noise from the data: the smaller of (a) the held-out error of the most flexible model
-/// (every applicable candidate at once), and (b) the residual
-/// of a cubic in ln(amplitude) through ln k and ln eta of each condition with 7 or more points.
-/// Both can only overstate the noise (misfit adds to them); neither uses the generator's value.
-double estimate_noise(const Problem& p, const Evaluation& full_cv, std::string& method) {
+/// Noise from the data: the smallest of (a) the held-out error of the most flexible model
+/// (every applicable candidate at once), (b) the residual of a cubic in ln(amplitude) through
+/// ln k and ln eta of each condition with 7 or more points, and (c) the difference estimator of
+/// Gasser, Sroka and Jennen-Steinmetz (1986) on the same curves (each interior point against the
+/// line through its neighbours, normalised by 1 + w^2 + (1 - w)^2), conditions with 5 or more
+/// points, and (d) the baseline's held-out error. All can only overstate the noise (misfit or
+/// curvature adds to them); (c) needs no model family, so a truth the Masing model cannot follow
+/// is less easily taken for noise (on sparse amplitude grids the curvature of k(a), eta(a) still
+/// inflates it: docs/calibration.md); none uses the generator's value.
+double estimate_noise(const Problem& p, const Evaluation& full_cv, double baseline_error, std::string& method) {
   const auto& pts = p.d.points;
   const double a = full_cv.error;
   double sb = 0;
@@ -913,14 +1085,53 @@ double estimate_noise(const Problem& p, const Evaluation& full_cv, std::string& 
     }
   }
   const double b = db > 0 ? std::sqrt(sb / db) : std::numeric_limits<double>::infinity();
-  if (b < a) {
-    method = fmt::format("residual of a cubic in ln(amplitude) per condition ({} degrees of freedom); the held-out error "
-                         "of the model with every applicable effect gives {:.4f}", db, a);
-    return b;
+  // (c) Differences (Gasser, Sroka and Jennen-Steinmetz 1986): each interior point against the
+  // straight line through its neighbours in ln(amplitude), per condition with 5 or more points.
+  double sc = 0;
+  int dc = 0;
+  for (std::size_t g = 0; g < p.d.groups.size(); ++g) {
+    std::vector<std::array<double, 3>> v;
+    for (const auto& o : pts)
+      if (o.group == static_cast<int>(g))
+        v.push_back({std::log(o.amplitude_m), std::log(o.k_dyn), std::log(std::max(o.loss_factor, p.eta_floor))});
+    if (v.size() < 5) continue;
+    std::sort(v.begin(), v.end());
+    for (std::size_t i = 1; i + 1 < v.size(); ++i) {
+      const double h = v[i + 1][0] - v[i - 1][0];
+      if (!(h > 0.0)) continue;
+      const double w = (v[i + 1][0] - v[i][0]) / h;
+      const double norm = 1.0 + w * w + (1.0 - w) * (1.0 - w);
+      for (int c = 1; c <= 2; ++c) {
+        const double e = v[i][c] - (w * v[i - 1][c] + (1.0 - w) * v[i + 1][c]);
+        sc += e * e / norm;
+        ++dc;
+      }
+    }
   }
-  method = "held-out error of the model with every applicable effect at once";
-  if (std::isfinite(b)) method += fmt::format("; a cubic in ln(amplitude) per condition gives {:.4f}", b);
-  return std::isfinite(a) ? a : 0.0;
+  const double cdiff = dc > 0 ? std::sqrt(sc / dc) : std::numeric_limits<double>::infinity();
+  struct Candidate {
+    double value;
+    std::string text;
+  };
+  std::vector<Candidate> c;
+  if (std::isfinite(a)) c.push_back({a, "held-out error of the model with every applicable effect at once"});
+  if (std::isfinite(b)) c.push_back({b, fmt::format("residual of a cubic in ln(amplitude) per condition ({} degrees of "
+                                                   "freedom)", db)});
+  if (std::isfinite(cdiff))
+    c.push_back({cdiff, fmt::format("differences of neighbouring points in ln(amplitude) per condition ({} terms)", dc)});
+  // (d) the baseline's own held-out error bounds the noise too (then no effect can be shown).
+  if (std::isfinite(baseline_error) && baseline_error > 0.0)
+    c.push_back({baseline_error, "held-out error of the baseline (an upper bound only: misfit and noise cannot be told "
+                                 "apart in these data)"});
+  if (c.empty()) {
+    method = "no estimate possible";
+    return 0.0;
+  }
+  const auto best = std::min_element(c.begin(), c.end(), [](const Candidate& x, const Candidate& y) { return x.value < y.value; });
+  method = best->text;
+  for (const auto& x : c)
+    if (&x != &*best) method += fmt::format("; {} gives {:.4f}", x.text, x.value);
+  return best->value;
 }
 
 ModelReport report_of(const Problem& p, const Active& act, const CalibratedModel& m, const Evaluation& ev,
@@ -995,17 +1206,17 @@ IsolatorModelPtr CalibratedModel::law() const {
   return inner;
 }
 
-double CalibratedModel::total_dashpot() const noexcept {
+double CalibratedModel::dashpot_for_test(double frequency_hz) const noexcept {
   double c = viscous_Ns_per_m;
-  if (loss_floor_N_per_m > 0.0 && reference_frequency_hz > 0.0)
-    c += loss_floor_N_per_m / (2.0 * kPi * reference_frequency_hz);
+  if (loss_floor_N_per_m > 0.0 && frequency_hz > 0.0) c += loss_floor_N_per_m / (2.0 * kPi * frequency_hz);
   return c;
 }
 
 nlohmann::json calibrated_model_json(const CalibratedModel& m) {
   nlohmann::json j = io::isolator_to_json(*m.law());
-  const double c = m.total_dashpot();
-  if (c > 0.0) j["viscous_Ns_per_m"] = c;
+  if (m.viscous_Ns_per_m > 0.0) j["viscous_Ns_per_m"] = m.viscous_Ns_per_m;
+  // The rate-independent floor as what it is: k''_0, constant in amplitude and frequency.
+  if (m.loss_floor_N_per_m > 0.0) j["structural_loss_N_per_m"] = m.loss_floor_N_per_m;
   return j;
 }
 
@@ -1046,7 +1257,7 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     for (int e : {kViscous, kPreload, kAsymmetry, kHardening, kLossFloor, kBacklash, kCyclic})
       if (applicable(p, e, full, why)) full.on[e] = true;
     const CalibratedModel fm = fit(p, all, full, current, options.max_evaluations);
-    out.noise = estimate_noise(p, evaluate(p, full, fm, options.max_evaluations), out.noise_method);
+    out.noise = estimate_noise(p, evaluate(p, full, fm, options.max_evaluations), cur_ev.error, out.noise_method);
     say(fmt::format("noise estimated from the data: {:.4f} ({})", out.noise, out.noise_method));
   }
 
@@ -1075,7 +1286,8 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     }
     const Try* best = nullptr;
     for (const auto& t : tries) {
-      const bool ok = accept(cur_ev, t.ev, t.t, out.noise, options);
+      const bool ok = accept(cur_ev, t.ev, t.t, out.noise, options) &&
+                      (t.e != kBacklash || plateau_slope_ratio(p, t.m) <= kPlateauSlope);
       if (ok && (!best || t.ev.error < best->ev.error)) best = &t;
     }
     if (!best) break;
@@ -1114,7 +1326,13 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
       const Evaluation ev = evaluate(p, a, m, options.max_evaluations);
       const double t = paired_t(cur_ev, ev);
       r.error_after = ev.error;
-      if (accept(cur_ev, ev, t, out.noise, options))
+      const double plateau = e == kBacklash ? plateau_slope_ratio(p, m) : 0.0;
+      if (plateau > kPlateauSlope)
+        r.reason = fmt::format("held-out error {:.4f} -> {:.4f} (paired t = {:.2f}), but the measured force over the "
+                               "fitted gap is not a plateau: its stiffness is {:.2f} x k_secant (free play: about 0; "
+                               "needs <= {}): the loops turn round softly at reversal, they have no free play",
+                               cur_ev.error, ev.error, t, plateau, kPlateauSlope);
+      else if (accept(cur_ev, ev, t, out.noise, options))
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f}, paired t = {:.2f}: significant, but the round's better "
                                "candidate already took its part, or max_effects was reached", cur_ev.error, ev.error, t);
       else if (cur_ev.error <= options.noise_margin * out.noise)
@@ -1135,8 +1353,13 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     out.rejected.push_back(r);
   }
   out.final = report_of(p, act, current, cur_ev, cycle_model(p, all));
+  for (const auto& t : data.tests)
+    out.conditioning.push_back({t.file, t.test_id, t.first_line, static_cast<int>(t.cycles.size()), t.first_stable_cycle,
+                                t.drift_per_cycle, loops::trend_name(t.trend)});
   return out;
 }
+
+bool CalibrationResult::explained() const noexcept { return final.error <= kExplainedOverNoise * noise; }
 
 std::string CalibrationResult::summary_json() const {
   nlohmann::json j;
@@ -1151,6 +1374,27 @@ std::string CalibrationResult::summary_json() const {
     nlohmann::json x = {{"name", r.name}, {"reason", r.reason}};
     x["error_after"] = std::isfinite(r.error_after) ? nlohmann::json(r.error_after) : nlohmann::json(nullptr);
     j["rejected"].push_back(x);
+  }
+  j["noise"] = noise;
+  // Honest verdict: does the final model explain the data to the noise the data show?
+  j["explained"] = final.error <= kExplainedOverNoise * noise;
+  if (!conditioning.empty()) {
+    nlohmann::json c;
+    c["note"] = "cycles counted from 0 at the first upward crossing of the mean displacement; the fit used cycles "
+                "first_stable_cycle .. cycles-1 of each test (the stabilised loop), which is what model.json holds";
+    std::vector<double> dr, st;
+    c["tests"] = nlohmann::json::array();
+    for (const auto& t : conditioning) {
+      c["tests"].push_back({{"file", t.file}, {"test", t.test_id}, {"line", t.line}, {"cycles", t.cycles},
+                            {"first_stable_cycle", t.first_stable_cycle},
+                            {"cycles_used", {t.first_stable_cycle, t.cycles - 1}},
+                            {"drift_per_cycle", t.drift_per_cycle}, {"trend", t.trend}});
+      dr.push_back(t.drift_per_cycle);
+      st.push_back(t.first_stable_cycle);
+    }
+    c["drift_per_cycle"] = median(dr);
+    c["stable_after_cycles"] = median(st);
+    j["conditioning"] = c;
   }
   return j.dump(2) + "\n";
 }

@@ -33,6 +33,9 @@ constexpr double kNoiseSigmas = 3.0;
 /// Absolute loss-factor scale added to |eta| in the stability test, so that nearly elastic loops
 /// (eta ~ 0) do not need agreement to machine precision.
 constexpr double kEtaFloor = 0.01;
+/// Cycles that must differ from their successors before a change is called cyclic drift; one
+/// differing start-up cycle is a transient (see analyse_test).
+constexpr int kMinDriftCycles = 2;
 /// Displacement range below this, relative to the largest |u|, is "no oscillation".
 constexpr double kFlatRange = 1e-9;
 /// A loop area or quadrature part below this fraction of its scale is rounding, not loss.
@@ -387,8 +390,13 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
   if (r.eta_secant < 0.0 && r.eta_secant >= -kNoiseSigmas * r.eta_secant_se) r.eta_secant = 0.0;
   if (r.eta_first_harmonic < 0.0 && r.eta_first_harmonic >= -kNoiseSigmas * r.eta_secant_se) r.eta_first_harmonic = 0.0;
 
-  // Drift: least-squares slope of k_secant / k_stable over cycles 0 .. first_stable_cycle.
-  if (first > 0) {
+  // Drift: least-squares slope of k_secant / k_stable over cycles 0 .. first_stable_cycle. A
+  // change confined to the first cycle (first == 1) is the start-up transient of a law with
+  // memory (the virgin loading from rest, §4.1 "when transient effects die out"; a Bouc-Wen or
+  // Dahl loop needs a cycle to forget it), not cyclic hardening: that cycle is still left out of
+  // the averages, but no drift is reported. Cyclic hardening or softening changes the loop over
+  // at least two consecutive cycles.
+  if (first >= kMinDriftCycles) {
     const int p = first + 1;
     double mx = 0.0, my = 0.0;
     for (int i = 0; i < p; ++i) {

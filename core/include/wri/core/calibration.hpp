@@ -8,8 +8,9 @@
 /// added, and the loop repeats while the improvement is larger than noise can explain.
 ///
 /// The fitted model (CalibratedModel) is a modified Masing model (eq. 3.28) about the operating
-/// point, with a per-isolator dashpot: every solver uses it through the model file
-/// (calibrated_model_json), the dashpot entering the equations of motion as c z'.
+/// point, with a per-isolator dashpot c and a rate-independent structural loss stiffness k''_0:
+/// every solver that can uses it through the model file (calibrated_model_json): the dashpot as
+/// c z', the structural loss as j k''_0 X_n on every harmonic n >= 1.
 /// The library never prints; progress goes to an optional callback.
 
 #include <functional>
@@ -63,15 +64,21 @@ struct CalibratedModel {
   std::vector<double> slip_displacement_m;  ///< d_j
   std::vector<double> element_k;            ///< k_j [N/m]; Y_j = k_j d_j
   double viscous_Ns_per_m = 0.0;    ///< rate-dependent dashpot c (effect "viscous")
-  double loss_floor_N_per_m = 0.0;  ///< rate-independent loss stiffness k''_0 (effect "loss_floor")
-  double reference_frequency_hz = 0.0;  ///< where the loss floor is converted to a dashpot
+  /// Rate-independent structural loss stiffness k''_0 of one isolator (effect "loss_floor", §2.7):
+  /// adds k''_0 to k'' at every amplitude and frequency; written to the model file as
+  /// "structural_loss_N_per_m" (the iterative solver and HBM use it; time-domain laws cannot).
+  double loss_floor_N_per_m = 0.0;
   /// Free play (effect "backlash"): half the total play, as BacklashModel::gap(); 0 = none. With it
   /// the inner Masing law sees the amplitude a - gap (the gap closes at a = gap): at() scales the
   /// inner secant k' by (a - gap)/a and k'' by ((a - gap)/a)^2 (exact for the secant definition and
-  /// a centred test; the first-harmonic values use the same scaling, an approximation).
+  /// a centred test). The first-harmonic values use the same scaling, an approximation that the fit
+  /// never uses (free play is testable only on loops, analysed in the secant definition); the
+  /// solvers get the BacklashModel of the model file, whose describing function is exact.
   double backlash_gap_m = 0.0;
   /// Cyclic hardening/softening (effect "cyclic_hardening"): relative k change per cycle before
-  /// the loop stabilises; the model is the stabilised loop.
+  /// the loop stabilises (median over the tests) and the cycle from which it is stable. Not a
+  /// solver term: the fitted law is the stabilised loop (steady-state solvers need exactly that);
+  /// the conditioning is reported in summary.json ("conditioning") and report.md.
   double drift_per_cycle = 0.0;
   double stable_after_cycles = 0.0;
 
@@ -82,12 +89,17 @@ struct CalibratedModel {
   /// The isolator law the solvers get (no dashpot): masing(), behind a BacklashModel of half-gap
   /// backlash_gap_m when that is > 0.
   IsolatorModelPtr law() const;
-  /// The dashpot every solver gets: c + k''_0 / (2 pi f_ref) [N s/m, per isolator].
-  double total_dashpot() const noexcept;
+  /// The dashpot every solver gets: c [N s/m, per isolator].
+  double total_dashpot() const noexcept { return viscous_Ns_per_m; }
+  /// The dashpot equivalent, for one harmonic test at frequency f, of c and k''_0 together:
+  /// c + k''_0 / (2 pi f) (used only to run the time-domain law through a recorded sine test;
+  /// k''_0 has no time-domain form).
+  double dashpot_for_test(double frequency_hz) const noexcept;
 };
 
-/// The model file: {"model": "modified_masing"|"masing", ..., "viscous_Ns_per_m": c} (or
-/// {"model": "backlash", "gap_m": g, "inner": {...}} when free play was found); readable by
+/// The model file: {"model": "modified_masing"|"masing", ..., "viscous_Ns_per_m": c,
+/// "structural_loss_N_per_m": k''_0} (or {"model": "backlash", "gap_m": g, "inner": {...}, ...}
+/// when free play was found), the two loss keys only when non-zero; readable by
 /// io::read_system / read_isolator.
 nlohmann::json calibrated_model_json(const CalibratedModel& m);
 
@@ -148,6 +160,18 @@ struct CalibrationOptions {
   int max_evaluations = 6000;   ///< NLopt evaluations per fit
 };
 
+/// What the sine tests showed cycle by cycle (§4.1, §6.3), and which cycles the fit used: cycles
+/// are counted from 0 at the first upward crossing of the mean displacement (loop_analysis.hpp);
+/// the fit used cycles first_stable_cycle .. cycles - 1 of each test (the stabilised loop).
+struct TestConditioning {
+  std::string file, test_id;
+  std::size_t line = 0;         ///< first line of the test
+  int cycles = 0;               ///< complete cycles analysed
+  int first_stable_cycle = 0;   ///< first cycle the fit used
+  double drift_per_cycle = 0.0; ///< relative k_secant change per cycle before it
+  std::string trend;            ///< "stable", "hardening", "softening"
+};
+
 struct CalibrationResult {
   ModelReport baseline, final;
   std::vector<Effect> effects;
@@ -159,8 +183,20 @@ struct CalibrationResult {
   std::string identification_note;
   /// Residual statistics of the baseline, per variable: name -> description.
   std::vector<std::pair<std::string, std::string>> diagnostics;
-  std::string summary_json() const;  ///< DIR/summary.json (issue 7)
+  std::vector<TestConditioning> conditioning;  ///< one per sine test (empty for tables only)
+  /// The final held-out error is within kExplainedOverNoise x the noise estimate. When false the
+  /// data hold something none of the effects (or the Masing family) can follow: summary.json
+  /// ("explained": false) and report.md say so.
+  bool explained() const noexcept;
+  /// DIR/summary.json (issue 7), plus "noise" and, with sine tests, "conditioning": {"tests":
+  /// [...], "drift_per_cycle", "stable_after_cycles"} (the model file cannot carry it: io accepts
+  /// only keys some solver uses, and no steady-state solver has a cycle count).
+  std::string summary_json() const;
 };
+
+/// The issue's acceptance level: a model explains data whose held-out error is within this
+/// times the noise.
+constexpr double kExplainedOverNoise = 1.5;
 
 using Progress = std::function<void(const std::string&)>;
 

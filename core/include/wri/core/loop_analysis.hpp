@@ -61,7 +61,10 @@ struct TestAnalysis {
   double frequency_hz = 0, amplitude_m = 0, preload_m = 0, mean_force_N = 0;
   std::vector<CycleMetrics> cycles;
   int first_stable_cycle = 0;  ///< index into cycles: from here on the loop is stable
-  double drift_per_cycle = 0;  ///< relative change of k_secant per cycle before stabilising
+  /// Relative change of k_secant per cycle before stabilising; 0 when only the first cycle
+  /// differs (the start-up transient of a law with memory, e.g. Bouc-Wen's virgin loading: that
+  /// cycle is dropped, first_stable_cycle = 1, but it is not cyclic hardening).
+  double drift_per_cycle = 0;
   Trend trend = Trend::Stable;
   // averages over the stabilised cycles:
   double k_secant = 0, eta_secant = 0, k_first_harmonic = 0, eta_first_harmonic = 0;
