@@ -622,7 +622,21 @@ class Run {
     p.series.push_back(series_of(r.ruzicka, "Ruzicka (closed form)", true));
     p.series.push_back(series_of(r.hbm, fmt::format("HBM H = {}", m_s.hbm_harmonics)));
     p.series.push_back(series_of(r.shooting, "shooting (exact)", false, true));
+    // A linear close-up of the resonance, where the methods part (invisible on the log-log panel).
+    FigurePanel zoom;
+    zoom.title = "close-up of the resonance (linear axes)";
+    zoom.xlabel = p.xlabel;
+    zoom.ylabel = p.ylabel;
+    const double f_c = std::isfinite(r.peak_f) ? r.peak_f : r.iter_peak.f;
+    for (const FigureSeries& full : p.series) {
+      FigureSeries z = full;
+      z.x.clear(), z.y.clear();
+      for (std::size_t i = 0; i < full.x.size(); ++i)
+        if (full.x[i] >= 0.8 * f_c && full.x[i] <= 1.3 * f_c) z.x.push_back(full.x[i]), z.y.push_back(full.y[i]);
+      zoom.series.push_back(std::move(z));
+    }
     fig.panels.push_back(std::move(p));
+    fig.panels.push_back(std::move(zoom));
     // Peaks refined per method (not a parabola through the coarse grid, which misses this steep,
     // asymmetric peak by percents): iterative from its sweep summary (200 frequencies, refined),
     // Ruzicka's closed-form maximum, HBM by golden-section search, shooting at HBM's peak.
