@@ -1052,9 +1052,9 @@ class Run {
         p.xlabel = "frequency [Hz]";
         p.ylabel = "transmissibility |X/Y| [-]";
         p.logx = p.logy = true;
-        p.series.push_back(series_of(iterative_curve(sys, Definition::FirstHarmonic, e, g), "first-harmonic (model)"));
-        p.series.push_back(series_of(iterative_curve(sys, Definition::Secant, e, g), "secant (model)", true));
-        p.series.push_back(series_of(iterative_curve(m_cases.typeB_table, Definition::Secant, e, g),
+        p.series.push_back(series_of(iterative_curve(fh, e, g), "first-harmonic (model)"));
+        p.series.push_back(series_of(iterative_curve(sec, e, g), "secant (model)", true));
+        p.series.push_back(series_of(iterative_curve(tab, e, g),
                                      "secant (measured table)", true));
         hbm::Options h7;
         h7.harmonics = m_s.hbm_harmonics;
