@@ -10,6 +10,8 @@
 //   `fit` is one NLopt fit (FitResult fit(), BOBYQA then SLSQP) of the Masing model on the lowest
 //   and highest level from the eq. 6.5 seed, `calibrate` the whole loop (two baseline starts,
 //   every effect tried on the held-out levels, final refit).
+// r is kept past the loop, so the calls cannot be optimised away; no DoNotOptimize on a double
+// member (with GCC its "+m,r" constraint left the member read back as 0 here).
 // Data are made once per process, outside the timing. Counters: `error` (held-out RMS relative
 // error of the result: k and eta for tables, |T| for FRFs), `effects`, `evaluations` (NLopt
 // objective evaluations of the fit), `peak_rss_MB`.
@@ -95,7 +97,7 @@ void table_calibration(benchmark::State& state, const std::vector<double>& frequ
   calibration::CalibrationResult r;
   for (auto _ : state) {
     r = calibration::calibrate(data);
-    benchmark::DoNotOptimize(r.final.error);
+    benchmark::ClobberMemory();
   }
   state.counters["error"] = r.final.error;
   state.counters["effects"] = double(r.effects.size());
@@ -173,7 +175,7 @@ void frf_fit(benchmark::State& state) {
   frf::FitResult r;
   for (auto _ : state) {
     r = frf::fit(data, declared, fit_levels, seed, {});
-    benchmark::DoNotOptimize(r.error);
+    benchmark::ClobberMemory();
   }
   const double held_out = frf::rms_error(frf::level_errors(data, r.model.system(declared), 0.7, {1, 2}));
   state.counters["error"] = held_out;
@@ -192,7 +194,7 @@ void frf_calibrate(benchmark::State& state) {
   frf::CalibrationResult r;
   for (auto _ : state) {
     r = frf::calibrate(data, declared, o);
-    benchmark::DoNotOptimize(r.final_error);
+    benchmark::ClobberMemory();
   }
   state.counters["error"] = r.final_error;
   state.counters["effects"] = double(r.effects.size());
