@@ -90,11 +90,13 @@ std::vector<iterative::LevelSweep> robust_sweeps_threaded(const iterative::Itera
                                                           int threads) {
   const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kIterativeBlock - 1) / kIterativeBlock;
   std::vector<iterative::LevelSweep> sweeps(levels);
-  for (std::size_t l = 0; l < levels; ++l) {
+  // Allocated on the threads too: first-touching 9 x 5000 PointResults (tens of MB) was a third
+  // of a large sweep's time when done serially (perf, bench/README.md).
+  parallel_for(levels, threads, [&](std::size_t l) {
     sweeps[l].excitation = to_iterative(spec.kind, spec.levels[l]);
     sweeps[l].method = iterative::Method::Robust;
     sweeps[l].points.resize(grid.size());
-  }
+  });
   SharedProgress progress(levels * grid.size());
   parallel_for(levels * blocks, threads, [&](std::size_t task) {
     iterative::LevelSweep& sw = sweeps[task / blocks];
@@ -399,7 +401,27 @@ int run(const SweepCli& o) {
                            : o.solver == "ruzicka" ? run_ruzicka(system, spec, grid, o.threads)
                                                    : run_iterative(system, spec, grid, o);
 
-  write_csv(o.out, res.rows, hbm || all);
+  if (o.threads <= 1 || res.rows.size() < 4096) {
+    write_csv(o.out, res.rows, hbm || all);
+  } else {
+    // --threads: the CSV is formatted in contiguous chunks on the threads and joined in order, the
+    // same bytes as write_csv (formatting was a quarter of a large iterative sweep, perf).
+    const std::size_t parts = 4 * static_cast<std::size_t>(o.threads), n = res.rows.size();
+    const std::size_t per = (n + parts - 1) / parts;
+    std::vector<std::string> text(parts);
+    parallel_for(parts, o.threads, [&](std::size_t i) {
+      const auto b = res.rows.begin() + static_cast<std::ptrdiff_t>(std::min(n, i * per));
+      const auto e = res.rows.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * per));
+      const std::string t = to_csv(std::vector<SweepRow>(b, e), hbm || all);
+      text[i] = i == 0 ? t : t.substr(t.find('\n') + 1);  // the header once
+    });
+    std::size_t size = 0;
+    for (const std::string& t : text) size += t.size();
+    std::string csv;
+    csv.reserve(size);
+    for (const std::string& t : text) csv += t;
+    write_output(o.out, csv);
+  }
   if (!o.plot.empty())
     write_plot(o.plot, fmt::format("{}: {}", system.name.empty() ? o.system_path : system.name, res.subtitle),
                spec.kind, res.rows);
