@@ -214,7 +214,10 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
                                ? " (the plain iteration oscillates or diverges there; try --method robust)"
                                : ""));
     if (!sum.above_range_bands.empty())
-      rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m) at {}", solver.z_max(),
+      rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m{}) at {}", solver.z_max(),
+                                      solver.z_max() >= system.isolator->validity_limit()
+                                          ? ", the model's validity limit: no meaningful solution above it"
+                                          : "",
                                       band_list(sum.above_range_bands)));
     if (!sum.outside_table_bands.empty())
       rep.notes.push_back("amplitudes outside the table's data (end values held) at " +
