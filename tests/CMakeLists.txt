@@ -18,6 +18,11 @@ add_test(NAME example_optimise
                  -DARGS=${PROJECT_SOURCE_DIR}/apps/examples/typeB-hardening.json "-DEXPECT=optimum: [0-9]+ isolators"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_run.cmake)
 
+# The seed study of wri calibrate (tests/study/calibration_seeds.cpp): minutes per run, so not a
+# CTest entry; built with the tests so that it cannot rot, run by hand (docs/calibration.md).
+add_executable(calibration_seeds study/calibration_seeds.cpp)
+target_link_libraries(calibration_seeds PRIVATE wri::core fmt::fmt)
+
 # libFuzzer targets for the readers and the models (tests/fuzz, issue 10): clang and -DWRI_FUZZ=ON.
 option(WRI_FUZZ "build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 if(WRI_FUZZ)

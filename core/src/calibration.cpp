@@ -492,33 +492,46 @@ double cycle_residual(const loops::TestAnalysis& t, const CycleModel& cm, bool a
   return std::sqrt(s2 / static_cast<double>(t.cycles.size()));
 }
 
-/// RMS force error over the stabilised cycles relative to the force amplitude (half the range),
-/// the model run twice through the recorded history so its loop is steady.
-double force_residual(const loops::TestAnalysis& t, const CalibratedModel& m) {
+/// The force of `law` (with a dashpot c) on a test's recorded stabilised history, run twice and
+/// the second pass kept; empty when the history is too short or the integration fails.
+std::vector<double> stabilised_force(const loops::TestAnalysis& t, const IsolatorModel& law, double c) {
   const auto& u = t.stable_displacement_m;
   const auto& tt = t.stable_time_s;
-  const auto& f = t.stable_force_N;
   const std::size_t n = u.size();
-  if (n < 8 || tt.size() != n || f.size() != n) return 0.0;
+  if (n < 8 || tt.size() != n) return {};
   std::vector<double> t2(2 * n), u2(2 * n);
   const double period = tt.back() - tt.front() + (tt[1] - tt[0]);
   for (std::size_t i = 0; i < n; ++i) {
     t2[i] = tt[i] - period;
-    u2[i] = u[i];
     t2[n + i] = tt[i];
-    u2[n + i] = u[i];
+    u2[i] = u2[n + i] = u[i];
   }
-  std::vector<double> fm;
   try {
-    fm = loops::simulate_force(*m.law(), t2, u2, m.dashpot_for_test(t.frequency_hz));
+    const auto fm = loops::simulate_force(law, t2, u2, c);
+    return std::vector<double>(fm.begin() + static_cast<std::ptrdiff_t>(n), fm.end());
   } catch (const std::exception&) {
-    return 1.0;
+    return {};
   }
+}
+
+/// The model's stabilised force on a test's recorded stabilised history.
+std::vector<double> model_force(const loops::TestAnalysis& t, const CalibratedModel& m) {
+  return stabilised_force(t, *m.law(), m.dashpot_for_test(t.frequency_hz));
+}
+
+/// RMS force error over the stabilised cycles relative to the force amplitude (half the range),
+/// the model run twice through the recorded history so its loop is steady.
+double force_residual(const loops::TestAnalysis& t, const CalibratedModel& m) {
+  const auto& f = t.stable_force_N;
+  const std::size_t n = t.stable_displacement_m.size();
+  if (n < 8 || t.stable_time_s.size() != n || f.size() != n) return 0.0;
+  const auto fm = model_force(t, m);
+  if (fm.size() != n) return 1.0;  // the integration failed
   const auto [lo, hi] = std::minmax_element(f.begin(), f.end());
   const double amp = 0.5 * (*hi - *lo);
   if (!(amp > 0.0)) return 0.0;
   double s2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) s2 += std::pow(fm[n + i] - f[i], 2);
+  for (std::size_t i = 0; i < n; ++i) s2 += std::pow(fm[i] - f[i], 2);
   return std::sqrt(s2 / static_cast<double>(n)) / amp;
 }
 
@@ -651,27 +664,6 @@ double low_force_fraction(const std::vector<double>& f, double band) {
   return static_cast<double>(c) / static_cast<double>(f.size());
 }
 
-/// The model's stabilised force on a test's recorded stabilised history (run twice, second pass).
-std::vector<double> model_force(const loops::TestAnalysis& t, const CalibratedModel& m) {
-  const auto& u = t.stable_displacement_m;
-  const auto& tt = t.stable_time_s;
-  const std::size_t n = u.size();
-  if (n < 8 || tt.size() != n) return {};
-  std::vector<double> t2(2 * n), u2(2 * n);
-  const double period = tt.back() - tt.front() + (tt[1] - tt[0]);
-  for (std::size_t i = 0; i < n; ++i) {
-    t2[i] = tt[i] - period;
-    t2[n + i] = tt[i];
-    u2[i] = u2[n + i] = u[i];
-  }
-  try {
-    const auto fm = loops::simulate_force(*m.law(), t2, u2, m.dashpot_for_test(t.frequency_hz));
-    return std::vector<double>(fm.begin() + static_cast<std::ptrdiff_t>(n), fm.end());
-  } catch (const std::exception&) {
-    return {};
-  }
-}
-
 /// Free play means zero stiffness while the gap is open. Over the samples where the fitted
 /// BacklashModel carries no force (the gap open), the measured force of each run is fitted by a
 /// straight line in u; the median over the tests of |slope| / k_secant. Free play gives about 0
@@ -686,27 +678,16 @@ double plateau_slope_ratio(const Problem& p, const CalibratedModel& m) {
     const auto& f = t.stable_force_N;
     const std::size_t n = u.size();
     if (n < 8 || tt.size() != n || !(t.k_secant > 0.0)) continue;
-    std::vector<double> t2(2 * n), u2(2 * n);
-    const double period = tt.back() - tt.front() + (tt[1] - tt[0]);
-    for (std::size_t i = 0; i < n; ++i) {
-      t2[i] = tt[i] - period;
-      t2[n + i] = tt[i];
-      u2[i] = u2[n + i] = u[i];
-    }
-    std::vector<double> fm;
-    try {
-      fm = loops::simulate_force(*m.law(), t2, u2, 0.0);  // the law alone: exactly 0 in the gap
-    } catch (const std::exception&) {
-      continue;
-    }
+    const auto fm = stabilised_force(t, *m.law(), 0.0);  // the law alone: exactly 0 in the gap
+    if (fm.empty()) continue;
     double num = 0.0, den = 0.0;
     for (std::size_t i = 0; i < n;) {
-      if (fm[n + i] != 0.0) {
+      if (fm[i] != 0.0) {
         ++i;
         continue;
       }
       std::size_t j = i;
-      while (j < n && fm[n + j] == 0.0) ++j;
+      while (j < n && fm[j] == 0.0) ++j;
       if (j - i >= 3) {
         double mu = 0, mf = 0;
         for (std::size_t k = i; k < j; ++k) {

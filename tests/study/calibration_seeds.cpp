@@ -1,9 +1,8 @@
 // Seed study for wri calibrate (issue 7): each effect's synthetic case over several noise seeds,
 // and truths of other model families the fitter never saw in the tests. Not part of CTest (it
-// takes minutes); build and run by hand (docs/calibration.md "Margins over seeds"):
-//   g++ -O2 -std=c++17 -I core/include tests/study/calibration_seeds.cpp \
-//       build/core/libwri_core.a -lnlopt -lfmt -o /tmp/calibration_seeds
-//   /tmp/calibration_seeds CASE [SEED_FROM SEED_TO [v]]   (CASE "list" lists them; v: rejected
+// takes minutes); the build makes it (target calibration_seeds), run it by hand
+// (docs/calibration.md "Margins over seeds"):
+//   build/tests/calibration_seeds CASE [SEED_FROM SEED_TO [v]]   (CASE "list" lists them; v: rejected
 //                                                          candidates and per-point residuals)
 // One line per run: case, seed, noise, estimated noise, baseline, final, final/noise,
 // baseline/final, effects. STUDY_SMOOTHING=X sets CalibrationOptions::smoothing.

@@ -686,8 +686,12 @@ class Run {
       body += "\n| method | converged points | time |\n|---|---|---|\n";
       for (const MethodCurve* c : {&r.iterative, &r.hbm1, &r.hbm, &r.shooting, &r.ruzicka}) {
         if (c->method.empty()) continue;
-        body += fmt::format("| {} | {} of {} | {:.3f} s |\n", c->method,
-                            std::count(c->valid.begin(), c->valid.end(), true), c->valid.size(), c->seconds);
+        // wall time of the method's curve; milliseconds below a second (the iterative solver's
+        // whole curve takes well under one)
+        const std::string time = c->seconds < 1.0 ? fmt::format("{:.2f} ms", 1e3 * c->seconds)
+                                                  : fmt::format("{:.2f} s", c->seconds);
+        body += fmt::format("| {} | {} of {} | {} |\n", c->method,
+                            std::count(c->valid.begin(), c->valid.end(), true), c->valid.size(), time);
       }
     }
     std::vector<Check> gates;
