@@ -19,9 +19,12 @@ add_test(NAME example_optimise
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_run.cmake)
 
 # The seed study of wri calibrate (tests/study/calibration_seeds.cpp): minutes per run, so not a
-# CTest entry; built with the tests so that it cannot rot, run by hand (docs/calibration.md).
-add_executable(calibration_seeds study/calibration_seeds.cpp)
-target_link_libraries(calibration_seeds PRIVATE wri::core fmt::fmt)
+# CTest entry; built with the benchmarks (WRI_BUILD_BENCH, on by default) so that it cannot rot,
+# run by hand (docs/calibration.md). The sanitized CI build, which skips the benchmarks, skips it too.
+if(WRI_BUILD_BENCH)
+  add_executable(calibration_seeds study/calibration_seeds.cpp)
+  target_link_libraries(calibration_seeds PRIVATE wri::core fmt::fmt)
+endif()
 
 # libFuzzer targets for the readers and the models (tests/fuzz, issue 10): clang and -DWRI_FUZZ=ON.
 option(WRI_FUZZ "build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
