@@ -27,20 +27,6 @@ namespace fs = std::filesystem;
 using namespace wri::iterative::frf;
 constexpr double kPi = 3.14159265358979323846;
 
-/// A plot series by field name (plot.hpp's Series may gain fields).
-Series make_series(std::string title, std::vector<double> x, std::vector<double> y, bool dashed, bool points, int axis,
-                   int color) {
-  Series s;
-  s.title = std::move(title);
-  s.x = std::move(x);
-  s.y = std::move(y);
-  s.dashed = dashed;
-  s.points = points;
-  s.axis = axis;
-  s.color = color;
-  return s;
-}
-
 /// The fitted model checked with harmonic balance (H = 5): RMS relative difference between HBM's
 /// first harmonic and the iterative solver over the band points of every level.
 struct HbmCheck {

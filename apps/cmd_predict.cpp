@@ -61,20 +61,6 @@ System combine(const std::string& model_path, const System& declared) {
   return s;
 }
 
-/// A plot series by field name (plot.hpp's Series may gain fields).
-Series make_series(std::string title, std::vector<double> x, std::vector<double> y, bool dashed, bool points, int axis,
-                   int color) {
-  Series s;
-  s.title = std::move(title);
-  s.x = std::move(x);
-  s.y = std::move(y);
-  s.dashed = dashed;
-  s.points = points;
-  s.axis = axis;
-  s.color = color;
-  return s;
-}
-
 /// Measured value at f by linear interpolation in (ln f, ln value) inside the measured band.
 double measured_at(const iterative::frf::FrfLevel& lv, double f) {
   const auto& x = lv.frequency_hz;

@@ -17,6 +17,20 @@ struct Series {
   int color = -1;        ///< index into a 12-colour palette; -1: the next colour in turn
 };
 
+/// A series by its fields in order (a Series gains fields over time; this keeps call sites short).
+inline Series make_series(std::string title, std::vector<double> x, std::vector<double> y, bool dashed, bool points,
+                          int axis, int color) {
+  Series s;
+  s.title = std::move(title);
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.dashed = dashed;
+  s.points = points;
+  s.axis = axis;
+  s.color = color;
+  return s;
+}
+
 struct Plot {
   std::string title;
   std::string xlabel, ylabel, y2label;
