@@ -28,12 +28,33 @@ std::string quoted(const std::string& s) {
 
 bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
-/// Writes the gnuplot `script_text` to `script`, runs it (it draws into `tmp_svg`), and renames
-/// the picture onto `target` only when gnuplot succeeded; the script and its stderr are removed.
-/// `path` (as the user gave it) and `dir` name the output in messages.
-void run_gnuplot(const std::string& script_text, const std::filesystem::path& script,
-                 const std::filesystem::path& tmp_svg, const std::filesystem::path& target,
-                 const std::string& path, const std::filesystem::path& dir) {
+/// The files of one picture: the target as the user gave it (`path`, for messages), its folder, and
+/// beside it the hidden script and picture gnuplot writes before the rename. Refuses when gnuplot is
+/// not installed.
+struct GnuplotFiles {
+  std::string path;
+  std::filesystem::path target, dir, tmp_svg, script;
+};
+
+GnuplotFiles gnuplot_files(const std::string& path) {
+  if (!have_gnuplot())
+    throw InputError(fmt::format("cannot draw {}: gnuplot was not found (apt-get install gnuplot-nox)", path));
+  namespace fs = std::filesystem;
+  GnuplotFiles g;
+  g.path = path;
+  g.target = fs::path(path);
+  g.dir = g.target.has_parent_path() ? g.target.parent_path() : fs::path(".");
+  const std::string stem = fmt::format(".{}.{}", g.target.filename().string(), ::getpid());
+  g.tmp_svg = g.dir / (stem + ".svg");
+  g.script = g.dir / (stem + ".gp");
+  return g;
+}
+
+/// Writes the gnuplot `script_text` to the script file, runs it (it draws into tmp_svg), and
+/// renames the picture onto the target only when gnuplot succeeded; the script and its stderr are
+/// removed.
+void run_gnuplot(const std::string& script_text, const GnuplotFiles& g) {
+  const auto& [path, target, dir, tmp_svg, script] = g;
   namespace fs = std::filesystem;
   {
     std::ofstream f(script);
@@ -66,14 +87,7 @@ void run_gnuplot(const std::string& script_text, const std::filesystem::path& sc
 }  // namespace
 
 void write_svg(const std::string& path, const std::vector<Plot>& plots) {
-  if (!have_gnuplot())
-    throw InputError(fmt::format("cannot draw {}: gnuplot was not found (apt-get install gnuplot-nox)", path));
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const std::string stem = fmt::format(".{}.{}", target.filename().string(), ::getpid());
-  const fs::path tmp_svg = dir / (stem + ".svg");
-  const fs::path script = dir / (stem + ".gp");
+  const GnuplotFiles files = gnuplot_files(path);
 
   std::ostringstream gp;
   const int height = 0;
@@ -82,7 +96,7 @@ void write_svg(const std::string& path, const std::vector<Plot>& plots) {
   const int width = plots.empty() ? 900 : plots.front().width;
   gp << fmt::format("set terminal svg size {},{} dynamic enhanced font 'sans,12' background rgb 'white'\n",
                     width, total_h);
-  gp << "set output " << quoted(tmp_svg.string()) << "\n";
+  gp << "set output " << quoted(files.tmp_svg.string()) << "\n";
   gp << "set encoding utf8\nset grid xtics ytics mxtics mytics lc rgb '#dddddd'\nset key outside right top\n";
   for (std::size_t pi = 0; pi < plots.size(); ++pi)
     for (std::size_t si = 0; si < plots[pi].series.size(); ++si) {
@@ -128,21 +142,14 @@ void write_svg(const std::string& path, const std::vector<Plot>& plots) {
   }
   if (plots.size() > 1) gp << "unset multiplot\n";
   gp << "set output\n";
-  run_gnuplot(gp.str(), script, tmp_svg, target, path, dir);
+  run_gnuplot(gp.str(), files);
 }
 
 void write_heatmap_svg(const std::string& path, const HeatMap& map) {
   if (map.z.size() != map.x.size() * map.y.size() || map.x.empty())
     throw std::invalid_argument(fmt::format("heat map {}: {} values for a {} x {} grid", path, map.z.size(),
                                             map.x.size(), map.y.size()));
-  if (!have_gnuplot())
-    throw InputError(fmt::format("cannot draw {}: gnuplot was not found (apt-get install gnuplot-nox)", path));
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const std::string stem = fmt::format(".{}.{}", target.filename().string(), ::getpid());
-  const fs::path tmp_svg = dir / (stem + ".svg");
-  const fs::path script = dir / (stem + ".gp");
+  const GnuplotFiles files = gnuplot_files(path);
   double zmax = 0.0;
   for (double v : map.z)
     if (std::isfinite(v)) zmax = std::max(zmax, std::abs(v));
@@ -156,7 +163,7 @@ void write_heatmap_svg(const std::string& path, const HeatMap& map) {
   std::ostringstream gp;
   gp << fmt::format("set terminal svg size {},{} dynamic enhanced font 'sans,12' background rgb 'white'\n", map.width,
                     map.height);
-  gp << "set output " << quoted(tmp_svg.string()) << "\n";
+  gp << "set output " << quoted(files.tmp_svg.string()) << "\n";
   gp << "set encoding utf8\nset grid lc rgb '#dddddd'\n";
   gp << "set title " << quoted(map.title) << "\nset xlabel " << quoted(map.xlabel) << "\nset ylabel "
      << quoted(map.ylabel) << "\nset cblabel " << quoted(map.zlabel) << "\n";
@@ -180,7 +187,7 @@ void write_heatmap_svg(const std::string& path, const HeatMap& map) {
   gp << "plot $D using 1:2:3 with points pt 5 ps 7 lc palette notitle, \\\n     $D using 1:2:(sprintf("
      << quoted(map.value_format) << ", $3)) with labels font 'sans,10' notitle\n";
   gp << "set output\n";
-  run_gnuplot(gp.str(), script, tmp_svg, target, path, dir);
+  run_gnuplot(gp.str(), files);
 }
 
 }  // namespace wri::app
