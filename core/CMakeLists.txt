@@ -1,4 +1,5 @@
 file(GLOB WRI_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 wri_add_module(NAME core SOURCES ${WRI_CORE_SOURCES}
-               PUBLIC_DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json
-               PRIVATE_DEPENDS fmt::fmt NLopt::nlopt)
+               PUBLIC_DEPENDS nlohmann_json::nlohmann_json
+               PRIVATE_DEPENDS fmt::fmt NLopt::nlopt
+                               $<BUILD_INTERFACE:Eigen3::Eigen>)  # header-only: not exported
