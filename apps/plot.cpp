@@ -12,6 +12,7 @@
 
 #include <fmt/core.h>
 
+#include "wri/core/io.hpp"
 #include "wri/core/input_error.hpp"
 
 namespace wri::app {
@@ -77,11 +78,7 @@ void run_gnuplot(const std::string& script_text, const GnuplotFiles& g) {
     fs::remove(tmp_svg, ec);
     throw InputError(fmt::format("gnuplot failed drawing {}: {}", path, err));
   }
-  fs::rename(tmp_svg, target, ec);
-  if (ec) {
-    fs::remove(tmp_svg, ec);
-    throw InputError(fmt::format("cannot write {}: {}", path, ec.message()));
-  }
+  io::replace_file(tmp_svg.string(), target.string(), path);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -491,4 +492,58 @@ TEST_F(IoTest, StructuralLossBadValuesNameTheJsonPath) {
   EXPECT_THROW(s.validate(), std::invalid_argument);
   s.structural_loss_N_per_m = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(s.validate(), std::invalid_argument);
+}
+
+// ------------------------------------------------------------------------------------------
+// Atomic output onto links, devices and descriptors. A rename onto /dev/null (run as root)
+// replaced the device with a regular file, and onto /dev/stdout the link itself.
+
+namespace {
+std::string slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST_F(IoTest, AtomicWriteThroughSymlinkKeepsTheLink) {
+  const std::string real = write("real.csv", "old\n");
+  const std::string link = path("link.csv");
+  fs::create_symlink("real.csv", link);  // relative, as `ln -s real.csv link.csv` makes it
+  wri::io::write_file_atomically(link, "new\n");
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(slurp(real), "new\n");
+  // the temporary file went beside the target and is gone
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(m_dir)) files += (e.is_regular_file() && !e.is_symlink()) ? 1 : 0;
+  EXPECT_EQ(files, 1);
+}
+
+TEST_F(IoTest, AtomicWriteIntoDevNullLeavesTheDevice) {
+  if (!fs::is_character_file("/dev/null")) GTEST_SKIP() << "/dev/null is not a character device here";
+  wri::io::write_file_atomically("/dev/null", "discarded\n");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  // the last step of a plot: a finished temporary file moved onto the device
+  const std::string tmp = write("picture.svg.tmp", "<svg/>");
+  wri::io::replace_file(tmp, "/dev/null", "/dev/null");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_FALSE(fs::exists(tmp));
+}
+
+TEST_F(IoTest, AtomicWriteIntoADescriptorWritesTheOpenFile) {
+  // /dev/fd/N (and /dev/stdout -> /proc/self/fd/1) of a descriptor open on a regular file: the
+  // bytes must reach that open file, not a new file renamed over a link.
+  const std::string held = write("held.txt", "");
+  FILE* f = std::fopen(held.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  const std::string fd_path = "/dev/fd/" + std::to_string(fileno(f));
+  if (!fs::exists(fd_path)) {
+    std::fclose(f);
+    GTEST_SKIP() << "no /dev/fd on this system";
+  }
+  wri::io::write_file_atomically(fd_path, "through the descriptor\n");
+  std::fclose(f);
+  EXPECT_EQ(slurp(held), "through the descriptor\n");
+  EXPECT_TRUE(fs::is_symlink("/dev/fd") || fs::is_directory("/dev/fd"));
 }

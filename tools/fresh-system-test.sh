@@ -37,9 +37,17 @@ mapfile -t commands < <(sed -n '/^## Two commands/,/^## /p' "$top/README.md" | g
 
 mounted=()
 cleanup() {
-  local m
-  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do umount -l "${mounted[i]}" 2>/dev/null || true; done
-  if ((keep)); then echo "fresh-system-test: the root is kept in $root"; else rm -rf "$root"; fi
+  local i
+  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do
+    umount "${mounted[i]}" 2>/dev/null || umount -l "${mounted[i]}" 2>/dev/null || true
+  done
+  if ((keep)); then
+    echo "fresh-system-test: the root is kept in $root"
+  elif grep -qF " $root/" /proc/mounts; then   # never delete through a mount that is still there
+    echo "fresh-system-test: something is still mounted below $root; not deleting it" >&2
+  else
+    rm -rf "$root"
+  fi
 }
 trap cleanup EXIT
 
@@ -58,15 +66,17 @@ deb $mirror bookworm-updates main
 deb $security bookworm-security main
 EOF
 cp /etc/resolv.conf "$root/etc/resolv.conf"
-for m in proc sys dev dev/pts; do
-  mkdir -p "$root/$m"
-  case $m in
-    proc) mount -t proc proc "$root/proc" ;;
-    sys) mount -t sysfs sys "$root/sys" ;;
-    *) mount --bind "/$m" "$root/$m" ;;
-  esac
-  mounted+=("$root/$m")
+# The new system's own /dev (debootstrap made its device nodes), never a bind mount of the host's:
+# whatever runs inside must not be able to remove or replace the host's /dev/null.
+for d in null:1:3 zero:1:5 full:1:7 random:1:8 urandom:1:9 tty:5:0; do
+  IFS=: read -r name major minor <<<"$d"
+  [[ -c $root/dev/$name ]] || { rm -f "$root/dev/$name"; mknod -m 666 "$root/dev/$name" c "$major" "$minor"; }
 done
+mkdir -p "$root/dev/pts" "$root/dev/shm"
+mount -t proc proc "$root/proc" && mounted+=("$root/proc")
+mount -t sysfs sys "$root/sys" && mounted+=("$root/sys")
+mount -t devpts -o newinstance,ptmxmode=0666 devpts "$root/dev/pts" && mounted+=("$root/dev/pts")
+mount -t tmpfs -o mode=1777 shm "$root/dev/shm" && mounted+=("$root/dev/shm")
 
 # A clean clone of what is committed (the user's clone), owned by root inside the new system.
 git clone -q --no-hardlinks "$top" "$root/root/wri"

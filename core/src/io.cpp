@@ -580,11 +580,80 @@ json isolator_to_json(const IsolatorModel& m) {
   throw std::invalid_argument("isolator_to_json: unknown model kind " + m.kind());
 }
 
+namespace {
+
+/// Where a write to `p` really goes. A symlink is followed to its final target, so that the link
+/// stays a link; a path that is or leads to a descriptor (/dev/stdout -> /proc/self/fd/1, /dev/fd/N)
+/// or to an existing device, FIFO or socket (/dev/null) must be written into, never renamed onto:
+/// a rename would replace the link or the device with a regular file (`direct` is then true).
+fs::path resolve_output(const fs::path& p, bool& direct) {
+  direct = false;
+  std::error_code ec;
+  fs::path cur = p;
+  for (int hops = 0; hops < 40 && fs::is_symlink(cur, ec); ++hops) {
+    fs::path next = fs::read_symlink(cur, ec);
+    if (ec) break;
+    if (next.is_relative()) next = cur.parent_path() / next;
+    cur = next.lexically_normal();
+    const std::string s = cur.string();
+    if (s.rfind("/proc/", 0) == 0 || s.rfind("/dev/fd/", 0) == 0) {
+      direct = true;
+      return p;
+    }
+  }
+  const fs::file_status st = fs::status(cur, ec);
+  if (!ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st)) direct = true;
+  return cur;
+}
+
+void write_into(const std::string& path, const std::string& content) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw InputError(fmt::format("cannot write {}: it cannot be opened for writing", path));
+  f << content;
+  f.flush();
+  if (!f) throw InputError(fmt::format("cannot write {}: write failed", path));
+}
+
+std::string read_whole(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+void replace_file(const std::string& tmp, const std::string& target, const std::string& what) {
+  std::error_code ec;
+  bool direct = false;
+  const fs::path real = resolve_output(target, direct);
+  if (direct || real != fs::path(target)) {  // a device, a descriptor, or through a symlink
+    const std::string content = read_whole(tmp);
+    fs::remove(tmp, ec);
+    if (direct)
+      write_into(target, content);
+    else
+      write_file_atomically(real.string(), content);
+    return;
+  }
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    const std::string why = ec.message();  // before remove() resets ec
+    fs::remove(tmp, ec);
+    throw InputError(fmt::format("cannot write {}: {}", what, why));
+  }
+}
+
 void write_file_atomically(const std::string& path, const std::string& content) {
-  const fs::path target(path);
+  if (path.empty()) throw InputError("cannot write a file with an empty name");
+  bool direct = false;
+  const fs::path target = resolve_output(path, direct);
+  if (direct) {
+    write_into(path, content);
+    return;
+  }
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
-  if (path.empty()) throw InputError("cannot write a file with an empty name");
   if (fs::is_directory(target, ec))
     throw InputError(fmt::format("cannot write {}: it is a folder; give a file name (e.g. {}/out.csv)", path, path));
   if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("cannot write {}: folder {} does not exist", path, dir.string()));
@@ -599,12 +668,7 @@ void write_file_atomically(const std::string& path, const std::string& content) 
       throw InputError(fmt::format("cannot write {}: write failed (disk full?)", path));
     }
   }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    const std::string why = ec.message();  // before remove() resets ec
-    fs::remove(tmp, ec);
-    throw InputError(fmt::format("cannot write {}: {}", path, why));
-  }
+  replace_file(tmp.string(), target.string(), path);
 }
 
 }  // namespace wri::io

@@ -79,7 +79,15 @@ nlohmann::json masing_to_json(const MasingParameters& p);
 nlohmann::json isolator_to_json(const IsolatorModel& m);
 
 /// Writes `content` to `path` atomically: a temporary file in the same folder, renamed into place
-/// when complete. Throws InputError when it cannot.
+/// when complete. A symlink is written through (its final target is replaced, the link stays); a
+/// device, FIFO or descriptor (/dev/null, /dev/stdout, /dev/fd/N) is written into directly: a
+/// rename would replace it with a regular file. Throws InputError when it cannot.
 void write_file_atomically(const std::string& path, const std::string& content);
+
+/// Moves the finished file `tmp` onto `target` (the last step of an atomic write): a rename, or,
+/// when `target` is a symlink, a device, a FIFO or a descriptor, tmp's bytes written through it as
+/// write_file_atomically does. `tmp` is removed in every case. Throws InputError naming `what` (the
+/// path as the user gave it) when it cannot.
+void replace_file(const std::string& tmp, const std::string& target, const std::string& what);
 
 }  // namespace wri::io
