@@ -48,7 +48,7 @@ HbmCheck hbm_check(const FrfData& data, const System& s, const std::vector<Level
     std::size_t n = 0;
     for (std::size_t l = 0; l < data.levels.size(); ++l) {
       const LevelError& it = iterative_levels[l];
-      const iterative::Excitation e = excitation_of(data.kind, it.level);
+      const iterative::Excitation e = excitation_of(data.kind, data.levels[l]);
       std::vector<double> q;
       double ls = 0.0;
       std::size_t ln = 0;
@@ -79,8 +79,11 @@ HbmCheck hbm_check(const FrfData& data, const System& s, const std::vector<Level
   return c;
 }
 
-std::string level_name(FrfKind kind, double level) {
-  return kind == FrfKind::Transmissibility ? fmt::format("Y = {:.4g} mm", level * 1e3) : fmt::format("F = {:.4g} N", level);
+std::string level_name(FrfKind kind, const FrfLevel& lv) {
+  constexpr double kStandardGravity = 9.80665;
+  if (kind != FrfKind::Transmissibility) return fmt::format("F = {:.4g} N", lv.level);
+  if (lv.base_acceleration) return fmt::format("A = {:.4g} g", lv.level / kStandardGravity);
+  return fmt::format("Y = {:.4g} mm", lv.level * 1e3);
 }
 
 /// Measured points and the baseline and final curves over each level's whole measured band.
@@ -91,7 +94,7 @@ std::vector<Plot> curve_plots(const FrfData& data, const System& base, const Sys
     const FrfLevel& lv = data.levels[l];
     const bool held = std::find(r.held_out.begin(), r.held_out.end(), l) != r.held_out.end();
     Plot p;
-    p.title = fmt::format("{}{}", level_name(data.kind, lv.level), held ? " (held out of the fit)" : " (fitted)");
+    p.title = fmt::format("{}{}", level_name(data.kind, lv), held ? " (held out of the fit)" : " (fitted)");
     p.xlabel = "frequency [Hz]";
     p.ylabel = data.kind == FrfKind::Transmissibility ? "|T| = |X/Y|" : "|A/F| [m/s^2/N]";
     p.logy = true;
@@ -118,7 +121,7 @@ Plot residual_plot(const FrfData& data, const CalibrationResult& r) {
   p.ylabel = "(model - measured) / measured";
   for (std::size_t l = 0; l < data.levels.size(); ++l) {
     const bool held = std::find(r.held_out.begin(), r.held_out.end(), l) != r.held_out.end();
-    const std::string name = level_name(data.kind, data.levels[l].level) + (held ? " held out" : "");
+    const std::string name = level_name(data.kind, data.levels[l]) + (held ? " held out" : "");
     Series before = make_series(name + " before", {}, {}, true, false, 1, static_cast<int>(l));
     Series after = make_series(name + " after", {}, {}, false, false, 1, static_cast<int>(l));
     const LevelError& b = r.baseline_levels[l];
@@ -224,7 +227,7 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
           "baseline error | final error |\n|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t l = 0; l < data.levels.size(); ++l) {
       const auto& e = r.estimates[l];
-      md += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.3g} | {:.3g} | {} | {} |\n", level_name(data.kind, e.level),
+      md += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.3g} | {:.3g} | {} | {} |\n", level_name(data.kind, data.levels[l]),
                         r.baseline_levels[l].held_out ? "held out" : "fitted", e.frequency_hz, e.peak, e.k_storage_N_per_m,
                         e.loss_factor, e.z_m, percent(r.baseline_levels[l].rms), percent(r.final_levels[l].rms));
     }

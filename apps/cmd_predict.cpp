@@ -94,8 +94,10 @@ int run(const PredictCli& o) {
   else if (!o.base_accel.empty()) spec = {ExcitationKind::BaseAcceleration, parse_acceleration_list(o.base_accel, "--base-accel")};
   else if (!o.force.empty()) spec = {ExcitationKind::Force, parse_positive_list(o.force, "--force")};
   else {
-    spec.kind = measured.kind == iterative::frf::FrfKind::Transmissibility ? ExcitationKind::BaseDisplacement
-                                                                           : ExcitationKind::Force;
+    const bool accel = !measured.levels.empty() && measured.levels.front().base_acceleration;
+    spec.kind = measured.kind == iterative::frf::FrfKind::Transmissibility
+                    ? (accel ? ExcitationKind::BaseAcceleration : ExcitationKind::BaseDisplacement)
+                    : ExcitationKind::Force;
     for (const auto& lv : measured.levels) spec.levels.push_back(lv.level);
   }
   const bool accel_response = spec.kind == ExcitationKind::Force && !o.measured.empty();
@@ -106,9 +108,10 @@ int run(const PredictCli& o) {
                                                            iterative::frf::to_string(measured.kind)));
   }
   const auto measured_level = [&](double level) -> const iterative::frf::FrfLevel* {
-    if (spec.kind != ExcitationKind::BaseAcceleration)
-      for (const auto& lv : measured.levels)
-        if (std::abs(lv.level - level) <= 1e-9 * level) return &lv;
+    for (const auto& lv : measured.levels)
+      if (lv.base_acceleration == (spec.kind == ExcitationKind::BaseAcceleration) &&
+          std::abs(lv.level - level) <= 1e-9 * level)
+        return &lv;
     return nullptr;
   };
 

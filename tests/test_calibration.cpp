@@ -451,13 +451,23 @@ std::string message_of(const std::string& file) {
   return "";
 }
 
-TEST(CalibrationData, NonMonotonicAmplitudeNamesFileAndLine) {
+// Amplitudes out of order are put in order (tables are often written from the largest down); one
+// amplitude twice in a condition is refused, naming both lines.
+TEST(CalibrationData, OutOfOrderAmplitudesAreSortedAndARepeatNamesBothLines) {
   Scratch s("nonmono");
   const fs::path f = s.dir / "t.csv";
-  std::ofstream(f) << "amplitude_m,k_dyn_N_per_m,loss_factor\n1e-4,40000,0.1\n2e-4,30000,0.15\n1.5e-4,35000,0.12\n";
+  std::ofstream(f) << "amplitude_m,k_dyn_N_per_m,loss_factor\n1e-4,40000,0.1\n2e-4,30000,0.15\n1.5e-4,35000,0.12\n"
+                      "3e-4,25000,0.2\n";
+  const DataSet d = load_data({f.string()});
+  ASSERT_EQ(d.points.size(), 4u);
+  for (std::size_t i = 1; i < d.points.size(); ++i) EXPECT_LT(d.points[i - 1].amplitude_m, d.points[i].amplitude_m);
+  EXPECT_EQ(d.points[1].line, 4u);  // 1.5e-4 keeps its line
+  std::ofstream(f) << "amplitude_m,k_dyn_N_per_m,loss_factor\n1e-4,40000,0.1\n2e-4,30000,0.15\n1e-4,35000,0.12\n"
+                      "3e-4,25000,0.2\n";
   const std::string m = message_of(f.string());
-  EXPECT_NE(m.find(f.string() + ":4:1:"), std::string::npos) << m;
-  EXPECT_NE(m.find("increase"), std::string::npos) << m;
+  EXPECT_NE(m.find("amplitude 0.0001 m at this condition is also on"), std::string::npos) << m;
+  EXPECT_NE(m.find(f.string() + ":2"), std::string::npos) << m;
+  EXPECT_NE(m.find(f.string() + ":4"), std::string::npos) << m;
 }
 
 TEST(CalibrationData, NegativeLossNamesFileLineAndColumn) {

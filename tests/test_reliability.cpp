@@ -122,10 +122,22 @@ TEST_F(Reliability, MillimetresInAMetreColumnAreCaught) {
 }
 
 TEST_F(Reliability, UnknownUnitInHeader) {
-  const std::string sys = table_system("u.csv", "amplitude[inch],k_dyn_N_per_m,loss_factor\n0.01,58000,0.01\n");
+  const std::string sys = table_system("u.csv", "amplitude[furlong],k_dyn_N_per_m,loss_factor\n0.01,58000,0.01\n");
   const CliRun r = sweep_to_file(sys);
   EXPECT_EQ(r.code, kBadInput);
-  EXPECT_NE(r.err.find("u.csv:1:1: header 'amplitude[inch]': unknown unit 'inch'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("u.csv:1:1: header 'amplitude[furlong]': unknown unit 'furlong'"), std::string::npos) << r.err;
+}
+
+// `[g]` on a length column is neither grams nor accepted: the column, the unit and what it takes.
+TEST_F(Reliability, UnitOfTheWrongDimensionInHeader) {
+  const std::string sys = table_system("g.csv", "amplitude[g],k_dyn_N_per_m,loss_factor\n0.01,58000,0.01\n");
+  const CliRun r = sweep_to_file(sys);
+  EXPECT_EQ(r.code, kBadInput);
+  EXPECT_NE(r.err.find("g.csv:1:1: header 'amplitude[g]': column 'amplitude' is a length, but 'g' is an "
+                       "acceleration; write one of: [m], [mm]"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(exists("out.csv"));
 }
 
 TEST_F(Reliability, HeaderOnlyAndEmptyCsv) {
@@ -138,12 +150,18 @@ TEST_F(Reliability, HeaderOnlyAndEmptyCsv) {
   EXPECT_FALSE(exists("out.csv"));
 }
 
+// A table out of amplitude order is put in order; one amplitude twice is refused.
 TEST_F(Reliability, TableNotMonotoneInAmplitude) {
   const std::string sys =
       table_system("m.csv", "amplitude_m,k_dyn_N_per_m,loss_factor\n1e-5,58000,0.01\n3e-5,50000,0.1\n2e-5,55000,0.05\n");
-  const CliRun r = sweep_to_file(sys);
+  CliRun r = sweep_to_file(sys);
+  EXPECT_EQ(r.code, kOk) << r.err;
+  const std::string twice =
+      table_system("t.csv", "amplitude_m,k_dyn_N_per_m,loss_factor\n1e-5,58000,0.01\n3e-5,50000,0.1\n1e-5,55000,0.05\n");
+  fs::remove(path("out.csv"));
+  r = sweep_to_file(twice);
   EXPECT_EQ(r.code, kBadInput);
-  EXPECT_NE(r.err.find("m.csv:4:1: amplitudes must increase strictly"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("t.csv:4:1: amplitude 1e-5 (column 'amplitude_m') is also on line 2"), std::string::npos) << r.err;
   EXPECT_FALSE(exists("out.csv"));
 }
 

@@ -41,7 +41,9 @@ void load_table(DataSet& d, const std::string& path) {
   const io::CsvColumn* freq = t.has("frequency") ? &t.column("frequency") : nullptr;
   const io::CsvColumn* pre = t.has("preload") ? &t.column("preload") : nullptr;
   const io::CsvColumn* def = t.has("definition") ? &t.column("definition") : nullptr;
-  std::map<int, std::pair<double, int>> last;  // group -> (last amplitude, its line)
+  std::map<int, double> last;  // group -> last amplitude
+  bool unordered = false;
+  const std::size_t first = d.points.size();
   for (std::size_t r = 0; r < t.rows(); ++r) {
     const int line = t.lines[r];
     Observation o;
@@ -74,14 +76,17 @@ void load_table(DataSet& d, const std::string& path) {
     }
     o.group = group_of(d, o.frequency_hz, o.preload_m);
     auto it = last.find(o.group);
-    if (it != last.end() && !(o.amplitude_m > it->second.first))
-      throw InputError(fmt::format(
-          "{}:{}:{}: amplitudes must increase strictly down the file within one test condition (frequency {} Hz, "
-          "preload {} m): {} m follows {} m on line {}",
-          path, line, amp.index + 1, o.frequency_hz, o.preload_m, o.amplitude_m, it->second.first, it->second.second));
-    last[o.group] = {o.amplitude_m, line};
+    if (it != last.end() && !(o.amplitude_m > it->second)) unordered = true;
+    last[o.group] = o.amplitude_m;
     d.points.push_back(o);
   }
+  // A table written from the largest amplitude down is put in order (one amplitude twice in a
+  // condition is refused by load_data, naming both lines).
+  if (unordered)
+    std::stable_sort(d.points.begin() + static_cast<std::ptrdiff_t>(first), d.points.end(),
+                     [](const Observation& a, const Observation& b) {
+                       return a.group != b.group ? a.group < b.group : a.amplitude_m < b.amplitude_m;
+                     });
 }
 
 void load_series(DataSet& d, const std::string& path, const loops::AnalysisOptions& options) {

@@ -38,18 +38,101 @@ std::string read_text(const std::string& path) {
 struct UnitSpec {
   const char* name;
   double factor;
+  Dimension dimension;
 };
+constexpr double kGravity = 9.80665;       // standard gravity [m/s^2]: the unit g
+constexpr double kPoundForce = 4.4482216152605;  // N
+constexpr double kInch = 0.0254;           // m
+constexpr double kTwoPi = 6.283185307179586;
+using D = Dimension;
 constexpr UnitSpec kUnits[] = {
-    {"m", 1.0},     {"mm", 1e-3},     {"um", 1e-6},      {"µm", 1e-6},      {"cm", 1e-2},
-    {"n/m", 1.0},   {"n/mm", 1e3},    {"kn/m", 1e3},     {"kn/mm", 1e6},    {"n/um", 1e6},
-    {"hz", 1.0},    {"khz", 1e3},     {"s", 1.0},        {"ms", 1e-3},      {"n", 1.0},
-    {"kn", 1e3},    {"deg", 1.0},     {"-", 1.0},        {"", 1.0},         {"kg", 1.0},
-    {"g", 1e-3},    {"m/s^2/n", 1.0}, {"(m/s^2)/n", 1.0}, {"n*s/m", 1.0},
+    {"m", 1.0, D::Length},
+    {"mm", 1e-3, D::Length},
+    {"um", 1e-6, D::Length},
+    {"µm", 1e-6, D::Length},
+    {"cm", 1e-2, D::Length},
+    {"in", kInch, D::Length},
+    {"inch", kInch, D::Length},
+    {"n", 1.0, D::Force},
+    {"kn", 1e3, D::Force},
+    {"lbf", kPoundForce, D::Force},
+    {"kip", 1e3 * kPoundForce, D::Force},
+    {"m/s^2", 1.0, D::Acceleration},
+    {"m/s2", 1.0, D::Acceleration},
+    {"m/s²", 1.0, D::Acceleration},
+    {"mm/s^2", 1e-3, D::Acceleration},
+    {"g", kGravity, D::Acceleration},
+    {"hz", 1.0, D::Frequency},
+    {"khz", 1e3, D::Frequency},
+    {"rad/s", 1.0 / kTwoPi, D::Frequency},
+    {"n/m", 1.0, D::Stiffness},
+    {"n/mm", 1e3, D::Stiffness},
+    {"kn/m", 1e3, D::Stiffness},
+    {"kn/mm", 1e6, D::Stiffness},
+    {"n/um", 1e6, D::Stiffness},
+    {"lbf/in", kPoundForce / kInch, D::Stiffness},
+    {"kip/in", 1e3 * kPoundForce / kInch, D::Stiffness},
+    {"s", 1.0, D::Time},
+    {"ms", 1e-3, D::Time},
+    {"kg", 1.0, D::Mass},
+    {"g", 1e-3, D::Mass},
+    {"deg", 1.0, D::Angle},
+    {"-", 1.0, D::Ratio},
+    {"m/s^2/n", 1.0, D::Accelerance},
+    {"(m/s^2)/n", 1.0, D::Accelerance},
+    {"g/n", kGravity, D::Accelerance},
+    {"n*s/m", 1.0, D::Damping},
+    {"ns/m", 1.0, D::Damping},
 };
+
+/// What each column a reader uses measures (by base name); a unit must be of one of these.
+/// Columns not listed take any known unit.
+struct ColumnDimension {
+  const char* base;
+  Dimension first, second;  // second: Any when only one dimension fits
+};
+constexpr ColumnDimension kColumnDimensions[] = {
+    {"amplitude", D::Length, D::Any},      {"displacement", D::Length, D::Any},
+    {"preload", D::Length, D::Any},        {"z_amplitude", D::Length, D::Any},
+    {"level", D::Length, D::Acceleration}, {"base_accel", D::Acceleration, D::Any},
+    {"force", D::Force, D::Any},           {"k_dyn", D::Stiffness, D::Any},
+    {"storage", D::Stiffness, D::Any},     {"frequency", D::Frequency, D::Any},
+    {"time", D::Time, D::Any},             {"loss_factor", D::Ratio, D::Any},
+    {"transmissibility", D::Ratio, D::Any}, {"phase", D::Angle, D::Any},
+    {"accelerance", D::Accelerance, D::Any},
+};
+
+const char* dimension_name(Dimension d) {
+  switch (d) {
+    case D::Length: return "a length";
+    case D::Force: return "a force";
+    case D::Acceleration: return "an acceleration";
+    case D::Frequency: return "a frequency";
+    case D::Stiffness: return "a stiffness";
+    case D::Time: return "a time";
+    case D::Mass: return "a mass";
+    case D::Angle: return "an angle";
+    case D::Ratio: return "a ratio (no unit)";
+    case D::Accelerance: return "an accelerance";
+    case D::Damping: return "a damping coefficient";
+    case D::Any: break;
+  }
+  return "a quantity";
+}
+
+std::string units_of(Dimension d) {
+  std::string list;
+  for (const auto& u : kUnits)
+    if (u.dimension == d && std::string(u.name) != "µm" && std::string(u.name) != "m/s²")
+      list += fmt::format("{}[{}]", list.empty() ? "" : ", ", u.name);
+  return list;
+}
+
 // Suffix units written into the name (DESIGN.md): amplitude_m, k_dyn_N_per_m, frequency_hz ...
 constexpr std::pair<const char*, const char*> kSuffixes[] = {
-    {"_n_per_m", "n/m"}, {"_n_per_mm", "n/mm"}, {"_hz", "hz"}, {"_deg", "deg"}, {"_mm", "mm"},
-    {"_m", "m"},         {"_n", "n"},           {"_s", "s"},   {"_kg", "kg"},
+    {"_n_per_m", "n/m"}, {"_n_per_mm", "n/mm"}, {"_m_per_s2", "m/s^2"}, {"_hz", "hz"}, {"_deg", "deg"},
+    {"_mm", "mm"},       {"_m", "m"},           {"_n", "n"},            {"_s", "s"},   {"_kg", "kg"},
+    {"_g", "g"},
 };
 
 std::string lower(std::string s) {
@@ -66,13 +149,13 @@ std::string trim(const std::string& s) {
   return t;
 }
 
-std::vector<std::string> split_fields(const std::string& line) {
+std::vector<std::string> split_fields(const std::string& line, char separator) {
   std::vector<std::string> out;
   std::string cur;
   bool quoted = false;
   for (char c : line) {
     if (c == '"') quoted = !quoted;
-    if (c == ',' && !quoted) {
+    if (c == separator && !quoted) {
       out.push_back(trim(cur));
       cur.clear();
     } else {
@@ -105,16 +188,45 @@ void parse_header(const std::string& path, const std::string& token, int col, Cs
     }
   }
   c.base = lower(base);
-  for (const auto& u : kUnits)
-    if (unit == u.name) {
+  Dimension first = D::Any, second = D::Any;
+  for (const auto& cd : kColumnDimensions)
+    if (c.base == cd.base) first = cd.first, second = cd.second;
+  if (unit.empty() || unit == "-") {  // SI, in the column's own dimension
+    factor = 1.0;
+    c.dimension = first;
+    return;
+  }
+  const UnitSpec* known = nullptr;
+  for (const auto& u : kUnits) {
+    if (unit != u.name) continue;
+    if (first == D::Any || u.dimension == first || (second != D::Any && u.dimension == second)) {
       factor = u.factor;
+      c.dimension = u.dimension;
       return;
     }
-  throw InputError(fmt::format("{}:1:{}: header '{}': unknown unit '{}'", path, col, token, unit));
+    if (!known) known = &u;
+  }
+  if (!known) throw InputError(fmt::format("{}:1:{}: header '{}': unknown unit '{}'", path, col, token, unit));
+  std::string accepted = units_of(first);
+  if (second != D::Any) accepted += fmt::format("; or, for {}: {}", dimension_name(second), units_of(second));
+  throw InputError(fmt::format("{}:1:{}: header '{}': column '{}' is {}{}, but '{}' is {}; write one of: {}", path,
+                               col, token, c.base, dimension_name(first),
+                               second != D::Any ? fmt::format(" or {}", dimension_name(second)) : std::string(), unit,
+                               dimension_name(known->dimension), accepted));
 }
 
 /// Measured deflections above this are taken as a unit mistake (mm read as m), not as data.
 constexpr double kLargestPlausibleDisplacement_m = 1.0;
+
+/// A value converted to SI, rounded to 15 significant digits: 0.1 mm gives the same double as
+/// 0.0001 m written in metres, so that nothing computed from a file depends on the unit it was
+/// written in (a fit started from two doubles one ulp apart can end in different minima).
+double in_si(double value, double factor) {
+  const double v = value * factor;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return std::strtod(buf, nullptr);
+}
 
 bool parse_number(const std::string& s, double& v) {
   if (s.empty()) return false;
@@ -263,12 +375,18 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
   int line_no = 0;
   std::vector<double> factors;
   bool header_done = false;
+  char separator = ',';
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line_no == 1 && line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line = line.substr(3);
     if (trim(line).empty() || trim(line)[0] == '#') continue;
-    const auto fields = split_fields(line);
+    // Spreadsheets in many locales export "a;b;c" with decimal commas: a header with semicolons
+    // and no comma selects that dialect.
+    if (!header_done && line.find(';') != std::string::npos && line.find(',') == std::string::npos) separator = ';';
+    auto fields = split_fields(line, separator);
+    if (header_done && separator == ';')
+      for (auto& field : fields) std::replace(field.begin(), field.end(), ',', '.');
     if (!header_done) {
       std::set<std::string> seen;
       for (std::size_t i = 0; i < fields.size(); ++i) {
@@ -306,7 +424,7 @@ CsvTable read_csv(const std::string& path, const std::vector<std::string>& requi
       double v = std::numeric_limits<double>::quiet_NaN();
       const bool must = std::find(numeric.begin(), numeric.end(), c.base) != numeric.end();
       if (parse_number(fields[i], v)) {
-        v *= factors[i];
+        if (factors[i] != 1.0) v = in_si(v, factors[i]);
       } else if (must) {
         throw InputError(fmt::format("{}:{}:{}: column '{}': '{}' is not a finite number", path, line_no, i + 1,
                                      c.header, fields[i]));
@@ -360,6 +478,7 @@ CharacterisationData read_characterisation(const std::string& path, double sel_f
     }
   }
   CharacterisationData out;
+  std::vector<std::size_t> rows;  // the row of each point
   bool def_seen = false;
   for (std::size_t r = 0; r < t.rows(); ++r) {
     const double f = freq ? freq->values[r] : 0.0, p = pre ? pre->values[r] : 0.0;
@@ -375,9 +494,6 @@ CharacterisationData read_characterisation(const std::string& path, double sel_f
       throw InputError(fmt::format("{}:{}:{}: k_dyn must be > 0, got {}", path, line, k.index + 1, k.text[r]));
     if (!(eta.values[r] >= 0.0))
       throw InputError(fmt::format("{}:{}:{}: loss factor must be >= 0, got {}", path, line, eta.index + 1, eta.text[r]));
-    if (!out.points.empty() && !(amp.values[r] > out.points.back().amplitude_m))
-      throw InputError(fmt::format("{}:{}:{}: amplitudes must increase strictly down the file ({} after {} m)", path,
-                                   line, amp.index + 1, amp.text[r], out.points.back().amplitude_m));
     if (def) {
       Definition d;
       if (!parse_definition(lower(def->text[r]), d))
@@ -389,7 +505,27 @@ CharacterisationData read_characterisation(const std::string& path, double sel_f
       def_seen = true;
     }
     out.points.push_back({amp.values[r], k.values[r], eta.values[r]});
+    rows.push_back(r);
   }
+  // Tables are often written from the largest amplitude down: put them in order; one amplitude
+  // twice is a contradiction.
+  std::vector<std::size_t> order(out.points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return out.points[a].amplitude_m < out.points[b].amplitude_m;
+  });
+  std::vector<CharacterisationPoint> sorted;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (i > 0 && !(out.points[order[i]].amplitude_m > out.points[order[i - 1]].amplitude_m)) {
+      const std::size_t a = rows[order[i - 1]], b = rows[order[i]];
+      const std::size_t first = std::min(a, b), second = std::max(a, b);
+      throw InputError(fmt::format("{}:{}:{}: amplitude {} (column '{}') is also on line {}; give each amplitude once",
+                                   path, t.lines[second], amp.index + 1, amp.text[second], amp.header,
+                                   t.lines[first]));
+    }
+    sorted.push_back(out.points[order[i]]);
+  }
+  out.points = std::move(sorted);
   return out;
 }
 
@@ -540,11 +676,39 @@ System system_from_json(const json& j, const std::string& file, const std::strin
   return s;
 }
 
+namespace {
+/// The "model" a file names (for messages): the JSON spelling where known, else the model's kind.
+std::string isolator_to_json_kind(const IsolatorModel& m) {
+  try {
+    const json j = isolator_to_json(m);
+    if (j.contains("model") && j.at("model").is_string()) return j.at("model").get<std::string>();
+  } catch (const std::exception&) {
+  }
+  return m.kind();
+}
+}  // namespace
+
 System read_system(const std::string& path) {
   const json j = parse_json_file(path);
   const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() : ".";
   System s = system_from_json(j, path, "", base_dir);
   if (!(j.is_object() && j.contains("name") && j.at("name").is_string())) s.name = fs::path(path).stem().string();
+  return s;
+}
+
+System read_solver_system(const std::string& path) {
+  System s = read_system(path);
+  if (s.mass_kg == 0.0 && s.isolator) {
+    const json j = parse_json_file(path);
+    const std::string model = j.is_object() && j.contains("model") && j.at("model").is_string()
+                                  ? j.at("model").get<std::string>()
+                                  : isolator_to_json_kind(*s.isolator);
+    throw InputError(fmt::format(
+        "{}: is an isolator file (\"model\": \"{}\"), but a system is needed: the mass it carries and how many "
+        "isolators. Wrap it in a system file such as {{\"mass_kg\": 12, \"isolators\": 4, \"isolator\": {{...}}}}, "
+        "with the contents of {} as the value of \"isolator\"",
+        path, model, path));
+  }
   return s;
 }
 

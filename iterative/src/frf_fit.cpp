@@ -30,12 +30,18 @@ Excitation excitation_of(FrfKind kind, double level) noexcept {
   return kind == FrfKind::Transmissibility ? Excitation::base_displacement(level) : Excitation::force(level);
 }
 
+Excitation excitation_of(FrfKind kind, const FrfLevel& level) noexcept {
+  if (kind == FrfKind::Transmissibility && level.base_acceleration) return Excitation::base_acceleration(level.level);
+  return excitation_of(kind, level.level);
+}
+
 // ------------------------------------------------------------------------------------ reading
 FrfData read_frf(const std::vector<std::string>& files, int min_points) {
   if (files.empty()) throw InputError("no frequency response file given");
   FrfData data;
   bool kind_set = false;
-  std::string kind_file;
+  std::string kind_file, accel_file;
+  bool accel_set = false, data_accel = false;  // levels as base accelerations (level[g], base_accel)
   std::map<double, FrfLevel> by_level;  // merged over files; one level must come from one file
   for (const std::string& path : files) {
     // The header decides the kind; read it once without requirements to look.
@@ -44,7 +50,7 @@ FrfData read_frf(const std::vector<std::string>& files, int min_points) {
     std::string level_col, value_col;
     if (probe.has("transmissibility")) {
       kind = FrfKind::Transmissibility;
-      level_col = "level";
+      level_col = probe.has("base_accel") && !probe.has("level") ? "base_accel" : "level";
       value_col = "transmissibility";
     } else if (probe.has("accelerance")) {
       kind = FrfKind::Accelerance;
@@ -68,15 +74,26 @@ FrfData read_frf(const std::vector<std::string>& files, int min_points) {
     const auto& f = t.column("frequency");
     const auto& lv = t.column(level_col);
     const auto& v = t.column(value_col);
+    const bool accel = kind == FrfKind::Transmissibility && lv.dimension == io::Dimension::Acceleration;
+    if (accel_set && accel != data_accel)
+      throw InputError(fmt::format("{}:1:{}: this file gives its levels as base {} but {} as base {}; give files "
+                                   "of one kind",
+                                   path, lv.index + 1, accel ? "accelerations" : "displacements", accel_file,
+                                   data_accel ? "accelerations" : "displacements"));
+    if (!accel_set) accel_file = path;
+    accel_set = true;
+    data_accel = accel;
     for (std::size_t r = 0; r < t.rows(); ++r) {
       const int line = t.lines[r];
       if (!(f.values[r] > 0.0))
         throw InputError(fmt::format("{}:{}:{}: frequency must be > 0, got {}", path, line, f.index + 1, f.text[r]));
       if (!(lv.values[r] > 0.0))
         throw InputError(fmt::format("{}:{}:{}: {} must be > 0, got {}", path, line, lv.index + 1,
-                                     kind == FrfKind::Transmissibility ? "the base amplitude (level)" : "the force",
+                                     kind == FrfKind::Transmissibility
+                                         ? (accel ? "the base acceleration (level)" : "the base amplitude (level)")
+                                         : "the force",
                                      lv.text[r]));
-      if (kind == FrfKind::Transmissibility && lv.values[r] > 1.0)
+      if (kind == FrfKind::Transmissibility && !accel && lv.values[r] > 1.0)
         throw InputError(fmt::format("{}:{}:{}: base amplitude {} m is larger than any isolator test drives; if the "
                                      "column is in mm write its header as 'level[mm]'",
                                      path, line, lv.index + 1, lv.text[r]));
@@ -87,6 +104,7 @@ FrfData read_frf(const std::vector<std::string>& files, int min_points) {
       if (it == by_level.end()) {
         FrfLevel fl;
         fl.level = level;
+        fl.base_acceleration = accel;
         fl.file = path;
         it = by_level.emplace(level, std::move(fl)).first;
       } else if (it->second.file != path) {
@@ -148,7 +166,8 @@ ResonanceEstimate estimate_resonance(const FrfLevel& lv, FrfKind kind, const Sys
     // At n k' = m w^2: |T| = sqrt(1 + eta^2) / eta and Z = |T - 1| Y with the phase -90 deg - atan(eta).
     const double t2 = e.peak * e.peak - 1.0;
     e.loss_factor = t2 > 1e-4 ? 1.0 / std::sqrt(t2) : 100.0;
-    e.z_m = lv.level * std::sqrt(std::max(t2, 1e-4));
+    const double y = lv.base_acceleration ? lv.level / (w * w) : lv.level;  // A = w^2 Y
+    e.z_m = y * std::sqrt(std::max(t2, 1e-4));
   } else {
     // At n k' = m w^2: |X/F| = 1 / (eta m w^2), so |A/F| = 1 / (eta m).
     e.loss_factor = 1.0 / (m * e.peak);
@@ -200,7 +219,7 @@ nlohmann::json model_json(const FrfModel& model, const System& declared) {
 std::vector<double> predict_level(const System& system, FrfKind kind, const FrfLevel& level) {
   std::vector<double> out(level.frequency_hz.size(), kNaN);
   const IterativeSolver solver(system, Definition::FirstHarmonic);
-  const Excitation e = excitation_of(kind, level.level);
+  const Excitation e = excitation_of(kind, level);
   for (std::size_t i = 0; i < out.size(); ++i) {
     const double f = level.frequency_hz[i];
     const PointResult p = solver.solve(e, f);
@@ -237,6 +256,7 @@ std::vector<LevelError> level_errors(const FrfData& data, const System& system, 
     const FrfLevel& lv = data.levels[l];
     FrfLevel band;
     band.level = lv.level;
+    band.base_acceleration = lv.base_acceleration;
     for (std::size_t i : band_points(lv, band_fraction)) {
       band.frequency_hz.push_back(lv.frequency_hz[i]);
       band.value.push_back(lv.value[i]);

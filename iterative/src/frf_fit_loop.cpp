@@ -18,7 +18,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 /// The band points of the fitted levels, gathered once per fit.
 struct Band {
-  double level = 0.0;
+  FrfLevel level;  // the level and its kind; frequencies and values in f, v
   std::vector<double> f, v;
 };
 
@@ -31,7 +31,7 @@ double sum_squares(const System& s, FrfKind kind, const std::vector<Band>& bands
   try {
     const IterativeSolver solver(s, Definition::FirstHarmonic);
     for (const Band& b : bands) {
-      const Excitation e = excitation_of(kind, b.level);
+      const Excitation e = excitation_of(kind, b.level);  // the FrfLevel overload
       for (std::size_t i = 0; i < b.f.size(); ++i) {
         const PointResult p = solver.solve(e, b.f[i]);
         const double w = 2.0 * kPi * b.f[i];
@@ -273,7 +273,8 @@ FitResult fit(const FrfData& data, const System& declared, const std::vector<std
     if (l >= data.levels.size()) throw std::invalid_argument("frf::fit: level index out of range");
     const FrfLevel& lv = data.levels[l];
     Band b;
-    b.level = lv.level;
+    b.level.level = lv.level;
+    b.level.base_acceleration = lv.base_acceleration;
     for (std::size_t i : band_points(lv, options.band_fraction)) {
       b.f.push_back(lv.frequency_hz[i]);
       b.v.push_back(lv.value[i]);

@@ -18,13 +18,24 @@ namespace wri::io {
 
 /// A CSV file with a header row; values converted to SI from units given in the header, either as
 /// a suffix (`amplitude_m`, `k_dyn_N_per_m`, `frequency_hz`) or in brackets (`amplitude[mm]`,
-/// `k_dyn[N/mm]`). Column lookup is by base name (`amplitude`, `k_dyn`, ...).
+/// `k_dyn[N/mm]`, `force[lbf]`, `frequency[rad/s]`, `level[g]`), rounded to 15 significant digits
+/// so that a value reads the same whatever unit it was written in. A unit must fit what the
+/// column measures (`amplitude` a length, `level` a length or an acceleration, ...; README "Data
+/// files"): `amplitude[g]` is an InputError naming the column, the unit and the units it takes.
+/// A header with semicolons and no comma selects `;` as the separator and decimal commas.
+/// Column lookup is by base name (`amplitude`, `k_dyn`, ...).
+/// What a CSV column measures; decided by its unit, else by its name (`Any` for columns no reader
+/// interprets and for units-free ones).
+enum class Dimension { Any, Length, Force, Acceleration, Frequency, Stiffness, Time, Mass, Angle, Ratio,
+                       Accelerance, Damping };
+
 struct CsvColumn {
   std::string header;  ///< as written
   std::string base;    ///< lower-case name without unit
   int index = 0;       ///< 0-based
   std::vector<double> values;        ///< SI; NaN where the cell is text (see `text`)
   std::vector<std::string> text;     ///< raw cells, for text columns (`definition`)
+  Dimension dimension = Dimension::Any;  ///< of `values`: `level[g]` is an Acceleration, `level[mm]` a Length
 };
 
 struct CsvTable {
@@ -72,6 +83,9 @@ System system_from_json(const nlohmann::json& j, const std::string& file, const 
 /// A system file, or a bare isolator file (then mass 0 and one isolator: usable wherever only a
 /// model is needed; System::validate() rejects it for solvers).
 System read_system(const std::string& path);
+/// A system file for a solver: as read_system, but a bare isolator file is refused with a message
+/// saying what it is and how to wrap it in a system file.
+System read_solver_system(const std::string& path);
 IsolatorModelPtr read_isolator(const std::string& path);  ///< either kind of file
 
 /// The model file of a Masing-family model (what `wri identify` writes).

@@ -50,7 +50,8 @@ const char* to_string(FrfKind kind) noexcept;
 
 /// One excitation level of a measured response, frequencies ascending.
 struct FrfLevel {
-  double level = 0.0;                ///< Y [m] or F [N]
+  double level = 0.0;                ///< Y [m], A [m/s^2] (base_acceleration) or F [N]
+  bool base_acceleration = false;    ///< transmissibility measured at a constant base acceleration A
   std::vector<double> frequency_hz;  ///< strictly increasing
   std::vector<double> value;         ///< |T| or |A/F|, > 0
   std::vector<int> lines;            ///< 1-based file line of each point
@@ -65,14 +66,18 @@ struct FrfData {
 
 /// Reads system frequency response files (DESIGN.md "Data formats"):
 /// `frequency_hz,level,transmissibility[,phase_deg]` or `frequency_hz,force_N,accelerance`, units
-/// in the header understood (`level[mm]`, `frequency[kHz]`). Rows are grouped by level; within a
+/// in the header understood (`level[mm]`, `frequency[kHz]`); a level in an acceleration unit
+/// (`level[g]`, `level[m/s^2]`) or a `base_accel` column instead of `level` is a base acceleration
+/// amplitude A held constant over the sweep. Rows are grouped by level; within a
 /// level frequencies must increase strictly down the file; values must be finite and > 0; every
 /// level needs at least `min_points` points and its peak inside the measured band. All files must
 /// be of one kind. Throws InputError naming FILE:LINE:COLUMN (or FILE:LINE for a level).
 FrfData read_frf(const std::vector<std::string>& files, int min_points = 5);
 
-/// Excitation of one level.
+/// Excitation of one level: base displacement Y or force F by the kind; `excitation_of(kind,
+/// level)` also gives a base acceleration when the level was measured at one.
 Excitation excitation_of(FrfKind kind, double level) noexcept;
+Excitation excitation_of(FrfKind kind, const FrfLevel& level) noexcept;
 
 /// The eq. 6.5 estimate at one level (see the file comment).
 struct ResonanceEstimate {
