@@ -124,7 +124,7 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
     fs::path p = sys.get<std::string>();
     if (p.is_relative()) p = fs::path(base_dir) / p;
     try {
-      c.system = io::read_system(p.string());
+      c.system = io::read_solver_system(p.string());
     } catch (const InputError& e) {
       o.fail("system", e.what());
     }
@@ -258,6 +258,7 @@ struct BatchCli {
   std::string cases;
   std::string out;
   std::string shard = "0/1";
+  bool force = false;
 };
 
 int run(const BatchCli& o) {
@@ -291,10 +292,10 @@ int run(const BatchCli& o) {
     int number;
     std::size_t index;
     std::string text;
+    std::string duplicate;  // the error when the id is taken by an earlier line
   };
   std::vector<Line> mine;
   std::map<std::string, int> first_line_of_id;
-  std::vector<std::string> duplicate_errors;
   std::string text;
   std::size_t index = 0;
   for (int number = 1; std::getline(in, text); ++number) {
@@ -305,21 +306,28 @@ int run(const BatchCli& o) {
     if (!peek.is_discarded() && peek.is_object() && peek.contains("id") && peek.at("id").is_string()) {
       const std::string id = peek.at("id").get<std::string>();
       auto [it, fresh] = first_line_of_id.emplace(id, number);
-      if (!fresh && i % shards == shard)
-        duplicate_errors.push_back(fmt::format("{}:{}: at id: '{}' is also the id of line {}; ids must be unique",
-                                               o.cases, number, id, it->second));
-      if (!fresh) continue;
+      if (!fresh) {
+        if (i % shards == shard)
+          mine.push_back({number, i, text,
+                          fmt::format("{}:{}: at id: '{}' is also the id of line {}; ids must be unique", o.cases,
+                                      number, id, it->second)});
+        continue;
+      }
     }
-    if (i % shards == shard) mine.push_back({number, i, text});
+    if (i % shards == shard) mine.push_back({number, i, text, {}});
   }
 
-  std::size_t done = 0, skipped = 0, failed = duplicate_errors.size(), unconverged = 0;
-  for (const std::string& e : duplicate_errors) fmt::print(stderr, "wri batch: error: {}\n", e);
+  std::size_t done = 0, skipped = 0, failed = 0, unconverged = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t k = 0; k < mine.size(); ++k) {
     const Line& line = mine[k];
     const Origin origin{fmt::format("{}:{}", o.cases, line.number)};
     const std::string counter = fmt::format("[{}/{}]", k + 1, mine.size());
+    if (!line.duplicate.empty()) {
+      ++failed;
+      fmt::print(stderr, "wri batch: {} error: {}\n", counter, line.duplicate);
+      continue;
+    }
     try {
       json j;
       try {
@@ -330,10 +338,11 @@ int run(const BatchCli& o) {
       }
       if (j.is_object() && j.contains("id") && j.at("id").is_string()) {
         const std::string id = j.at("id").get<std::string>();
-        if (safe_id(id) && fs::exists(fs::path(o.out) / (id + ".csv"))) {
+        if (!o.force && safe_id(id) && fs::exists(fs::path(o.out) / (id + ".csv"))) {
           ++skipped;
-          fmt::print(stderr, "wri batch: {} {}: skipped ({} exists)\n", counter, id,
-                     (fs::path(o.out) / (id + ".csv")).string());
+          fmt::print(stderr, "wri batch: {} {}: skipped: {} exists from an earlier run and is kept as it is (not "
+                             "checked against the case; --force reruns it)\n",
+                     counter, id, (fs::path(o.out) / (id + ".csv")).string());
           continue;
         }
       }
@@ -361,7 +370,11 @@ int run(const BatchCli& o) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fmt::print(stderr, "wri batch: shard {}/{}: {} cases: {} done, {} skipped (already done), {} failed, {} converged "
                      "nowhere ({:.1f} s)\n",
-             shard, shards, mine.size() + duplicate_errors.size(), done, skipped, failed, unconverged, total);
+             shard, shards, mine.size(), done, skipped, failed, unconverged, total);
+  if (skipped > 0)
+    fmt::print(stderr, "wri batch: {} of these results are from an earlier run in {}, reused without rerunning; "
+                       "--force reruns every case\n",
+               skipped, o.out);
   if (failed > 0) return kBadInput;
   if (unconverged > 0) return kNotConverged;
   return kOk;
@@ -378,6 +391,7 @@ const Registration registration{Command{
       sub.add_option("--shard", o->shard, "run only the cases with index % N == I (0-based, blank lines not "
                                           "counted), e.g. --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT")
           ->capture_default_str();
+      sub.add_flag("--force", o->force, "rerun every case, replacing results DIR/<id>.csv an earlier run left");
       return [o] { return run(*o); };
     }}};
 

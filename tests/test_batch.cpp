@@ -120,6 +120,28 @@ TEST_F(Batch, DuplicateIdsAndUnknownKeysAreReported) {
   EXPECT_NE(r.err.find(cases + ":4: at force[1]:"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir / "out" / "a.csv"));
   EXPECT_FALSE(fs::exists(dir / "out" / "b.csv"));
+  // the counter counts every case of the file, the duplicate too: [k/4] beside "4 cases"
+  EXPECT_NE(r.err.find("[2/4] error: " + cases + ":2: at id: 'a'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[4/4]"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("[5/"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(": 4 cases: 1 done, 0 skipped (already done), 3 failed"), std::string::npos) << r.err;
+}
+
+// A rerun says which results it reuses from an earlier run; --force reruns them.
+TEST_F(Batch, RerunSaysResultsAreReusedAndForceRerunsThem) {
+  const std::string cmd = "batch " + (dir / "cases.jsonl").string() + " --out " + (dir / "out").string();
+  run_wri(cmd);
+  std::ofstream(dir / "out" / "inline.csv") << "marker\n";
+  auto r = run_wri(cmd);
+  EXPECT_NE(r.err.find("inline: skipped: " + (dir / "out" / "inline.csv").string() + " exists from an earlier run"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("3 of these results are from an earlier run"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--force reruns"), std::string::npos) << r.err;
+  r = run_wri(cmd + " --force");
+  EXPECT_NE(read(dir / "out" / "inline.csv"), "marker\n");
+  EXPECT_NE(r.err.find("3 done, 0 skipped"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("from an earlier run"), std::string::npos) << r.err;
 }
 
 }  // namespace
