@@ -53,6 +53,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kUnboundedPeak = 1e3;
 /// Counts whose best peaks differ by less than this fraction are a tie, won by the fewer isolators.
 constexpr double kCountTieTolerance = 1e-3;
+constexpr double kStandardGravity = 9.80665;  // m/s^2 per g: base_accel_g levels
 /// Constraint value standing for "never isolates inside the band".
 constexpr double kNoIsolation = 1e3;
 
@@ -177,7 +178,7 @@ Spec read_spec(const std::string& path) {
     const std::string where = fmt::format("base_accel_g[{}]", i);
     const double g = r.number(l[i], where);
     if (!(g > 0.0)) r.fail(where, fmt::format("must be > 0, got {}", g));
-    s.levels_m_per_s2.push_back(g * 9.80665);
+    s.levels_m_per_s2.push_back(g * kStandardGravity);
   }
   s.sag_max = r.positive(j, "sag_max_m");
   s.onset_max_hz = r.positive(j, "isolation_onset_max_hz");
@@ -230,6 +231,7 @@ struct Evaluation {
   double onset_hz = kInf;  ///< largest isolation onset over the levels; inf: no isolation in the band
   double peak = kInf;      ///< largest peak |T| over the levels; inf: unbounded or nothing converged
   double peak_hz = 0.0;
+  double peak_level = 0.0;  ///< the base acceleration [m/s^2] of the level whose peak is `peak`
   std::string phase;
   bool feasible(const Spec& s) const { return sag_m <= s.sag_max && onset_hz <= s.onset_max_hz && std::isfinite(peak); }
   double objective() const { return std::isfinite(peak) ? peak : kUnboundedPeak; }
@@ -269,6 +271,7 @@ Evaluation evaluate(const Spec& s, int n, double scale, double preload_N) {
     } else if (sum.peak_response > peak) {
       peak = sum.peak_response;
       e.peak_hz = sum.peak_frequency_hz;
+      e.peak_level = a;
     }
     onset = std::max(onset, sum.has_isolation_onset ? (sum.isolation_at_start ? s.f_from : sum.isolation_onset_hz) : kInf);
   }
@@ -415,10 +418,10 @@ int run(const OptimiseCli& o) {
       }
     }
     if (best_n.isolators != 0) {
-      fmt::print("n = {}: best peak |T| = {:.5g} at {:.4g} Hz, scale {:.5g}, preload {:.4g} N, sag {:.4g} mm, "
-                  "isolation from {:.4g} Hz; COBYLA: {}\n",
-                  n, best_n.peak, best_n.peak_hz, best_n.scale, best_n.preload_N, best_n.sag_m * 1e3, best_n.onset_hz,
-                  outcome);
+      fmt::print("n = {}: best peak |T| = {:.5g} at {:.4g} Hz (at the {:.4g} g level), scale {:.5g}, preload {:.4g} N, "
+                 "sag {:.4g} mm, isolation from {:.4g} Hz; COBYLA: {}\n",
+                 n, best_n.peak, best_n.peak_hz, best_n.peak_level / kStandardGravity, best_n.scale, best_n.preload_N,
+                 best_n.sag_m * 1e3, best_n.onset_hz, outcome);
       per_count.push_back(best_n);
     } else {
       fmt::print("n = {}: no feasible design (sag <= {:.4g} mm and isolation from <= {:.4g} Hz with a bounded "
@@ -448,18 +451,20 @@ int run(const OptimiseCli& o) {
   j["name"] = sys.name;
   j["description"] = fmt::format(
       "wri optimise {}: {} isolators, backbone scale {:.6g}, preload {:.6g} N (static deflection {:.6g} m under "
-      "weight + preload); peak |T| {:.6g} at {:.6g} Hz over {}-{} Hz, isolation from {:.6g} Hz",
+      "weight + preload); peak |T| {:.6g} at {:.6g} Hz (at the {:.6g} g level) over {}-{} Hz, isolation from {:.6g} "
+      "Hz",
       fs::path(o.spec).filename().string(), best.isolators, best.scale, best.preload_N, sag, best.peak, best.peak_hz,
-      s.f_from, s.f_to, best.onset_hz);
+      best.peak_level / kStandardGravity, s.f_from, s.f_to, best.onset_hz);
   j["mass_kg"] = sys.mass_kg;
   j["isolators"] = sys.isolators;
   j["viscous_Ns_per_m"] = sys.viscous_Ns_per_m;
   j["preload_m"] = sys.preload_m;
   j["isolator"] = io::isolator_to_json(*sys.isolator);
   write_output(out_path, j.dump(2) + "\n");
-  fmt::print("optimum: {} isolators, scale {:.6g}, preload {:.6g} N: peak |T| = {:.6g} ({} evaluations); "
-             "system file {}, history {}\n",
-             best.isolators, best.scale, best.preload_N, best.peak, history.size(), out_path, history_path);
+  fmt::print("optimum: {} isolators, scale {:.6g}, preload {:.6g} N: peak |T| = {:.6g} at {:.6g} Hz (at the {:.4g} g "
+             "level) ({} evaluations); system file {}, history {}\n",
+             best.isolators, best.scale, best.preload_N, best.peak, best.peak_hz, best.peak_level / kStandardGravity,
+             history.size(), out_path, history_path);
   return kOk;
 }
 

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -101,6 +102,11 @@ TEST_F(Optimise, OptimumSatisfiesTheConstraintsAndBeatsAGridSearch) {
   const auto r = run_wri("optimise " + (dir / "spec.json").string() + " --history " + (dir / "h.csv").string() +
                          " --out " + (dir / "opt.json").string());
   ASSERT_EQ(r.code, 0) << r.err << r.out;
+  // a resonance frequency printed says at which of the spec's levels it was taken
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("optimum: .* at [0-9.]+ Hz \\(at the (0\\.25|1) g level\\)")))
+      << r.out;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("n = [0-9]+: best peak .* Hz \\(at the (0\\.25|1) g level\\)")))
+      << r.out;
   const wri::System opt = wri::io::read_system((dir / "opt.json").string());  // what wri sweep reads
   const auto* m = dynamic_cast<const wri::MasingModel*>(opt.isolator.get());
   ASSERT_NE(m, nullptr);
