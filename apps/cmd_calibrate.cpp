@@ -321,7 +321,7 @@ int run(const CalibrateOptions& o) {
 
 const Registration registration{Command{
     "calibrate",
-    "fit a model to measured tables and loops, find the missing physical effect, report before/after (issue 7)",
+    "fit a model to measured tables and loops, find the missing physical effect, report before/after",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<CalibrateOptions>();
       sub.add_option("--data", o->data, "characterisation table or hysteresis time series CSV (repeatable)")

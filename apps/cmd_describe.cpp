@@ -36,16 +36,16 @@ std::vector<double> parse_amplitudes(const std::string& text) {
       for (auto& c : t)
         if (c == ':') c = ',';
       return t;
-    }(), "--amplitudes");
+    }(), "--amplitude");
     if (p.size() != 3 || !(p[0] > 0.0) || !(p[1] > p[0]) || p[2] < 2 || p[2] != std::floor(p[2]) || p[2] > 1e6)
-      throw CLI::ValidationError("--amplitudes", "range must be FROM:TO:COUNT with 0 < FROM < TO and COUNT >= 2");
+      throw CLI::ValidationError("--amplitude", "range must be FROM:TO:COUNT with 0 < FROM < TO and COUNT >= 2");
     const int n = static_cast<int>(p[2]);
     for (int i = 0; i < n; ++i) out.push_back(p[0] * std::pow(p[1] / p[0], static_cast<double>(i) / (n - 1)));
     return out;
   }
-  out = parse_number_list(text, "--amplitudes");
+  out = parse_number_list(text, "--amplitude");
   for (double a : out)
-    if (!(a > 0.0)) throw CLI::ValidationError("--amplitudes", fmt::format("amplitudes must be > 0, got {}", a));
+    if (!(a > 0.0)) throw CLI::ValidationError("--amplitude", fmt::format("amplitudes must be > 0, got {}", a));
   return out;
 }
 
@@ -103,17 +103,22 @@ int run(const DescribeOptions& o) {
     csv += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{}\n", c.z[i], c.storage[i], c.loss[i], c.eta[i],
                        to_string(c.range[i]));
   if (!o.plot.empty()) {
-    Plot ps{fmt::format("{}: storage stiffness per isolator", sys.name), "displacement amplitude Z [m]",
+    // Pictures in mm, as those of calibrate and validate; the CSV in SI (its column names say so).
+    const auto in_mm = [](std::vector<double> v) {
+      for (double& x : v) x *= 1e3;
+      return v;
+    };
+    Plot ps{fmt::format("{}: storage stiffness per isolator", sys.name), "displacement amplitude Z [mm]",
             "k'(Z) [N/m]", "", true, false, false, {}, 900, 380};
-    Plot pe{fmt::format("{}: loss factor", sys.name), "displacement amplitude Z [m]", "eta(Z) [-]", "", true, false,
+    Plot pe{fmt::format("{}: loss factor", sys.name), "displacement amplitude Z [mm]", "eta(Z) [-]", "", true, false,
             false, {}, 900, 380};
-    ps.series.push_back({std::string(to_string(def)), c.z, c.storage});
-    pe.series.push_back({std::string(to_string(def)), c.z, c.eta});
+    ps.series.push_back({std::string(to_string(def)), in_mm(c.z), c.storage});
+    pe.series.push_back({std::string(to_string(def)), in_mm(c.z), c.eta});
     if (!iso.native_definition()) {  // both definitions side by side (the Fig. 3.13 / 6.12 picture)
       const Definition other = def == Definition::FirstHarmonic ? Definition::Secant : Definition::FirstHarmonic;
       const Curve d = evaluate(*iso.amplitude_model(other, preload), z);
-      ps.series.push_back({std::string(to_string(other)), d.z, d.storage, true});
-      pe.series.push_back({std::string(to_string(other)), d.z, d.eta, true});
+      ps.series.push_back({std::string(to_string(other)), in_mm(d.z), d.storage, true});
+      pe.series.push_back({std::string(to_string(other)), in_mm(d.z), d.eta, true});
     }
     write_svg(o.plot, {ps, pe});
   }
@@ -131,7 +136,7 @@ const Registration registration{Command{
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<DescribeOptions>();
       sub.add_option("file", o->file, "system or isolator JSON file")->required();
-      sub.add_option("--amplitudes", o->amplitudes,
+      sub.add_option("--amplitude,--amplitudes", o->amplitudes,
                      "displacement amplitudes [m]: A1,A2,... or FROM:TO:COUNT (log-spaced); default: 41 points "
                      "over four decades around the model's yield displacement");
       sub.add_option("--definition", o->definition, "first-harmonic (describing function) or secant (test machine)")

@@ -37,8 +37,10 @@ int run(const LoopOptions& o) {
                                  sys.isolator->kind()));
   const double preload = std::isnan(o.preload) ? sys.preload_m : o.preload;
   std::string csv = amps.size() > 1 ? "amplitude_m,displacement_m,force_N\n" : "displacement_m,force_N\n";
-  Plot p{fmt::format("{}: steady loops{}", sys.name, preload != 0.0 ? fmt::format(" about u_s = {:g} m", preload) : ""),
-         "displacement u [m]", "force F [N] (one isolator)", "", false, false, false, {}, 800, 600};
+  // Pictures in mm, as those of calibrate and validate; the CSV in SI (its column names say so).
+  Plot p{fmt::format("{}: steady loops{}", sys.name,
+                     preload != 0.0 ? fmt::format(" about u_s = {:g} mm", preload * 1e3) : ""),
+         "displacement u [mm]", "force F [N] (one isolator)", "", false, false, false, {}, 800, 600};
   for (double a : amps) {
     const SteadyLoop loop = steady_loop(*law, a, preload, o.samples);
     if (!loop.periodic) {
@@ -50,8 +52,9 @@ int run(const LoopOptions& o) {
         throw InputError(fmt::format("{}: the {} model gives no finite force on the loop at Z = {:g} m: the amplitude "
                                      "(or preload) is beyond what the model can represent",
                                      o.file, sys.isolator->kind(), a));
-    Series s{fmt::format("Z = {:g} m", a), loop.displacement, loop.force};
-    s.x.push_back(loop.displacement.front());  // close the loop
+    Series s{fmt::format("Z = {:g} mm", a * 1e3), loop.displacement, loop.force};
+    for (double& u : s.x) u *= 1e3;
+    s.x.push_back(s.x.front());  // close the loop
     s.y.push_back(loop.force.front());
     for (std::size_t i = 0; i < loop.force.size(); ++i)
       csv += amps.size() > 1 ? fmt::format("{:.9g},{:.9g},{:.9g}\n", a, loop.displacement[i], loop.force[i])
@@ -68,7 +71,8 @@ const Registration registration{Command{
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<LoopOptions>();
       sub.add_option("file", o->file, "system or isolator JSON file")->required();
-      sub.add_option("--amplitude", o->amplitudes, "displacement amplitude Z [m] (a list draws several loops)")->required();
+      sub.add_option("--amplitude,--amplitudes", o->amplitudes, "displacement amplitude Z [m] (a list draws several loops)")
+          ->required();
       sub.add_option("--preload", o->preload, "static operating point u_s [m] (default: the system file's preload_m)")
           ->check(finite_number());
       sub.add_option("--samples", o->samples, "samples per period (even)")->capture_default_str();

@@ -86,10 +86,10 @@ struct Options {
 };
 
 int run(const Options& o) {
-  const std::vector<double> Ns = parse_number_list(o.N, "--N");
+  const std::vector<double> Ns = parse_number_list(o.N, "--stiffness-ratio");
   const std::vector<double> psis = parse_number_list(o.psi, "--psi");
   const std::vector<double> betas = parse_range(o.beta, "--beta");
-  require_all(Ns, "--N", "> 0", [](double x) { return x > 0.0; });
+  require_all(Ns, "--stiffness-ratio", "> 0", [](double x) { return x > 0.0; });
   require_all(psis, "--psi", ">= 0", [](double x) { return x >= 0.0; });
   require_all(betas, "--beta", "> 0", [](double x) { return x > 0.0; });
   check_outputs({{"--plot", o.plot}}, {});
@@ -179,7 +179,8 @@ Registration reg{Command{
     "Ruzicka's closed-form transmissibility of the elastically coupled Coulomb damper (Fig. 3.10)",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<Options>();
-      sub.add_option("--N", o->N, "stiffness ratio(s) N of the coupling spring to the primary spring, e.g. 11 or 5,11,50")
+      sub.add_option("--stiffness-ratio,--N", o->N,
+                     "stiffness ratio(s) N of the coupling spring to the primary spring, e.g. 11 or 5,11,50")
           ->capture_default_str();
       sub.add_option("--psi", o->psi, "Coulomb damping parameter(s) Psi = F/(K a0), e.g. 0.5,1,2,4,8")->required();
       sub.add_option("--beta", o->beta, "frequency ratios: FROM:TO:COUNT[:log] or a list")->capture_default_str();

@@ -386,13 +386,28 @@ int run(const SweepCli& o) {
   HbmSettings h;
   if (hbm || all) {
     h = hbm_settings(o);
-  } else if (o.harmonics != HbmSettings{}.harmonics || o.samples != 0 || o.odd_only || !o.direction.empty()) {
-    throw CLI::ValidationError("--harmonics", "--harmonics, --samples, --odd-only and --direction apply to "
-                                              "--solver hbm or all");
+  } else {
+    // Blame the option actually given: each of these steers harmonic balance only.
+    const char* given = !o.direction.empty()                      ? "--direction"
+                        : o.harmonics != HbmSettings{}.harmonics ? "--harmonics"
+                        : o.samples != 0                         ? "--samples"
+                        : o.odd_only                             ? "--odd-only"
+                                                                 : nullptr;
+    if (given)
+      throw CLI::ValidationError(given, fmt::format("applies to --solver hbm or all (harmonic balance), not to --solver "
+                                                    "{}; add --solver hbm or drop {}",
+                                                    o.solver, given));
   }
+  if (o.definition != "auto" && (hbm || o.solver == "ruzicka"))
+    throw CLI::ValidationError(
+        "--definition", fmt::format("'{}' chooses the k(Z) description of the iterative solver; --solver {} does not use "
+                                    "one ({}), so it would be ignored; drop --definition or use --solver iterative",
+                                    o.definition, o.solver,
+                                    hbm ? "harmonic balance integrates the isolator's force law over the period"
+                                        : "the closed form is exact for the bilinear system"));
   const ExcitationSpec spec = excitation_of(o);
   const std::vector<double> grid = parse_frequency_grid(o.freq, "--freq");
-  const System system = io::read_system(o.system_path);
+  const System system = io::read_solver_system(o.system_path);
   {
     std::vector<std::string> inputs{o.system_path};
     if (const auto* t = dynamic_cast<const TableModel*>(system.isolator.get())) inputs.push_back(t->source());

@@ -1,5 +1,6 @@
 // The solver-independent half of `wri sweep` (sweep_common.hpp).
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -105,12 +106,20 @@ std::vector<double> parse_frequency_grid(const std::string& text, const std::str
 
 std::vector<double> parse_acceleration_list(const std::string& text, const std::string& option) {
   std::vector<double> out;
+  const auto trim = [](std::string& s) {
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    s.erase(0, std::min(s.size(), s.find_first_not_of(" \t")));
+  };
   for (std::string item : split(text, ',')) {
     double scale = 1.0;
+    trim(item);  // "0.1 g", "0.5g, 1g"
     if (!item.empty() && (item.back() == 'g' || item.back() == 'G')) {
       item.pop_back();
       scale = kStandardGravity;
+    } else if (item.size() > 5 && item.compare(item.size() - 5, 5, "m/s^2") == 0) {
+      item.resize(item.size() - 5);
     }
+    trim(item);
     if (item.empty()) throw CLI::ValidationError(option, fmt::format("'{}' has an empty level", text));
     const double v = parse_number_list(item, option).at(0) * scale;
     if (!(v > 0.0)) throw CLI::ValidationError(option, fmt::format("every level must be > 0 (got {} in '{}')", v, text));
@@ -165,9 +174,12 @@ iterative::Options iterative_options(const System& system, const ExcitationSpec&
 
 System read_payload_system(const std::string& path, const std::string& option) {
   System s = io::read_system(path);
-  if (!(s.mass_kg > 0.0))
-    throw InputError(fmt::format("{}: {} needs a system file (mass_kg, isolators, isolator), not a bare isolator file",
-                                 path, option));
+  if (s.mass_kg > 0.0) return s;
+  try {  // a bare isolator file: the message says what it is and how to wrap it
+    io::read_solver_system(path);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", option, e.what()));
+  }
   return s;
 }
 

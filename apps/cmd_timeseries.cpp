@@ -8,6 +8,7 @@
 
 #include "command.hpp"
 #include "plot.hpp"
+#include "sweep_common.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/validation/shooting.hpp"
@@ -22,24 +23,30 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct TimeseriesOptions {
   std::string file, out = "-", plot;
-  double frequency = kNaN, base_amplitude = kNaN, base_accel = kNaN, force = kNaN;
+  double frequency = kNaN, base_amplitude = kNaN, force = kNaN;
+  std::string base_accel;  // m/s^2, or with g: "0.1g", "0.1 g" (as wri sweep)
   int samples = 256;
 };
 
 int run(const TimeseriesOptions& o) {
-  const int given = !std::isnan(o.base_amplitude) + !std::isnan(o.base_accel) + !std::isnan(o.force);
+  const int given = !std::isnan(o.base_amplitude) + !o.base_accel.empty() + !std::isnan(o.force);
   if (given != 1) throw CLI::ValidationError("excitation", "give exactly one of --base-amplitude, --base-accel, --force");
   if (!(std::isfinite(o.frequency) && o.frequency > 0.0))
-    throw CLI::ValidationError("--frequency", fmt::format("must be finite and > 0, got {}", o.frequency));
+    throw CLI::ValidationError("--freq", fmt::format("must be finite and > 0, got {}", o.frequency));
   validation::Excitation ex;
   if (!std::isnan(o.base_amplitude)) ex = validation::Excitation::base_displacement(o.base_amplitude);
-  else if (!std::isnan(o.base_accel)) ex = validation::Excitation::base_acceleration(o.base_accel);
+  else if (!o.base_accel.empty()) {
+    const std::vector<double> a = sweep::parse_acceleration_list(o.base_accel, "--base-accel");
+    if (a.size() != 1)
+      throw CLI::ValidationError("--base-accel", fmt::format("one level per run, got {} in '{}'", a.size(), o.base_accel));
+    ex = validation::Excitation::base_acceleration(a.front());
+  }
   else ex = validation::Excitation::force(o.force);
   if (!(std::isfinite(ex.level) && ex.level > 0.0))
     throw CLI::ValidationError("excitation", fmt::format("the level must be finite and > 0, got {}", ex.level));
   if (o.samples < 4 || o.samples > 10000000) throw CLI::ValidationError("--samples", "must be from 4 to 10^7");
 
-  const System sys = io::read_system(o.file);
+  const System sys = io::read_solver_system(o.file);
   check_outputs({{"--out", o.out}, {"--plot", o.plot}}, {o.file});
   if (!sys.isolator->hysteresis_law())
     throw InputError(fmt::format("{}: a {} model has no time-domain law, so it cannot be integrated in time", o.file,
@@ -76,9 +83,10 @@ const Registration registration{Command{
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<TimeseriesOptions>();
       sub.add_option("file", o->file, "system JSON file")->required();
-      sub.add_option("--frequency", o->frequency, "excitation frequency [Hz]")->required();
+      sub.add_option("--freq,--frequency", o->frequency, "excitation frequency [Hz]")->required();
       auto* ya = sub.add_option("--base-amplitude", o->base_amplitude, "base displacement amplitude Y [m]");
-      auto* aa = sub.add_option("--base-accel", o->base_accel, "base acceleration amplitude A [m/s^2]");
+      auto* aa =
+          sub.add_option("--base-accel", o->base_accel, "base acceleration amplitude A [m/s^2], or with g: 0.1g");
       auto* fa = sub.add_option("--force", o->force, "force amplitude on the mass [N]");
       ya->excludes(aa)->excludes(fa);
       aa->excludes(fa);

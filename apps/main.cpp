@@ -1,9 +1,12 @@
 // wri: command-line front end. Only this folder prints.
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <regex>
 #include <unistd.h>
 
 #include <fmt/core.h>
@@ -101,6 +104,90 @@ void check_outputs(const std::vector<std::pair<std::string, std::string>>& outpu
   }
 }
 
+namespace {
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// "wri swep": the nearest command, or the list when none is near.
+std::string unknown_command_message(const std::string& given) {
+  std::string best, all;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const auto& c : command_registry()) {
+    all += (all.empty() ? "" : ", ") + c.name;
+    const bool prefix = c.name.compare(0, given.size(), given) == 0;
+    const std::size_t d = prefix ? 1 : edit_distance(given, c.name);
+    if (d < best_d) best_d = d, best = c.name;
+  }
+  if (best_d <= std::max<std::size_t>(2, given.size() / 3))
+    return fmt::format("wri: '{}' is not a command; did you mean 'wri {}'? ('wri --help' lists the commands)\n", given,
+                       best);
+  return fmt::format("wri: '{}' is not a command; the commands are: {}\n", given, all);
+}
+
+/// CLI11's messages as sentences a user can act on.
+/// "--frq": the nearest option of `sub`, or empty when none is near.
+std::string nearest_option(const CLI::App* sub, const std::string& given) {
+  if (!sub || given.size() < 3 || given.compare(0, 2, "--") != 0) return {};
+  const std::size_t eq = given.find('=');
+  const std::string name = given.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  for (const CLI::Option* opt : sub->get_options())
+    for (const std::string& l : opt->get_lnames()) {
+      const std::size_t d = edit_distance(name, l);
+      if (d < best_d) best_d = d, best = "--" + l;
+    }
+  return best_d <= std::max<std::size_t>(2, name.size() / 3) ? best : std::string();
+}
+
+std::string parse_error_sentence(const CLI::ParseError& e, const CLI::App* sub) {
+  const std::string what = e.what();
+  std::smatch m;
+  if (what == "A subcommand is required") {
+    std::string all;
+    for (const auto& c : command_registry()) all += (all.empty() ? "" : ", ") + c.name;
+    return fmt::format("give a command: wri COMMAND ... (one of {})", all);
+  }
+  if (std::regex_match(what, m, std::regex("(.+): At Most ([0-9]+) required but received ([0-9]+)")))
+    return fmt::format("{} takes {} value but was given {} (the option repeated, or a value split by a space?); "
+                       "give it once", m[1].str(), m[2].str() == "1" ? std::string("one") : m[2].str(), m[3].str());
+  if (std::regex_match(what, m, std::regex("(.+): At least ([0-9]+) required but received ([0-9]+)")))
+    return fmt::format("{} needs a value", m[1].str());
+  if (std::regex_match(what, m, std::regex("(.+): ([0-9]+) required (.*) missing")))
+    return fmt::format("{} needs a value", m[1].str());
+  if (std::regex_match(what, m, std::regex("Expected exactly ([0-9]+) arguments to (.+), got ([0-9]+)")))
+    return fmt::format("{} takes {} value(s) but was given {}", m[2].str(), m[1].str(), m[3].str());
+  if (std::regex_match(what, m, std::regex("(.+) excludes (.+)")))
+    return fmt::format("{} and {} cannot be given together; give one of them", m[1].str(), m[2].str());
+  if (std::regex_match(what, m, std::regex("(.+) requires (.+)")))
+    return fmt::format("{} needs {} as well", m[1].str(), m[2].str());
+  if (std::regex_match(what, m, std::regex("Could not convert: (.+) = (.*)")))
+    return fmt::format("{}: '{}' is not a value this option takes", m[1].str(), m[2].str());
+  if (std::regex_match(what, m, std::regex("The following arguments? (was|were) not expected: (.*)"))) {
+    const std::string first = m[2].str().substr(0, m[2].str().find(' '));
+    const std::string near = nearest_option(sub, first);
+    if (!near.empty()) return fmt::format("unknown option {}; did you mean {}?", first, near);
+    return fmt::format("unexpected argument(s): {} (an option misspelt, or a value that needs no space?)", m[2].str());
+  }
+  if (std::regex_match(what, m, std::regex("(.+) is required")))
+    return fmt::format("{} is required", m[1].str());
+  return what;
+}
+
+}  // namespace
 }  // namespace wri::app
 
 int main(int argc, char** argv) {
@@ -113,11 +200,28 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(c.name, c.description);
     runners[sub] = c.setup(*sub);
   }
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string given = argv[1];
+    bool known = false;
+    for (const auto& c : command_registry()) known = known || c.name == given;
+    if (!known) {
+      fmt::print(stderr, "{}", unknown_command_message(given));
+      return kUsage;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kOk : kUsage;
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e) == 0 ? kOk : kUsage;
+    const CLI::App* parsed = nullptr;
+    for (auto& [sub, run] : runners)
+      if (sub->parsed()) parsed = sub;
+    if (!parsed)
+      fmt::print(stderr, "wri: error: {}\nRun 'wri --help' for the commands.\n", parse_error_sentence(e, nullptr));
+    else
+      fmt::print(stderr, "wri {}: error: {}\nRun 'wri {} --help' for its options.\n", parsed->get_name(),
+                 parse_error_sentence(e, parsed), parsed->get_name());
+    return kUsage;
   }
   for (auto& [sub, run] : runners) {
     if (!sub->parsed()) continue;
