@@ -393,4 +393,25 @@ TEST_F(Units, BareIsolatorFileWhereASystemIsNeeded) {
   EXPECT_EQ(run_wri("describe " + iso + " --amplitude 1e-4").code, kOk);
 }
 
+// One length unit per family: the pictures of loop and describe draw lengths in mm as those of
+// calibrate and validate do, saying so; their CSV files stay in SI with the unit in the name.
+TEST_F(Units, LoopAndDescribePicturesAreInMillimetres) {
+  if (!cli()) GTEST_SKIP() << "WRI_BINARY is not set (run through ctest)";
+  const std::string sys = path("bilinear.json");
+  const CliRun loop = run_wri("loop " + sys + " --amplitude 1e-4,3e-4 --plot " + path("loop.svg"));
+  const CliRun desc = run_wri("describe " + sys + " --plot " + path("describe.svg"));
+  if (loop.code != kOk && loop.err.find("gnuplot") != std::string::npos) GTEST_SKIP() << "no gnuplot: " << loop.err;
+  ASSERT_EQ(loop.code, kOk) << loop.err;
+  ASSERT_EQ(desc.code, kOk) << desc.err;
+  EXPECT_EQ(loop.out.substr(0, loop.out.find('\n')), "amplitude_m,displacement_m,force_N");
+  EXPECT_EQ(desc.out.substr(0, desc.out.find('\n')), "amplitude_m,storage_N_per_m,loss_N_per_m,loss_factor,range");
+  const std::string l = read("loop.svg"), d = read("describe.svg");
+  EXPECT_NE(l.find("displacement u [mm]"), std::string::npos);
+  EXPECT_NE(l.find("Z = 0.1 mm"), std::string::npos);
+  EXPECT_NE(l.find("Z = 0.3 mm"), std::string::npos);
+  EXPECT_EQ(l.find("[m]"), std::string::npos);
+  EXPECT_NE(d.find("displacement amplitude Z [mm]"), std::string::npos);
+  EXPECT_EQ(d.find("Z [m]"), std::string::npos);
+}
+
 }  // namespace
