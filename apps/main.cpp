@@ -216,11 +216,26 @@ int main(int argc, char** argv) {
     const CLI::App* parsed = nullptr;
     for (auto& [sub, run] : runners)
       if (sub->parsed()) parsed = sub;
-    if (!parsed)
+    if (!parsed) {
       fmt::print(stderr, "wri: error: {}\nRun 'wri --help' for the commands.\n", parse_error_sentence(e, nullptr));
-    else
-      fmt::print(stderr, "wri {}: error: {}\nRun 'wri {} --help' for its options.\n", parsed->get_name(),
-                 parse_error_sentence(e, parsed), parsed->get_name());
+      return kUsage;
+    }
+    std::string sentence = parse_error_sentence(e, parsed);
+    // A required option misspelt is reported as missing: name the misspelling too.
+    if (dynamic_cast<const CLI::RequiredError*>(&e))
+      for (int i = 2; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg.size() < 3 || arg.compare(0, 2, "--") != 0) continue;
+        const std::size_t eq = arg.find('=');
+        const std::string name = arg.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+        bool known = false;
+        for (const CLI::Option* opt : parsed->get_options())
+          for (const std::string& l : opt->get_lnames()) known = known || l == name;
+        const std::string near = known ? std::string() : nearest_option(parsed, arg);
+        if (!near.empty()) sentence += fmt::format(" (is {} meant to be {}?)", arg.substr(0, eq), near);
+      }
+    fmt::print(stderr, "wri {}: error: {}\nRun 'wri {} --help' for its options.\n", parsed->get_name(), sentence,
+               parsed->get_name());
     return kUsage;
   }
   for (auto& [sub, run] : runners) {

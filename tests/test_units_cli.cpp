@@ -329,6 +329,9 @@ TEST_F(Units, ParserMessagesAreSentences) {
   r = run_wri("sweep " + sys + " --base-amplitude 1e-4");
   EXPECT_EQ(r.code, kUsage);
   EXPECT_NE(r.err.find("--freq is required"), std::string::npos) << r.err;
+  r = run_wri("sweep " + sys + " --base-amplitude 1e-4 --frq 5:60:10");
+  EXPECT_EQ(r.code, kUsage);
+  EXPECT_NE(r.err.find("--freq is required (is --frq meant to be --freq?)"), std::string::npos) << r.err;
   r = run_wri("sweep " + sys + " --base-amplitude 1e-4 --freq 5:60:10 --sumary");
   EXPECT_EQ(r.code, kUsage);
   EXPECT_NE(r.err.find("unknown option --sumary; did you mean --summary?"), std::string::npos) << r.err;
