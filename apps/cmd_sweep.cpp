@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,7 @@ struct SweepCli {
   std::string direction;  // empty: up (and "not given", for the other solvers)
   // all solvers
   int threads = 1;
+  bool quiet = false;
 };
 
 ExcitationSpec excitation_of(const SweepCli& o) {
@@ -83,43 +85,8 @@ std::string band_list(const std::vector<iterative::FrequencyBand>& bands) {
 /// per frequency, so the block size changes nothing in the results.
 constexpr std::size_t kIterativeBlock = 256;
 
-/// Robust sweep of every level on `threads` threads, split into levels and frequency blocks, then
-/// labelled as iterative::sweep() labels (label_branches, sweep_common.hpp).
-std::vector<iterative::LevelSweep> robust_sweeps_threaded(const iterative::IterativeSolver& solver,
-                                                          const ExcitationSpec& spec, const std::vector<double>& grid,
-                                                          int threads) {
-  const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kIterativeBlock - 1) / kIterativeBlock;
-  std::vector<iterative::LevelSweep> sweeps(levels);
-  // Allocated on the threads too: first-touching 9 x 5000 PointResults (tens of MB) was a third
-  // of a large sweep's time when done serially (perf, bench/README.md).
-  parallel_for(levels, threads, [&](std::size_t l) {
-    sweeps[l].excitation = to_iterative(spec.kind, spec.levels[l]);
-    sweeps[l].method = iterative::Method::Robust;
-    sweeps[l].points.resize(grid.size());
-  });
-  SharedProgress progress(levels * grid.size());
-  parallel_for(levels * blocks, threads, [&](std::size_t task) {
-    iterative::LevelSweep& sw = sweeps[task / blocks];
-    const std::size_t begin = (task % blocks) * kIterativeBlock, end = std::min(grid.size(), begin + kIterativeBlock);
-    for (std::size_t i = begin; i < end; ++i) sw.points[i] = solver.solve(sw.excitation, grid[i]);
-    progress.add(end - begin);
-  });
-  for (iterative::LevelSweep& sw : sweeps) {
-    std::vector<std::vector<BranchKey>> keys(sw.points.size());
-    for (std::size_t i = 0; i < sw.points.size(); ++i)
-      for (const iterative::Solution& x : sw.points[i]) keys[i].push_back({x.z_m, x.stable});
-    std::vector<std::vector<int>> labels;
-    sw.branches = label_branches(keys, labels);
-    for (std::size_t i = 0; i < sw.points.size(); ++i) {
-      int j = 0;
-      for (iterative::Solution& x : sw.points[i]) x.branch = labels[i][static_cast<std::size_t>(j++)];
-    }
-  }
-  return sweeps;
-}
-
 SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                           const SweepCli& o) {
+                           const SweepCli& o, CsvStream& sink) {
   Definition definition = Definition::FirstHarmonic;
   if (o.definition == "auto") {
     if (auto native = system.isolator->native_definition()) definition = *native;
@@ -149,97 +116,121 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
 
   SolverOutput out;
   out.subtitle = fmt::format("iterative, {}, {} k(Z)", iterative::to_string(so.method), to_string(definition));
-  std::vector<iterative::LevelSweep> sweeps;
-  if (o.threads <= 1) {
-    // The serial run: the library's sweep() per level (the reference the threaded run must equal).
-    Progress progress(grid.size() * spec.levels.size());
-    std::size_t level_index = 0;
-    so.progress = [&](std::size_t done, std::size_t) {
-      progress.update(level_index * grid.size() + done);
-      return true;
-    };
-    for (double level : spec.levels) {
-      sweeps.push_back(iterative::sweep(solver, to_iterative(spec.kind, level), grid, so));
-      ++level_index;
-    }
-  } else if (so.method == iterative::Method::Robust) {
-    sweeps = robust_sweeps_threaded(solver, spec, grid, o.threads);
-  } else {
-    // The fixed point starts each frequency from the previous one's Z: only levels are independent.
-    sweeps.resize(spec.levels.size());
-    SharedProgress progress(grid.size() * spec.levels.size());
-    parallel_for(spec.levels.size(), o.threads, [&](std::size_t l) {
-      iterative::SweepOptions mine = so;
-      std::size_t reported = 0;
-      mine.progress = [&](std::size_t done, std::size_t) {
-        progress.add(done - reported);
-        reported = done;
-        return true;
-      };
-      sweeps[l] = iterative::sweep(solver, to_iterative(spec.kind, spec.levels[l]), grid, mine);
-    });
-  }
-  std::vector<iterative::LevelSummary> summaries(sweeps.size());
-  parallel_for(sweeps.size(), o.threads,
-               [&](std::size_t l) { summaries[l] = iterative::summarize(solver, sweeps[l]); });
-  std::size_t row_count = 0;  // reserved: growing the rows one by one cost 14 % of a large sweep (perf)
-  for (const iterative::LevelSweep& sw : sweeps)
-    for (const iterative::PointResult& p : sw.points) row_count += p.count > 0 ? static_cast<std::size_t>(p.count) : 1;
-  out.rows.reserve(out.rows.size() + row_count);
-  for (std::size_t l = 0; l < sweeps.size(); ++l) {
-    const double level = spec.levels[l];
-    const iterative::LevelSweep& sw = sweeps[l];
-    const iterative::LevelSummary& sum = summaries[l];
-    out.points += sw.points.size();
-    out.converged += append_iterative_rows(sw, spec.kind, level, out.rows);
-    LevelReport rep;
-    rep.kind = spec.kind;
-    rep.level = level;
-    rep.frequencies = sum.frequencies;
-    rep.solved = sum.solved_points;
-    if (sum.has_peak) {
-      rep.peak_hz = sum.peak_frequency_hz;
-      rep.peak_value = sum.peak_response;
-      rep.peak_z_m = sum.peak_z_m;
-      rep.peak_unbounded = sum.peak_unbounded;
-    }
-    if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
-    rep.isolation_at_start = sum.isolation_at_start;
-    if (!sum.multiple_solution_bands.empty())
-      rep.notes.push_back("several solutions (a fold; its middle branch is unstable) at " +
-                          band_list(sum.multiple_solution_bands));
-    if (!sum.unconverged_bands.empty())
-      rep.notes.push_back("NOT converged at " + band_list(sum.unconverged_bands) +
-                          (so.method == iterative::Method::FixedPoint
-                               ? " (the plain iteration oscillates or diverges there; try --method robust)"
-                               : ""));
-    if (!sum.above_range_bands.empty())
-      rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m{}) at {}", solver.z_max(),
-                                      solver.z_max() >= system.isolator->validity_limit()
-                                          ? ", the model's validity limit: no meaningful solution above it"
-                                          : "",
-                                      band_list(sum.above_range_bands)));
-    if (!sum.outside_table_bands.empty())
-      rep.notes.push_back("amplitudes outside the table's data (end values held) at " +
-                          band_list(sum.outside_table_bands));
-    if (!sum.slip.empty()) {
-      std::string line;
-      int branch = -1;
-      for (const iterative::SlipRun& run : sum.slip) {
-        if (run.branch != branch) {
-          if (!line.empty()) rep.notes.push_back(line);
-          line = sw.branches > 1 ? fmt::format("branch {}: ", run.branch) : std::string();
-          branch = run.branch;
-        } else {
-          line += ", ";
-        }
-        std::string state(iterative::to_string(run.state));
-        std::replace(state.begin(), state.end(), '_', ' ');
-        line += fmt::format("{} {:.5g}–{:.5g} Hz", state, run.from_hz, run.to_hz);
+  // The grid is solved in blocks of frequencies, level after level; a window of blocks is solved on
+  // the threads (robust solves are independent per frequency), then its points are labelled,
+  // summarised and written in grid order, so only the window is ever held. The fixed point starts
+  // each frequency from the previous one's Z: it runs one point after the other.
+  const bool robust = so.method == iterative::Method::Robust;
+  const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kIterativeBlock - 1) / kIterativeBlock;
+  const std::size_t tasks = levels * blocks;
+  const std::size_t window = robust ? 4 * static_cast<std::size_t>(std::max(1, o.threads)) : 1;
+  std::vector<std::vector<iterative::PointResult>> chunk(window);
+  std::optional<iterative::SummaryBuilder> builder;
+  BranchLabeller labeller;
+  std::vector<BranchKey> keys;
+  std::vector<int> labels;
+  std::vector<SweepRow> rows;
+  double previous_z = 0.0;  // fixed point: the last converged Z of this level
+  Progress progress(levels * grid.size());
+  std::size_t done = 0;
+  for (std::size_t t0 = 0; t0 < tasks; t0 += window) {
+    const std::size_t t1 = std::min(tasks, t0 + window);
+    if (robust)
+      parallel_for(t1 - t0, o.threads, [&](std::size_t k) {
+        const std::size_t task = t0 + k, l = task / blocks;
+        const std::size_t begin = (task % blocks) * kIterativeBlock;
+        const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
+        const iterative::Excitation e = to_iterative(spec.kind, spec.levels[l]);
+        chunk[k].resize(end - begin);
+        for (std::size_t i = begin; i < end; ++i) chunk[k][i - begin] = solver.solve(e, grid[i]);
+      });
+    for (std::size_t task = t0; task < t1; ++task) {
+      const std::size_t l = task / blocks;
+      const std::size_t begin = (task % blocks) * kIterativeBlock;
+      const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
+      const double level = spec.levels[l];
+      const iterative::Excitation e = to_iterative(spec.kind, level);
+      if (begin == 0) {
+        builder.emplace(e, so.method);
+        labeller = BranchLabeller();
+        previous_z = 0.0;
       }
-      if (!line.empty()) rep.notes.push_back(line);
+      std::vector<iterative::PointResult>& pts = chunk[task - t0];
+      if (!robust) pts.resize(end - begin);
+      for (std::size_t i = begin; i < end; ++i) {
+        iterative::PointResult& p = pts[i - begin];
+        if (robust) {
+          // Branches as iterative::sweep() labels them (label_branches, sweep_common.hpp).
+          keys.clear();
+          for (const iterative::Solution& x : p) keys.push_back({x.z_m, x.stable});
+          labeller.label(keys, labels);
+          int j = 0;
+          for (iterative::Solution& x : p) x.branch = labels[static_cast<std::size_t>(j++)];
+        } else {
+          p = solver.solve_fixed_point(e, grid[i], so.start == iterative::FixedPointStart::Previous ? previous_z : 0.0);
+          if (p.count > 0 && p.solutions[0].converged()) previous_z = p.solutions[0].z_m;
+          for (iterative::Solution& x : p) x.branch = 0;  // one solution per frequency: branch 0
+        }
+        builder->add(p);
+        rows.clear();
+        out.converged += append_iterative_point_rows(p, spec.kind, level, rows);
+        for (SweepRow& r : rows) sink.add(std::move(r), i);
+      }
+      progress.update(done += end - begin);
+      if (end < grid.size()) continue;
+      // --- the level is complete: its report ---
+      const int branches = robust ? labeller.count() : (grid.empty() ? 0 : 1);
+      const iterative::LevelSummary sum = builder->finish(solver, branches);
+      out.points += grid.size();
+        LevelReport rep;
+        rep.kind = spec.kind;
+        rep.level = level;
+        rep.frequencies = sum.frequencies;
+        rep.solved = sum.solved_points;
+        if (sum.has_peak) {
+          rep.peak_hz = sum.peak_frequency_hz;
+          rep.peak_value = sum.peak_response;
+          rep.peak_z_m = sum.peak_z_m;
+          rep.peak_unbounded = sum.peak_unbounded;
+        }
+        if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
+        rep.isolation_at_start = sum.isolation_at_start;
+        if (!sum.multiple_solution_bands.empty())
+          rep.notes.push_back("several solutions (a fold; its middle branch is unstable) at " +
+                              band_list(sum.multiple_solution_bands));
+        if (!sum.unconverged_bands.empty())
+          rep.notes.push_back("NOT converged at " + band_list(sum.unconverged_bands) +
+                              (so.method == iterative::Method::FixedPoint
+                                   ? " (the plain iteration oscillates or diverges there; try --method robust)"
+                                   : ""));
+        if (!sum.above_range_bands.empty())
+          rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m{}) at {}", solver.z_max(),
+                                          solver.z_max() >= system.isolator->validity_limit()
+                                              ? ", the model's validity limit: no meaningful solution above it"
+                                              : "",
+                                          band_list(sum.above_range_bands)));
+        if (!sum.outside_table_bands.empty())
+          rep.notes.push_back("amplitudes outside the table's data (end values held) at " +
+                              band_list(sum.outside_table_bands));
+        if (!sum.slip.empty()) {
+          std::string line;
+          int branch = -1;
+          for (const iterative::SlipRun& run : sum.slip) {
+            if (run.branch != branch) {
+              if (!line.empty()) rep.notes.push_back(line);
+              line = branches > 1 ? fmt::format("branch {}: ", run.branch) : std::string();
+              branch = run.branch;
+            } else {
+              line += ", ";
+            }
+            std::string state(iterative::to_string(run.state));
+            std::replace(state.begin(), state.end(), '_', ' ');
+            line += fmt::format("{} {:.5g}–{:.5g} Hz", state, run.from_hz, run.to_hz);
+          }
+          if (!line.empty()) rep.notes.push_back(line);
+        }
+        out.reports.push_back(std::move(rep));
     }
-    out.reports.push_back(std::move(rep));
   }
   return out;
 }
@@ -250,82 +241,98 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
 // unbounded: that row carries no numbers and converged = false.
 
 SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                         int threads) {
+                         int threads, CsvStream& sink) {
   if (spec.kind == ExcitationKind::Force)
     throw CLI::ValidationError("--force", "Ruzicka's form is a base-excitation transmissibility; use --base-amplitude "
                                           "or --base-accel");
   const ruzicka::Solver solver(system);  // says why when the isolator is not bilinear
-  // One SolverOutput per level (levels on threads: solve() is const and thread-safe), then joined.
-  std::vector<SolverOutput> parts(spec.levels.size());
-  parallel_for(parts.size(), threads, [&](std::size_t l) {
-    const double level = spec.levels[l];
-    SolverOutput& out = parts[l];
-    const ruzicka::Excitation e = spec.kind == ExcitationKind::BaseDisplacement
-                                      ? ruzicka::Excitation::displacement(level)
-                                      : ruzicka::Excitation::acceleration(level);
-    LevelReport rep;
-    rep.kind = spec.kind;
-    rep.level = level;
-    rep.frequencies = grid.size();
-    std::size_t i_peak = grid.size();
-    std::vector<double> t(grid.size(), kNaN);
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-      const ruzicka::Response r = solver.solve(e, grid[i]);
-      SweepRow row;
-      row.solver = "ruzicka";
-      row.excitation = spec.kind;
-      row.level = level;
-      row.frequency_hz = grid[i];
-      row.status = std::string(ruzicka::to_string(r.regime));
-      ++out.points;
-      if (r.regime == ruzicka::Regime::Unbounded) {
-        row.branch = -1;
-        row.z_amplitude_m = row.transmissibility = row.phase_deg = row.storage_N_per_m = row.loss_factor = kNaN;
-        row.converged = false;
-      } else {
-        row.branch = 0;
-        row.z_amplitude_m = r.relative_amplitude_m;
-        row.transmissibility = r.transmissibility;
-        row.phase_deg = r.phase_deg;
-        row.storage_N_per_m = r.storage_N_per_m;
-        row.loss_factor = r.loss_factor;
-        row.converged = true;
-        row.stable = true;  // a damped linear equivalent system
-        ++out.converged;
-        ++rep.solved;
-        t[i] = r.transmissibility;
-        if (i_peak == grid.size() || t[i] > t[i_peak]) i_peak = i;
-      }
-      out.rows.push_back(std::move(row));
-    }
-    if (i_peak < grid.size()) {
-      rep.peak_hz = grid[i_peak];
-      rep.peak_value = t[i_peak];
-      rep.peak_z_m = out.rows[out.rows.size() - grid.size() + i_peak].z_amplitude_m;
-    }
-    for (std::size_t i = i_peak < grid.size() ? i_peak : 0; i < grid.size(); ++i)
-      if (std::isfinite(t[i]) && t[i] < 1.0) {
-        rep.isolation_onset_hz = grid[i];  // first grid point above the peak with |T| < 1
-        rep.isolation_at_start = i == 0;
-        break;
-      }
-    const ruzicka::FrequencyBand band = solver.band(e);
-    if (band.unbounded)
-      rep.notes.push_back(fmt::format("unbounded resonance at f0 = {:.5g} Hz (r = 4 Psi / pi <= 1): no finite "
-                                      "steady state there, so the peak on this grid is a lower bound",
-                                      solver.natural_frequency_hz()));
-    rep.notes.push_back(fmt::format("damper slips {} to {} (Ruzicka's break-loose and lock-in, eq. 3.35)",
-                                    band.break_loose_hz ? fmt::format("from {:.5g} Hz", *band.break_loose_hz) : "from 0 Hz",
-                                    band.lock_in_hz ? fmt::format("{:.5g} Hz", *band.lock_in_hz) : "every higher frequency"));
-    out.reports.push_back(std::move(rep));
-  });
+  // Blocks of frequencies, level after level, a window of blocks on the threads (solve() is const
+  // and thread-safe); the rows are written and the report is kept up in grid order.
   SolverOutput out;
   out.subtitle = "Ruzicka's closed form (equivalent viscous damper)";
-  for (SolverOutput& p : parts) {
-    out.rows.insert(out.rows.end(), std::make_move_iterator(p.rows.begin()), std::make_move_iterator(p.rows.end()));
-    out.reports.insert(out.reports.end(), p.reports.begin(), p.reports.end());
-    out.converged += p.converged;
-    out.points += p.points;
+  const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kIterativeBlock - 1) / kIterativeBlock;
+  const std::size_t tasks = levels * blocks, window = 4 * static_cast<std::size_t>(std::max(1, threads));
+  std::vector<std::vector<ruzicka::Response>> chunk(window);
+  const auto excitation = [&](std::size_t l) {
+    return spec.kind == ExcitationKind::BaseDisplacement ? ruzicka::Excitation::displacement(spec.levels[l])
+                                                         : ruzicka::Excitation::acceleration(spec.levels[l]);
+  };
+  LevelReport rep;
+  std::optional<std::size_t> i_peak, i_onset;  // onset: the first grid point from the peak on with |T| < 1
+  Progress progress(levels * grid.size());
+  std::size_t done = 0;
+  for (std::size_t t0 = 0; t0 < tasks; t0 += window) {
+    const std::size_t t1 = std::min(tasks, t0 + window);
+    parallel_for(t1 - t0, threads, [&](std::size_t k) {
+      const std::size_t task = t0 + k, begin = (task % blocks) * kIterativeBlock;
+      const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
+      const ruzicka::Excitation e = excitation(task / blocks);
+      chunk[k].resize(end - begin);
+      for (std::size_t i = begin; i < end; ++i) chunk[k][i - begin] = solver.solve(e, grid[i]);
+    });
+    for (std::size_t task = t0; task < t1; ++task) {
+      const std::size_t l = task / blocks, begin = (task % blocks) * kIterativeBlock;
+      const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
+      const double level = spec.levels[l];
+      if (begin == 0) {
+        rep = LevelReport();
+        rep.kind = spec.kind;
+        rep.level = level;
+        rep.frequencies = grid.size();
+        i_peak.reset(), i_onset.reset();
+      }
+      for (std::size_t i = begin; i < end; ++i) {
+        const ruzicka::Response& r = chunk[task - t0][i - begin];
+        SweepRow row;
+        row.solver = "ruzicka";
+        row.excitation = spec.kind;
+        row.level = level;
+        row.frequency_hz = grid[i];
+        row.status = std::string(ruzicka::to_string(r.regime));
+        ++out.points;
+        if (r.regime == ruzicka::Regime::Unbounded) {
+          row.branch = -1;
+          row.z_amplitude_m = row.transmissibility = row.phase_deg = row.storage_N_per_m = row.loss_factor = kNaN;
+          row.converged = false;
+        } else {
+          row.branch = 0;
+          row.z_amplitude_m = r.relative_amplitude_m;
+          row.transmissibility = r.transmissibility;
+          row.phase_deg = r.phase_deg;
+          row.storage_N_per_m = r.storage_N_per_m;
+          row.loss_factor = r.loss_factor;
+          row.converged = true;
+          row.stable = true;  // a damped linear equivalent system
+          ++out.converged;
+          ++rep.solved;
+          const double t = r.transmissibility;
+          if (!i_peak || t > *rep.peak_value) {
+            i_peak = i;
+            rep.peak_hz = grid[i], rep.peak_value = t, rep.peak_z_m = r.relative_amplitude_m;
+            i_onset.reset();
+          }
+          if (!i_onset && std::isfinite(t) && t < 1.0) i_onset = i;
+        }
+        sink.add(std::move(row), i);
+      }
+      progress.update(done += end - begin);
+      if (end < grid.size()) continue;
+      if (i_onset) {
+        rep.isolation_onset_hz = grid[*i_onset];
+        rep.isolation_at_start = *i_onset == 0;
+      }
+      const ruzicka::Excitation e = excitation(l);
+      const ruzicka::FrequencyBand band = solver.band(e);
+      if (band.unbounded)
+        rep.notes.push_back(fmt::format("unbounded resonance at f0 = {:.5g} Hz (r = 4 Psi / pi <= 1): no finite "
+                                        "steady state there, so the peak on this grid is a lower bound",
+                                        solver.natural_frequency_hz()));
+      rep.notes.push_back(fmt::format(
+          "damper slips {} to {} (Ruzicka's break-loose and lock-in, eq. 3.35)",
+          band.break_loose_hz ? fmt::format("from {:.5g} Hz", *band.break_loose_hz) : "from 0 Hz",
+          band.lock_in_hz ? fmt::format("{:.5g} Hz", *band.lock_in_hz) : "every higher frequency"));
+      out.reports.push_back(rep);
+    }
   }
   return out;
 }
@@ -346,28 +353,27 @@ HbmSettings hbm_settings(const SweepCli& o) {
 /// --solver all: every solver that applies to this system and excitation, one after the other;
 /// a solver that does not apply is named in a warning with its reason.
 SolverOutput run_all(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                     const SweepCli& o, const HbmSettings& h) {
-  SolverOutput all = run_iterative(system, spec, grid, o);
+                     const SweepCli& o, const HbmSettings& h, CsvStream& sink) {
+  SolverOutput all = run_iterative(system, spec, grid, o, sink);
   for (LevelReport& r : all.reports) r.solver = "iterative";
   std::vector<std::string> names{"iterative"};
   const auto join = [&](SolverOutput part, const char* name) {
     for (LevelReport& r : part.reports) r.solver = name;
-    all.rows.insert(all.rows.end(), std::make_move_iterator(part.rows.begin()), std::make_move_iterator(part.rows.end()));
     all.reports.insert(all.reports.end(), part.reports.begin(), part.reports.end());
     all.converged += part.converged;
     all.points += part.points;
     names.push_back(name);
   };
   try {
-    join(run_ruzicka(system, spec, grid, o.threads), "ruzicka");
-  } catch (const std::exception& e) {  // not a bilinear system, or force excitation
+    join(run_ruzicka(system, spec, grid, o.threads, sink), "ruzicka");
+  } catch (const std::exception& e) {  // not a bilinear system, or force excitation (before any row)
     all.warnings.push_back(fmt::format("--solver all: ruzicka left out: {}", e.what()));
   }
   try {
-    join(run_hbm(system, spec, grid, h, o.threads), "hbm");
+    join(run_hbm(system, spec, grid, h, o.threads, &sink), "hbm");
   } catch (const CLI::ValidationError&) {
     throw;  // a bad hbm option is a usage error also here
-  } catch (const std::invalid_argument& e) {  // no time-domain law (a measured table)
+  } catch (const std::invalid_argument& e) {  // no time-domain law (a measured table), before any row
     all.warnings.push_back(fmt::format("--solver all: hbm left out: {}", e.what()));
   }
   all.subtitle = "every solver: ";
@@ -399,49 +405,35 @@ int run(const SweepCli& o) {
     check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
   }
 
-  const SolverOutput res = all                     ? run_all(system, spec, grid, o, h)
-                           : hbm                   ? run_hbm(system, spec, grid, h, o.threads)
-                           : o.solver == "ruzicka" ? run_ruzicka(system, spec, grid, o.threads)
-                                                   : run_iterative(system, spec, grid, o);
-
-  if (o.threads <= 1 || res.rows.size() < 4096) {
-    write_csv(o.out, res.rows, hbm || all);
-  } else {
-    // --threads: the CSV is formatted in contiguous chunks on the threads and joined in order, the
-    // same bytes as write_csv (formatting was a quarter of a large iterative sweep, perf).
-    const std::size_t parts = 4 * static_cast<std::size_t>(o.threads), n = res.rows.size();
-    const std::size_t per = (n + parts - 1) / parts;
-    std::vector<std::string> text(parts);
-    parallel_for(parts, o.threads, [&](std::size_t i) {
-      const auto b = res.rows.begin() + static_cast<std::ptrdiff_t>(std::min(n, i * per));
-      const auto e = res.rows.begin() + static_cast<std::ptrdiff_t>(std::min(n, (i + 1) * per));
-      const std::string t = to_csv(std::vector<SweepRow>(b, e), hbm || all);
-      text[i] = i == 0 ? t : t.substr(t.find('\n') + 1);  // the header once
-    });
-    std::size_t size = 0;
-    for (const std::string& t : text) size += t.size();
-    std::string csv;
-    csv.reserve(size);
-    for (const std::string& t : text) csv += t;
-    write_output(o.out, csv);
+  Progress::set_quiet(o.quiet);
+  if (!o.quiet) {
+    const std::string note = cost_note(grid.size(), spec.levels.size(), all ? 3 : 1, hbm || all);
+    if (!note.empty()) fmt::print(stderr, "wri sweep: {}\n", note);
   }
+  // Rows are written as they are solved (CsvStream): a run of any grid size holds a few blocks.
+  CsvStream csv(o.out, hbm || all, o.threads, !o.plot.empty(), grid.size());
+  const SolverOutput res = all                     ? run_all(system, spec, grid, o, h, csv)
+                           : hbm                   ? run_hbm(system, spec, grid, h, o.threads, &csv)
+                           : o.solver == "ruzicka" ? run_ruzicka(system, spec, grid, o.threads, csv)
+                                                   : run_iterative(system, spec, grid, o, csv);
+  csv.commit();
   if (!o.plot.empty())
     write_plot(o.plot, fmt::format("{}: {}", system.name.empty() ? o.system_path : system.name, res.subtitle),
-               spec.kind, res.rows);
+               spec.kind, csv.plot_rows());
   for (const std::string& w : res.warnings) fmt::print(stderr, "wri sweep: warning: {}\n", w);
   if (o.summary) {
     const std::string text = format_reports(res.reports);
     std::FILE* to = (o.out.empty() || o.out == "-") ? stderr : stdout;  // never mixed into the CSV
     std::fputs(text.c_str(), to);
   }
-  const std::size_t missing = std::count_if(res.rows.begin(), res.rows.end(), [](const SweepRow& r) { return !r.converged; });
+  const std::size_t missing = csv.unconverged_rows();
   if (res.converged == 0) {
     fmt::print(stderr, "wri sweep: error: no point converged ({} points); see the status column\n", res.points);
     return kNotConverged;
   }
   if (missing > 0)
     fmt::print(stderr, "wri sweep: warning: {} of {} rows have converged=false; see the status column\n", missing,
-               res.rows.size());
+               csv.rows());
   return kOk;
 }
 
@@ -482,6 +474,7 @@ const Registration registration{Command{
       sub.add_option("--direction", o->direction, "hbm: continuation up, down or both (default up)");
       sub.add_option("--threads", o->threads, "threads: levels and frequency blocks in parallel, same output as 1")
           ->capture_default_str();
+      sub.add_flag("--quiet", o->quiet, "no progress bar on a terminal and no note on the size of a huge run");
       return [o] { return run(*o); };
     }}};
 

@@ -1,8 +1,10 @@
 // The solver-independent half of `wri sweep` (sweep_common.hpp).
 #include <algorithm>
 #include <chrono>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <string>
@@ -181,31 +183,41 @@ std::string solution_status(const iterative::PointResult& p, const iterative::So
 }
 }  // namespace
 
+std::size_t append_iterative_point_rows(const iterative::PointResult& p, ExcitationKind kind, double level,
+                                        std::vector<SweepRow>& rows) {
+  if (p.count == 0) {
+    rows.push_back({"iterative", kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
+                    p.status == iterative::PointStatus::AboveAmplitudeRange ? "no_solution_below_z_max"
+                                                                            : std::string(iterative::to_string(p.status))});
+    return 0;
+  }
+  std::size_t converged = 0;
+  for (const iterative::Solution& x : p) {
+    if (x.converged()) ++converged;
+    rows.push_back({"iterative", kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(), x.phase_deg(),
+                    x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(), x.iterations, x.stable,
+                    solution_status(p, x)});
+  }
+  return converged;
+}
+
 std::size_t append_iterative_rows(const iterative::LevelSweep& sweep, ExcitationKind kind, double level,
                                   std::vector<SweepRow>& rows) {
   std::size_t converged = 0;
-  for (const iterative::PointResult& p : sweep.points) {
-    if (p.count == 0) {
-      rows.push_back({"iterative", kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
-                      p.status == iterative::PointStatus::AboveAmplitudeRange
-                          ? "no_solution_below_z_max"
-                          : std::string(iterative::to_string(p.status))});
-      continue;
-    }
-    for (const iterative::Solution& x : p) {
-      if (x.converged()) ++converged;
-      rows.push_back({"iterative", kind, level, p.frequency_hz, x.branch, x.z_m, x.transmissibility(), x.phase_deg(),
-                      x.k_total.storage, x.k_total.loss / x.k_total.storage, x.converged(), x.iterations, x.stable,
-                      solution_status(p, x)});
-    }
-  }
+  for (const iterative::PointResult& p : sweep.points) converged += append_iterative_point_rows(p, kind, level, rows);
   return converged;
 }
 
 std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns) {
   std::string out = csv_header(harmonic_columns) + "\n";
   out.reserve(out.size() + rows.size() * 160);
-  for (const SweepRow& r : rows) {
+  append_csv_rows(out, rows.data(), rows.data() + rows.size(), harmonic_columns);
+  return out;
+}
+
+void append_csv_rows(std::string& out, const SweepRow* begin, const SweepRow* end, bool harmonic_columns) {
+  for (const SweepRow* row = begin; row != end; ++row) {
+    const SweepRow& r = *row;
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},", r.solver, to_string(r.excitation),
                        cell(r.level), cell(r.frequency_hz), r.branch, cell(r.z_amplitude_m),
                        cell(r.transmissibility), cell(r.phase_deg), cell(r.storage_N_per_m),
@@ -216,7 +228,115 @@ std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns) {
     out += r.status;
     out += '\n';
   }
-  return out;
+}
+
+namespace {
+/// Rows formatted and written per flush: bounds the memory of a run of any size.
+constexpr std::size_t kFlushRows = 1 << 15;
+/// Grids of at least this many points (frequencies x levels x solvers) are announced up front.
+constexpr std::size_t kHugeRun = 200000;
+/// Typical CSV row lengths [bytes] of an iterative-style row and one with the harmonic columns.
+constexpr double kRowBytes = 118.0, kHarmonicRowBytes = 132.0;
+}  // namespace
+
+CsvStream::CsvStream(const std::string& path, bool harmonic_columns, int threads, bool keep_for_plot,
+                     std::size_t grid_size)
+    : m_path(path),
+      m_harmonic(harmonic_columns),
+      m_keep(keep_for_plot),
+      m_to_stdout(path.empty() || path == "-"),
+      m_threads(std::max(1, threads)),
+      m_stride(std::max<std::size_t>(1, (grid_size + kPlotFrequencies - 1) / kPlotFrequencies)) {
+  if (m_to_stdout) {
+    m_file = stdout;
+  } else {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (fs::is_directory(target, ec))
+      throw InputError(fmt::format("cannot write {}: it is a folder; give a file name (e.g. {}/out.csv)", path, path));
+    if (!fs::is_directory(dir, ec))
+      throw InputError(fmt::format("cannot write {}: folder {} does not exist", path, dir.string()));
+    m_tmp = (dir / fmt::format(".{}.{}.tmp", target.filename().string(), ::getpid())).string();
+    m_file = std::fopen(m_tmp.c_str(), "wb");
+    if (!m_file) throw InputError(fmt::format("cannot write {}: folder {} is not writable", path, dir.string()));
+  }
+  m_buffer.reserve(kFlushRows);
+}
+
+CsvStream::~CsvStream() {
+  if (!m_to_stdout && m_file) {
+    std::fclose(m_file);
+    std::error_code ec;
+    std::filesystem::remove(m_tmp, ec);
+  }
+}
+
+void CsvStream::add(SweepRow row, std::size_t grid_index) {
+  ++m_rows;
+  if (!row.converged) ++m_unconverged;
+  if (m_keep && grid_index % m_stride == 0) m_plot.push_back(row);
+  m_buffer.push_back(std::move(row));
+  if (m_buffer.size() >= kFlushRows) flush();
+}
+
+void CsvStream::flush() {
+  // The header goes out with the first rows (or at commit), so an option refused before any row
+  // was solved leaves stdout empty.
+  if (!m_header_written) {
+    const std::string header = csv_header(m_harmonic) + "\n";
+    if (std::fwrite(header.data(), 1, header.size(), m_file) != header.size())
+      throw InputError(fmt::format("cannot write {}: write failed (disk full?)", m_to_stdout ? "the output" : m_path));
+    m_header_written = true;
+  }
+  if (m_buffer.empty()) return;
+  const std::size_t n = m_buffer.size();
+  const std::size_t parts = m_threads > 1 ? 4 * static_cast<std::size_t>(m_threads) : 1;
+  const std::size_t per = (n + parts - 1) / parts;
+  m_parts.resize(parts);
+  parallel_for(parts, m_threads, [&](std::size_t i) {
+    m_parts[i].clear();
+    const std::size_t b = std::min(n, i * per), e = std::min(n, (i + 1) * per);
+    append_csv_rows(m_parts[i], m_buffer.data() + b, m_buffer.data() + e, m_harmonic);
+  });
+  for (const std::string& t : m_parts)
+    if (std::fwrite(t.data(), 1, t.size(), m_file) != t.size())
+      throw InputError(fmt::format("cannot write {}: write failed (disk full?)", m_to_stdout ? "the output" : m_path));
+  m_buffer.clear();
+}
+
+void CsvStream::commit() {
+  flush();
+  if (m_to_stdout) {
+    std::fflush(stdout);
+    return;
+  }
+  const bool ok = std::fflush(m_file) == 0 && !std::ferror(m_file);
+  std::fclose(m_file);
+  m_file = nullptr;
+  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(m_tmp, ec);
+    throw InputError(fmt::format("cannot write {}: write failed (disk full?)", m_path));
+  }
+  std::filesystem::rename(m_tmp, m_path, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(m_tmp, ec);
+    throw InputError(fmt::format("cannot write {}: {}", m_path, why));
+  }
+}
+
+std::string cost_note(std::size_t frequencies, std::size_t levels, std::size_t solvers, bool harmonic_columns) {
+  const std::size_t points = frequencies * levels * solvers;
+  if (points < kHugeRun) return std::string();
+  const double mb = static_cast<double>(points) * (harmonic_columns ? kHarmonicRowBytes : kRowBytes) / 1e6;
+  return fmt::format("{} frequencies x {} level{}{} = {} points: at least {} CSV rows, about {:.0f} MB{}; rows are "
+                     "written as they are solved",
+                     frequencies, levels, levels == 1 ? "" : "s",
+                     solvers > 1 ? fmt::format(" x {} solvers", solvers) : std::string(), points, points, mb,
+                     mb >= 1000.0 ? fmt::format(" ({:.1f} GB)", mb / 1e3) : std::string());
 }
 
 void write_csv(const std::string& path, const std::vector<SweepRow>& rows, bool harmonic_columns) {
@@ -308,64 +428,61 @@ void write_plot(const std::string& path, const std::string& title, ExcitationKin
   write_svg(path, plots);
 }
 
-int label_branches(const std::vector<std::vector<BranchKey>>& points, std::vector<std::vector<int>>& labels) {
+void BranchLabeller::label(const std::vector<BranchKey>& cur, std::vector<int>& labels) {
   // The same costs, recursion and tie-breaking as iterative/src/sweep.cpp (match_solutions).
   constexpr double kUnmatched = 1e3, kStabilityMismatch = 10.0;
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  labels.assign(points.size(), {});
-  int next = 0;
-  std::vector<double> cost;
-  std::vector<int> move, match;
-  const std::vector<BranchKey>* prev = nullptr;
-  std::vector<int>* prev_labels = nullptr;
-  for (std::size_t p = 0; p < points.size(); ++p) {
-    const std::vector<BranchKey>& cur = points[p];
-    const int m = static_cast<int>(cur.size());
-    match.assign(cur.size(), -1);
-    if (prev && !prev->empty() && m > 0) {
-      const int n = static_cast<int>(prev->size());
-      const int w = m + 1;
-      cost.assign(static_cast<std::size_t>((n + 1) * w), 0.0);
-      move.assign(cost.size(), 0);
-      const auto at = [w](int i, int j) { return static_cast<std::size_t>(i * w + j); };
-      for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= m; ++j) {
-          if (i == 0 && j == 0) continue;
-          double best = kInf;
-          int how = 0;
-          if (i > 0 && j > 0) {
-            const BranchKey& a = (*prev)[static_cast<std::size_t>(i - 1)];
-            const BranchKey& b = cur[static_cast<std::size_t>(j - 1)];
-            const double c = cost[at(i - 1, j - 1)] + std::abs(std::log(a.z_m / b.z_m)) +
-                             (a.stable != b.stable ? kStabilityMismatch : 0.0);
-            if (c < best) best = c, how = 0;
-          }
-          if (i > 0 && cost[at(i - 1, j)] + kUnmatched < best) best = cost[at(i - 1, j)] + kUnmatched, how = 1;
-          if (j > 0 && cost[at(i, j - 1)] + kUnmatched < best) best = cost[at(i, j - 1)] + kUnmatched, how = 2;
-          cost[at(i, j)] = best;
-          move[at(i, j)] = how;
+  const int m = static_cast<int>(cur.size());
+  m_match.assign(cur.size(), -1);
+  if (m_started && !m_prev.empty() && m > 0) {
+    const int n = static_cast<int>(m_prev.size());
+    const int w = m + 1;
+    m_cost.assign(static_cast<std::size_t>((n + 1) * w), 0.0);
+    m_move.assign(m_cost.size(), 0);
+    const auto at = [w](int i, int j) { return static_cast<std::size_t>(i * w + j); };
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= m; ++j) {
+        if (i == 0 && j == 0) continue;
+        double best = kInf;
+        int how = 0;
+        if (i > 0 && j > 0) {
+          const BranchKey& a = m_prev[static_cast<std::size_t>(i - 1)];
+          const BranchKey& b = cur[static_cast<std::size_t>(j - 1)];
+          const double c = m_cost[at(i - 1, j - 1)] + std::abs(std::log(a.z_m / b.z_m)) +
+                           (a.stable != b.stable ? kStabilityMismatch : 0.0);
+          if (c < best) best = c, how = 0;
         }
-      int i = n, j = m;
-      while (i > 0 || j > 0) {
-        const int how = move[at(i, j)];
-        if (how == 0) {
-          match[static_cast<std::size_t>(j - 1)] = i - 1;
-          --i, --j;
-        } else if (how == 1) {
-          --i;
-        } else {
-          --j;
-        }
+        if (i > 0 && m_cost[at(i - 1, j)] + kUnmatched < best) best = m_cost[at(i - 1, j)] + kUnmatched, how = 1;
+        if (j > 0 && m_cost[at(i, j - 1)] + kUnmatched < best) best = m_cost[at(i, j - 1)] + kUnmatched, how = 2;
+        m_cost[at(i, j)] = best;
+        m_move[at(i, j)] = how;
+      }
+    int i = n, j = m;
+    while (i > 0 || j > 0) {
+      const int how = m_move[at(i, j)];
+      if (how == 0) {
+        m_match[static_cast<std::size_t>(j - 1)] = i - 1;
+        --i, --j;
+      } else if (how == 1) {
+        --i;
+      } else {
+        --j;
       }
     }
-    std::vector<int>& mine = labels[p];
-    mine.resize(cur.size());
-    for (std::size_t j = 0; j < cur.size(); ++j)
-      mine[j] = match[j] >= 0 ? (*prev_labels)[static_cast<std::size_t>(match[j])] : next++;
-    prev = &cur;
-    prev_labels = &mine;
   }
-  return next;
+  labels.resize(cur.size());
+  for (std::size_t j = 0; j < cur.size(); ++j)
+    labels[j] = m_match[j] >= 0 ? m_prev_labels[static_cast<std::size_t>(m_match[j])] : m_next++;
+  m_prev = cur;
+  m_prev_labels = labels;
+  m_started = true;
+}
+
+int label_branches(const std::vector<std::vector<BranchKey>>& points, std::vector<std::vector<int>>& labels) {
+  BranchLabeller labeller;
+  labels.assign(points.size(), {});
+  for (std::size_t p = 0; p < points.size(); ++p) labeller.label(points[p], labels[p]);
+  return labeller.count();
 }
 
 std::string format_reports(const std::vector<LevelReport>& reports) {
@@ -396,8 +513,14 @@ std::string format_reports(const std::vector<LevelReport>& reports) {
   return out;
 }
 
+namespace {
+std::atomic<bool> g_quiet{false};
+}  // namespace
+
+void Progress::set_quiet(bool quiet) { g_quiet = quiet; }
+
 Progress::Progress(std::size_t total)
-    : m_total(total), m_enabled(::isatty(::fileno(stderr)) == 1), m_start(now_s()) {}
+    : m_total(total), m_enabled(!g_quiet && ::isatty(::fileno(stderr)) == 1), m_start(now_s()) {}
 
 Progress::~Progress() {
   if (m_drawn) std::fputs("\r\033[K", stderr);

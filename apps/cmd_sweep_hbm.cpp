@@ -139,7 +139,7 @@ void parse_direction(const std::string& text, HbmSettings& s) {
 }
 
 SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                     const HbmSettings& settings, int threads) {
+                     const HbmSettings& settings, int threads, CsvStream* sink) {
   check_hbm_settings(settings);
   hbm::Options options;
   options.harmonics = settings.harmonics;
@@ -247,6 +247,10 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
 
   // --- 4. rows: per level, per grid frequency, every distinct solution, labelled ---
   SolverOutput out;
+  const auto emit = [&](SweepRow r, std::size_t gi) {
+    if (sink) sink->add(std::move(r), gi);
+    else out.rows.push_back(std::move(r));
+  };
   out.subtitle = fmt::format("harmonic balance, H = {}{}, N = {}", settings.harmonics,
                              settings.odd_only ? " (odd)" : "", samples);
   const double m = system.mass_kg, c_visc = system.viscous_Ns_per_m;
@@ -305,7 +309,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
         SweepRow r{"hbm", spec.kind, level, f, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
                    "not_reached" + (unreached.empty() ? std::string(";curve_ended") : unreached)};
         r.harmonics = settings.harmonics;
-        out.rows.push_back(std::move(r));
+        emit(std::move(r), gi);
         ++failed_at[gi];
         continue;
       }
@@ -323,7 +327,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
           r.iterations = d.crossing->result.iterations;
           r.status = d.failure;
           ++failed_at[gi];
-          out.rows.push_back(std::move(r));
+          emit(std::move(r), gi);
           continue;
         }
         const hbm::Point& p = d.crossing->result;
@@ -351,7 +355,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
             rep.peak_hz = f, rep.peak_value = r.transmissibility, rep.peak_z_m = r.z_amplitude_m;
           if (r.peak_accel_ratio > best_accel) best_accel = r.peak_accel_ratio, best_accel_hz = f;
         }
-        out.rows.push_back(std::move(r));
+        emit(std::move(r), gi);
       }
     }
     for (std::size_t gi = 0; gi < grid.size(); ++gi) rep.solved += converged_at[gi] > 0;

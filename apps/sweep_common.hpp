@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <cstdio>
 #include <exception>
 #include <limits>
 #include <mutex>
@@ -100,6 +101,11 @@ struct SweepRow {
 std::size_t append_iterative_rows(const iterative::LevelSweep& sweep, ExcitationKind kind, double level,
                                   std::vector<SweepRow>& rows);
 
+/// Appends the rows of one grid point's solutions (a PointResult of a level's sweep, its branches
+/// labelled), as append_iterative_rows does for each point of a LevelSweep.
+std::size_t append_iterative_point_rows(const iterative::PointResult& point, ExcitationKind kind, double level,
+                                        std::vector<SweepRow>& rows);
+
 /// The header row, without newline. `harmonic_columns` inserts `peak_accel_ratio,harmonics`
 /// before `status` (--solver hbm and all), so `status` is always the last column.
 std::string csv_header(bool harmonic_columns = false);
@@ -107,6 +113,50 @@ std::string csv_header(bool harmonic_columns = false);
 std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns = false);
 /// Writes the CSV to stdout ("-" or empty) or atomically to a file.
 void write_csv(const std::string& path, const std::vector<SweepRow>& rows, bool harmonic_columns = false);
+/// Appends the rows of [begin, end) as to_csv writes them, without the header.
+void append_csv_rows(std::string& out, const SweepRow* begin, const SweepRow* end, bool harmonic_columns);
+
+/// The CSV of a sweep written while it is computed, so a run of any grid size holds only the
+/// rows of the last few blocks: rows go to stdout ("-" or empty) as they come, or to a hidden
+/// file beside `path` that commit() renames onto it (a run that fails leaves no file). The bytes
+/// are those of write_csv for the same rows in the same order. With threads > 1 the rows of a
+/// flush are formatted on the threads in contiguous parts joined in order.
+///
+/// For the picture, the rows of every `plot_stride`-th grid point are kept (plot_rows()): all of
+/// them on an ordinary grid, a thinned subset (at most about kPlotFrequencies) on a huge one.
+class CsvStream {
+ public:
+  /// Most grid frequencies per level kept for the picture.
+  static constexpr std::size_t kPlotFrequencies = 20000;
+
+  CsvStream(const std::string& path, bool harmonic_columns, int threads, bool keep_for_plot, std::size_t grid_size);
+  ~CsvStream();
+  CsvStream(const CsvStream&) = delete;
+  CsvStream& operator=(const CsvStream&) = delete;
+
+  /// One row of grid point `grid_index` (of its level).
+  void add(SweepRow row, std::size_t grid_index);
+  /// Writes what is buffered and moves the file onto its name. Throws wri::InputError on failure.
+  void commit();
+
+  std::size_t rows() const { return m_rows; }
+  std::size_t unconverged_rows() const { return m_unconverged; }
+  const std::vector<SweepRow>& plot_rows() const { return m_plot; }
+
+ private:
+  void flush();
+  std::string m_path, m_tmp;
+  bool m_harmonic, m_keep, m_to_stdout, m_header_written = false;
+  int m_threads;
+  std::size_t m_stride, m_rows = 0, m_unconverged = 0;
+  std::FILE* m_file = nullptr;
+  std::vector<SweepRow> m_buffer, m_plot;
+  std::vector<std::string> m_parts;
+};
+
+/// What a run will produce, said before it starts when the grid is huge: points, rows at least,
+/// and the approximate size of the CSV. Empty for an ordinary grid.
+std::string cost_note(std::size_t frequencies, std::size_t levels, std::size_t solvers, bool harmonic_columns);
 
 /// Draws |T| (or |X/F|) against frequency on log-log axes, one curve per level (one colour per
 /// level); unstable branches dashed, unconverged points left out (a gap). With rows of several
@@ -148,7 +198,23 @@ struct BranchKey {
 /// every solver numbers branches the same way; tests compare it with the library's labels.
 int label_branches(const std::vector<std::vector<BranchKey>>& points, std::vector<std::vector<int>>& labels);
 
-/// What a solver hands back to the command: rows, one report per level, a subtitle.
+/// label_branches one grid point at a time (a sweep streamed in pieces): label() each point's
+/// solutions in grid order; count() is the number of labels used so far.
+class BranchLabeller {
+ public:
+  void label(const std::vector<BranchKey>& point, std::vector<int>& labels);
+  int count() const { return m_next; }
+
+ private:
+  int m_next = 0;
+  bool m_started = false;
+  std::vector<BranchKey> m_prev;
+  std::vector<int> m_prev_labels, m_move, m_match;
+  std::vector<double> m_cost;
+};
+
+/// What a solver hands back to the command: rows (unless they were streamed into a CsvStream),
+/// one report per level, a subtitle.
 struct SolverOutput {
   std::vector<SweepRow> rows;
   std::vector<LevelReport> reports;
@@ -158,10 +224,13 @@ struct SolverOutput {
   std::vector<std::string> warnings;  ///< printed on stderr by the command (e.g. a solver skipped)
 };
 
-/// A progress bar on stderr while a long run is going and stderr is a terminal.
+/// A progress bar on stderr while a long run is going and stderr is a terminal (never with
+/// set_quiet(true), --quiet).
 class Progress {
  public:
   explicit Progress(std::size_t total);
+  /// Switches every progress bar of this process off (--quiet).
+  static void set_quiet(bool quiet);
   ~Progress();
   /// `done` of `total` steps; draws at most every ~0.1 s, starting after ~0.5 s.
   void update(std::size_t done);

@@ -36,10 +36,11 @@ void check_hbm_settings(const HbmSettings& settings);
 /// Parses --direction up|down|both into settings; throws CLI::ValidationError naming --direction.
 void parse_direction(const std::string& text, HbmSettings& settings);
 
-/// The sweep by harmonic balance on `threads` threads (results independent of the count).
+/// The sweep by harmonic balance on `threads` threads (results independent of the count). With
+/// `sink`, the rows are written into it as each level is finished instead of returned.
 /// Throws std::invalid_argument when the model has no time-domain law (a measured table), and
 /// CLI::ValidationError naming --odd-only when the steady state is not odd-symmetric.
 SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                     const HbmSettings& settings, int threads);
+                     const HbmSettings& settings, int threads, CsvStream* sink = nullptr);
 
 }  // namespace wri::app::sweep

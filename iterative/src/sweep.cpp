@@ -155,49 +155,94 @@ LevelSweep sweep(const IterativeSolver& solver, const Excitation& excitation,
   return out;
 }
 
-LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
-  LevelSummary sum;
-  sum.excitation = s.excitation;
-  sum.method = s.method;
-  sum.frequencies = s.points.size();
-  const bool robust = s.method == Method::Robust;
+namespace {
+double max_transmissibility(const PointResult& p) {
+  double t = -kInf;
+  for (const Solution& x : p)
+    if (x.converged()) t = std::max(t, x.transmissibility());
+  return t;
+}
+}  // namespace
 
+SummaryBuilder::SummaryBuilder(const Excitation& excitation, Method method) : m_f_lo(kInf), m_f_hi(-kInf) {
+  m_sum.excitation = excitation;
+  m_sum.method = method;
+}
+
+void SummaryBuilder::add(const PointResult& p) {
+  const std::size_t i = m_n++;
   // --- counts and bands ---
-  bool open_multi = false, open_unconv = false, open_above = false, open_table = false;
-  int peak_i = -1, peak_j = -1;
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    const PointResult& p = s.points[i];
-    bool unconverged = p.status == PointStatus::InvalidArgument;
-    bool outside = false;
-    for (int j = 0; j < p.count; ++j) {
-      const Solution& x = p.solutions[static_cast<std::size_t>(j)];
-      ++sum.solutions;
-      if (x.converged()) ++sum.converged;
-      else unconverged = true;
-      if (x.range != RangeStatus::Inside) outside = true;
-      if (x.converged() && x.stable &&
-          (peak_i < 0 || response_of(x) > response_of(s.points[peak_i].solutions[peak_j])))
-        peak_i = static_cast<int>(i), peak_j = j;
+  bool unconverged = p.status == PointStatus::InvalidArgument;
+  bool outside = false;
+  for (int j = 0; j < p.count; ++j) {
+    const Solution& x = p.solutions[static_cast<std::size_t>(j)];
+    ++m_sum.solutions;
+    if (x.converged()) ++m_sum.converged;
+    else unconverged = true;
+    if (x.range != RangeStatus::Inside) outside = true;
+    if (x.converged() && x.stable &&
+        (m_peak_i < 0 || response_of(x) > response_of(m_peak.solutions[static_cast<std::size_t>(m_peak_j)]))) {
+      if (m_peak_i != static_cast<long>(i)) {
+        if (i > 0) m_peak_before = m_prev;
+        m_peak = p;
+        m_have_peak_after = false;
+      }
+      m_peak_i = static_cast<long>(i), m_peak_j = j;
     }
-    if (p.any_converged()) ++sum.solved_points;
-    add_run(sum.multiple_solution_bands, p.count > 1, open_multi, p.frequency_hz);
-    add_run(sum.unconverged_bands, unconverged, open_unconv, p.frequency_hz);
-    add_run(sum.above_range_bands, p.status == PointStatus::AboveAmplitudeRange, open_above, p.frequency_hz);
-    add_run(sum.outside_table_bands, outside, open_table, p.frequency_hz);
+  }
+  if (m_peak_i >= 0 && m_peak_i + 1 == static_cast<long>(i)) m_peak_after = p, m_have_peak_after = true;
+  if (p.any_converged()) ++m_sum.solved_points;
+  add_run(m_sum.multiple_solution_bands, p.count > 1, m_open_multi, p.frequency_hz);
+  add_run(m_sum.unconverged_bands, unconverged, m_open_unconv, p.frequency_hz);
+  add_run(m_sum.above_range_bands, p.status == PointStatus::AboveAmplitudeRange, m_open_above, p.frequency_hz);
+  add_run(m_sum.outside_table_bands, outside, m_open_table, p.frequency_hz);
+  m_f_lo = std::min(m_f_lo, p.frequency_hz), m_f_hi = std::max(m_f_hi, p.frequency_hz);
+
+  // --- isolation onset candidates ---
+  if (m_last_hit >= 0 && m_last_hit + 1 == static_cast<long>(i)) m_after_last_hit = p, m_have_after_last_hit = true;
+  if (max_transmissibility(p) >= 1.0) {
+    m_last_hit = static_cast<long>(i), m_last_hit_point = p, m_have_after_last_hit = false;
+    if (m_first_hit < 0) {
+      m_first_hit = static_cast<long>(i), m_first_hit_point = p;
+      if (i > 0) m_before_first_hit = m_prev;
+    }
   }
 
+  // --- slip state along every branch ---
+  for (const Solution& x : p) {
+    if (!x.converged()) continue;
+    BranchSlip& b = m_slip[x.branch];
+    const double f = p.frequency_hz;
+    if (b.open && b.runs.back().state == x.slip && b.last_i + 1 == i) {
+      b.runs.back().to_hz = f;
+    } else {
+      b.runs.push_back({x.branch, x.slip, f, f});
+      b.open = true;
+    }
+    b.last_i = i;
+  }
+  if (i == 0) m_first = p;
+  m_prev = p;
+}
+
+LevelSummary SummaryBuilder::finish(const IterativeSolver& solver, int branches) const {
+  LevelSummary sum = m_sum;
+  sum.frequencies = m_n;
+  const bool robust = sum.method == Method::Robust;
+  const long n = static_cast<long>(m_n);
+
   // --- resonance peak ---
-  if (peak_i >= 0) {
-    const Solution& x = s.points[peak_i].solutions[peak_j];
+  if (m_peak_i >= 0) {
+    const Solution& x = m_peak.solutions[static_cast<std::size_t>(m_peak_j)];
     sum.has_peak = true;
-    sum.peak_frequency_hz = s.points[peak_i].frequency_hz;
+    sum.peak_frequency_hz = m_peak.frequency_hz;
     sum.peak_response = response_of(x);
     sum.peak_z_m = x.z_m;
     sum.peak_branch = x.branch;
-    const int n = static_cast<int>(s.points.size());
     if (robust && n >= 3) {
-      const int lo = std::max(0, peak_i - 1), hi = std::min(n - 1, peak_i + 1);
-      const double x_a = std::log(s.points[lo].frequency_hz), x_b = std::log(s.points[hi].frequency_hz);
+      const PointResult& lo = m_peak_i > 0 ? m_peak_before : m_peak;
+      const PointResult& hi = m_peak_i + 1 < n && m_have_peak_after ? m_peak_after : m_peak;
+      const double x_a = std::log(lo.frequency_hz), x_b = std::log(hi.frequency_hz);
       const double x_lo = std::min(x_a, x_b), x_hi = std::max(x_a, x_b);  // either grid direction
       const double x0 = std::log(sum.peak_frequency_hz), ln_z0 = std::log(x.z_m);
       double best_f = sum.peak_frequency_hz, best_t = sum.peak_response, best_z = x.z_m;
@@ -207,13 +252,13 @@ LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
       double tried_lf[kTrials], tried_lz[kTrials];
       int tried = 0;
       tried_lf[tried] = x0, tried_lz[tried++] = ln_z0;
-      for (int k : {lo, hi})
-        if (k != peak_i)
-          for (const Solution& y : s.points[k])
-            if (y.branch == x.branch) tried_lf[tried] = std::log(s.points[k].frequency_hz), tried_lz[tried++] = std::log(y.z_m);
+      for (const PointResult* k : {&lo, &hi})
+        if (k != &m_peak)
+          for (const Solution& y : *k)
+            if (y.branch == x.branch) tried_lf[tried] = std::log(k->frequency_hz), tried_lz[tried++] = std::log(y.z_m);
       auto objective = [&](double lf) {
         const double f = std::exp(lf);
-        const PointResult r = solver.solve(s.excitation, f);
+        const PointResult r = solver.solve(sum.excitation, f);
         int near = 0;
         for (int k = 1; k < tried; ++k)
           if (std::abs(tried_lf[k] - lf) < std::abs(tried_lf[near] - lf)) near = k;
@@ -233,41 +278,34 @@ LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
   }
 
   // --- does the curve reach the top of the amplitude grid inside the frequency range? ---
-  if (!s.points.empty()) {
-    double f_lo = kInf, f_hi = -kInf;
-    for (const PointResult& p : s.points) f_lo = std::min(f_lo, p.frequency_hz), f_hi = std::max(f_hi, p.frequency_hz);
+  if (n > 0) {
     double f_top[4];
-    const int n_top = solver.frequencies_at(s.excitation, solver.z_max(), f_top);
+    const int n_top = solver.frequencies_at(sum.excitation, solver.z_max(), f_top);
     for (int k = 0; k < n_top && !sum.peak_unbounded; ++k)
-      if (f_top[k] >= f_lo && f_top[k] <= f_hi) sum.peak_unbounded = true, sum.unbounded_near_hz = f_top[k];
+      if (f_top[k] >= m_f_lo && f_top[k] <= m_f_hi) sum.peak_unbounded = true, sum.unbounded_near_hz = f_top[k];
   }
 
   // --- isolation onset (in ascending frequency; a descending grid is read backwards) ---
-  if (s.excitation.is_base() && !s.points.empty()) {
-    const int n = static_cast<int>(s.points.size());
-    const bool descending = n > 1 && s.points.front().frequency_hz > s.points.back().frequency_hz;
-    auto at = [&](int k) -> const PointResult& { return s.points[static_cast<std::size_t>(descending ? n - 1 - k : k)]; };
-    auto max_t = [](const PointResult& p) {
-      double t = -kInf;
-      for (const Solution& x : p)
-        if (x.converged()) t = std::max(t, x.transmissibility());
-      return t;
-    };
-    int last = -1;  // last grid point with a converged |T| >= 1
-    for (int k = 0; k < n; ++k)
-      if (max_t(at(k)) >= 1.0) last = k;
-    if (last < 0) {
-      sum.has_isolation_onset = at(0).any_converged();
+  if (sum.excitation.is_base() && n > 0) {
+    const bool descending = n > 1 && m_first.frequency_hz > m_prev.frequency_hz;
+    // In ascending order: the first point, the last point with |T| >= 1, and the one after it.
+    const PointResult& start = descending ? m_prev : m_first;
+    const bool hit = m_last_hit >= 0;
+    const bool hit_not_last = descending ? m_first_hit > 0 : (m_last_hit >= 0 && m_last_hit < n - 1);
+    const PointResult& at_last = descending ? m_first_hit_point : m_last_hit_point;
+    const PointResult& after = descending ? m_before_first_hit : m_after_last_hit;
+    if (!hit) {
+      sum.has_isolation_onset = start.any_converged();
       sum.isolation_at_start = sum.has_isolation_onset;
-      sum.isolation_onset_hz = at(0).frequency_hz;
-    } else if (last < n - 1 && at(last + 1).any_converged()) {
+      sum.isolation_onset_hz = start.frequency_hz;
+    } else if (hit_not_last && (descending || m_have_after_last_hit) && after.any_converged()) {
       sum.has_isolation_onset = true;
-      const double f0 = at(last).frequency_hz, f1 = at(last + 1).frequency_hz;
-      const double t0 = max_t(at(last)), t1 = max_t(at(last + 1));
+      const double f0 = at_last.frequency_hz, f1 = after.frequency_hz;
+      const double t0 = max_transmissibility(at_last), t1 = max_transmissibility(after);
       const double x0 = std::log(f0), x1 = std::log(f1);
       if (robust) {
         auto phi = [&](double lf) {
-          const double t = max_t(solver.solve(s.excitation, std::exp(lf)));
+          const double t = max_transmissibility(solver.solve(sum.excitation, std::exp(lf)));
           return std::isfinite(t) ? std::log(t) : -1.0;
         };
         const detail::RootSearch rs =
@@ -280,27 +318,17 @@ LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
     }
   }
 
-  // --- slip state along every branch ---
-  if (!solver.slip_displacements().empty()) {
-    for (int b = 0; b < std::max(1, s.branches); ++b) {
-      bool open = false;
-      std::size_t last_i = 0;
-      for (std::size_t i = 0; i < s.points.size(); ++i) {
-        for (const Solution& x : s.points[i]) {
-          if (x.branch != b || !x.converged()) continue;
-          const double f = s.points[i].frequency_hz;
-          if (open && sum.slip.back().state == x.slip && last_i + 1 == i) {
-            sum.slip.back().to_hz = f;
-          } else {
-            sum.slip.push_back({b, x.slip, f, f});
-            open = true;
-          }
-          last_i = i;
-        }
-      }
-    }
-  }
+  // --- slip state along every branch, branch by branch ---
+  if (!solver.slip_displacements().empty())
+    for (const auto& [label, slip] : m_slip)
+      if (label >= 0 && label < std::max(1, branches)) sum.slip.insert(sum.slip.end(), slip.runs.begin(), slip.runs.end());
   return sum;
+}
+
+LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
+  SummaryBuilder builder(s.excitation, s.method);
+  for (const PointResult& p : s.points) builder.add(p);
+  return builder.finish(solver, s.branches);
 }
 
 }  // namespace wri::iterative

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <vector>
 
 #include "wri/iterative/solver.hpp"
@@ -111,5 +112,39 @@ std::vector<CurvePoint> trace_curve(const IterativeSolver& solver, const Excitat
 /// Summarises one level (the grid must be monotone; ascending or descending). In robust mode the
 /// peak and the isolation onset are refined with further solves of `solver` between grid points.
 LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& sweep);
+
+/// summarize() fed one point at a time, for a sweep that is solved and written in pieces and never
+/// held whole: add() every point of the level in grid order with its branch labels set, then
+/// finish() with the number of branch labels used. The result equals summarize() of the whole
+/// sweep; the builder keeps a few points (around the peak and the isolation onset), not the sweep.
+class SummaryBuilder {
+ public:
+  SummaryBuilder(const Excitation& excitation, Method method);
+  void add(const PointResult& point);
+  LevelSummary finish(const IterativeSolver& solver, int branches) const;
+
+ private:
+  struct BranchSlip {
+    bool open = false;
+    std::size_t last_i = 0;
+    std::vector<SlipRun> runs;
+  };
+  LevelSummary m_sum;
+  bool m_open_multi = false, m_open_unconv = false, m_open_above = false, m_open_table = false;
+  std::size_t m_n = 0;
+  double m_f_lo, m_f_hi;
+  PointResult m_first, m_prev;
+  // resonance peak: the point, its solution, and its grid neighbours
+  long m_peak_i = -1;
+  int m_peak_j = -1;
+  PointResult m_peak, m_peak_before, m_peak_after;
+  bool m_have_peak_after = false;
+  // isolation onset: the last point with |T| >= 1 and the one after it (ascending grid), the first
+  // such point and the one before it (descending grid, read backwards)
+  long m_last_hit = -1, m_first_hit = -1;
+  PointResult m_last_hit_point, m_after_last_hit, m_first_hit_point, m_before_first_hit;
+  bool m_have_after_last_hit = false;
+  std::map<int, BranchSlip> m_slip;  ///< by branch label
+};
 
 }  // namespace wri::iterative
