@@ -804,7 +804,7 @@ class Run {
       const bool capped = 100 * d > 0.5 * lim;
       const auto fh = model.amplitude_model(Definition::FirstHarmonic);
       const auto sec = model.amplitude_model(Definition::Secant);
-      FigureSeries kf{"k' first-harmonic", {}, {}}, ks{"k_{dyn} secant", {}, {}, true};
+      FigureSeries kf{"k' first-harmonic", {}, {}}, ks{"k_dyn secant", {}, {}, true};
       FigureSeries ef{"eta first-harmonic", {}, {}}, es{"eta secant", {}, {}, true};
       for (double zi : z) {
         const ComplexStiffness a = fh->at(zi).k, b = sec->at(zi).k;
@@ -824,7 +824,7 @@ class Run {
       FigurePanel pk, pe;
       pk.title = name + ": storage stiffness of one isolator";
       pk.xlabel = pe.xlabel = "displacement amplitude Z [mm]";
-      pk.ylabel = "k'(Z), k_{dyn}(Z) [N/m]";
+      pk.ylabel = "k'(Z), k_dyn(Z) [N/m]";
       pk.logx = pk.logy = pe.logx = true;
       pe.title = name + ": loss factor";
       pe.ylabel = "eta(Z) [-]";
@@ -904,8 +904,8 @@ class Run {
     const iterative::IterativeSolver solver(sys, Definition::FirstHarmonic);
     const auto levels = geometric_grid(0.001, 3.0, m_s.level_count);
     const auto f = geometric_grid(5, 80, m_s.level_freq_points);
-    FigureSeries fr{"first-harmonic resonance", {}, {}}, fst{"stuck limit f_{stick}", {}, {}, true},
-        fsl{"slipping limit f_{slip}", {}, {}, true}, fme{"measured 48.38 Hz (Table 6.2)", {}, {}, false, true};
+    FigureSeries fr{"first-harmonic resonance", {}, {}}, fst{"stuck limit f_stick", {}, {}, true},
+        fsl{"slipping limit f_slip", {}, {}, true}, fme{"measured 48.38 Hz (Table 6.2)", {}, {}, false, true};
     std::string body = "| base level [g] | resonance [Hz] | peak \\|T\\| |\n|---|---|---|\n";
     double f_small = kNaN, prev = std::numeric_limits<double>::infinity(), rise = 0.0;
     int unbounded = 0;
@@ -992,11 +992,11 @@ class Run {
       fig.file = "acceleration_" + r.name;
       fig.caption = r.name + ": peak acceleration ratio against the first-harmonic response";
       FigurePanel p;
-      // (Figure text is gnuplot enhanced text: _{..} subscripts, ^2 superscripts; no x'' - gnuplot
-      // 5.4 cannot read two escaped quotes in a row.)
-      p.title = r.name + (r.base ? ": max|a_{mass}| / max|a_{base}| and |X_1/Y|" : ": max|a_{mass}| / F and {/Symbol w}^2 |X_1/F|");
+      // (Figure text is drawn as written, Unicode for Greek letters and powers; no x'' - gnuplot 5.4
+      // cannot read two escaped quotes in a row.)
+      p.title = r.name + (r.base ? ": max|a_mass| / max|a_base| and |X1/Y|" : ": max|a_mass| / F and ω² |X1/F|");
       p.xlabel = "frequency [Hz]";
-      p.ylabel = r.base ? "acceleration ratio, transmissibility [-]" : "acceleration per force [(m/s^2)/N]";
+      p.ylabel = r.base ? "acceleration ratio, transmissibility [-]" : "acceleration per force [(m/s²)/N]";
       p.logx = p.logy = true;
       FigureSeries a{fmt::format("HBM H = {} peak acceleration ratio", m_s.hbm_harmonics), r.hbm.frequency_hz,
                      r.hbm.peak_acceleration_ratio};
