@@ -34,7 +34,9 @@ struct CalibrateOptions {
 
 std::string fmt_cond(const DataSet& d, int g) {
   const auto& [f, p] = d.groups[g];
-  return fmt::format("{} Hz, u_s {:.3g} mm", std::isnan(f) ? std::string("?") : fmt::format("{:.4g}", f), 1e3 * p);
+  // A preload below a picometre is the rounding of a mean displacement: it reads 0.
+  return fmt::format("{}, u_s {:.3g} mm", std::isnan(f) ? std::string("frequency not given") : fmt::format("{:.4g} Hz", f),
+                     std::abs(p) < 1e-12 ? 0.0 : 1e3 * p);
 }
 
 /// Data and model k_dyn and eta against amplitude, baseline dashed, final solid, per condition.
@@ -89,8 +91,10 @@ std::vector<Plot> fit_plots(const DataSet& d, const CalibrationResult& r) {
   return {pk, pe};
 }
 
-/// Residual of baseline and final model (held out) against the variable that revealed an effect.
-Plot residual_plot(const DataSet& d, const CalibrationResult& r, const std::string& effect) {
+/// Residual of baseline and final model (held out) against the variable that revealed an effect
+/// ("amplitude": the loss factor against amplitude, shown whether or not an effect was added).
+Plot residual_plot(const DataSet& d, const CalibrationResult& r, const std::string& shown) {
+  const std::string effect = shown == "amplitude" ? "loss_floor" : shown;
   Plot p;
   std::string var = "amplitude [mm]";
   auto x_of = [&](const Observation& o) { return o.amplitude_m * 1e3; };
@@ -108,8 +112,9 @@ Plot residual_plot(const DataSet& d, const CalibrationResult& r, const std::stri
   } else if (effect == "cyclic_hardening" || effect == "asymmetry") {
     use_k = true;
   }
-  p.title = fmt::format("held-out {} residual against {}: baseline (red) and final (blue); revealed {}",
-                        use_k ? "k_dyn" : "loss factor", var, effect);
+  p.title = fmt::format("held-out {} residual against {}: baseline (red) and final (blue){}",
+                        use_k ? "k_dyn" : "loss factor", var,
+                        shown == "amplitude" ? std::string() : "; revealed " + effect);
   p.xlabel = var;
   p.ylabel = use_k ? "(k_model - k_data) / k_data" : "(eta_model - eta_data) / eta_data";
   p.logx = effect != "preload" && effect != "viscous";
@@ -117,6 +122,7 @@ Plot residual_plot(const DataSet& d, const CalibrationResult& r, const std::stri
   b.title = "baseline";
   f.title = "final";
   b.points = f.points = true;
+  b.point_type = 6;  // open circles drawn over the final's filled ones: both show where they coincide
   b.color = 1;
   f.color = 0;
   for (std::size_t i = 0; i < d.points.size(); ++i) {
@@ -126,7 +132,7 @@ Plot residual_plot(const DataSet& d, const CalibrationResult& r, const std::stri
     b.y.push_back(use_k ? r.baseline.residuals[i].k_rel_cv : r.baseline.residuals[i].eta_rel_cv);
     f.y.push_back(use_k ? r.final.residuals[i].k_rel_cv : r.final.residuals[i].eta_rel_cv);
   }
-  p.series = {b, f};
+  p.series = {f, b};
   return p;
 }
 
@@ -171,7 +177,8 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
   std::string s = "# wri calibrate report\n\n";
   s += "Data: ";
   for (std::size_t i = 0; i < d.files.size(); ++i) s += (i ? ", " : "") + fmt::format("`{}`", d.files[i]);
-  s += fmt::format("; {} points at {} test conditions, {} sine tests.\n\n", d.points.size(), d.groups.size(), d.tests.size());
+  s += fmt::format("; {} points at {} test condition{}, {} sine test{}.\n\n", d.points.size(), d.groups.size(),
+                   d.groups.size() == 1 ? "" : "s", d.tests.size(), d.tests.size() == 1 ? "" : "s");
   s += fmt::format("- Errors are RMS relative errors of k_dyn and eta (and of the force, relative to its amplitude, for "
                    "time series), on held-out data: {}.\n", r.fold_kind);
   s += fmt::format("- Noise estimated from the data: **{:.4f}** ({}).\n", r.noise, r.noise_method);
@@ -238,8 +245,9 @@ int run(const CalibrateOptions& o) {
   loops::AnalysisOptions ao;
   ao.min_cycles = o.min_cycles;
   const DataSet d = load_data(o.data, ao);
-  fmt::print(stderr, "calibrate: {} points at {} conditions ({} sine tests) from {} file(s)\n", d.points.size(),
-             d.groups.size(), d.tests.size(), d.files.size());
+  fmt::print(stderr, "calibrate: {} points at {} condition{} ({} sine test{}) from {} file{}\n", d.points.size(),
+             d.groups.size(), d.groups.size() == 1 ? "" : "s", d.tests.size(), d.tests.size() == 1 ? "" : "s",
+             d.files.size(), d.files.size() == 1 ? "" : "s");
   CalibrationOptions co;
   co.max_effects = o.max_effects;
   const CalibrationResult r = calibrate(d, co, [](const std::string& s) { fmt::print(stderr, "calibrate: {}\n", s); });
@@ -292,7 +300,7 @@ int run(const CalibrateOptions& o) {
     std::vector<std::string> shown = {"amplitude"};
     for (const auto& e : r.effects) shown.push_back(e.name);
     std::vector<Plot> res;
-    for (const auto& e : shown) res.push_back(residual_plot(d, r, e == "amplitude" ? "loss_floor" : e));
+    for (const auto& e : shown) res.push_back(residual_plot(d, r, e));
     write_svg((stage / "residuals.svg").string(), res);
     svgs.push_back("residuals.svg");
     if (!d.tests.empty()) {

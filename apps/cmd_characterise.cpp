@@ -95,8 +95,12 @@ int run(const CharacteriseOptions& o) {
   if (!o.out.empty() && o.out != "-") {
     for (std::size_t i : order) {
       const auto& t = tests[i];
-      fmt::print("{}{}: {:.4g} Hz, amplitude {:.4g} m, preload {:.4g} m, {} cycles, stable from cycle {} ({}", t.file,
-                 t.test_id.empty() ? "" : " test " + t.test_id, t.frequency_hz, t.amplitude_m, t.preload_m,
+      // A mean offset below 1e-9 of the amplitude is rounding (1e-22 m): it reads 0.
+      const double preload = std::abs(t.preload_m) < 1e-9 * t.amplitude_m ? 0.0 : t.preload_m;
+      fmt::print("{}{}: {}, amplitude {:.4g} m, preload {:.4g} m, {} cycles, stable from cycle {} ({}", t.file,
+                 t.test_id.empty() ? "" : " test " + t.test_id,
+                 std::isfinite(t.frequency_hz) ? fmt::format("{:.4g} Hz", t.frequency_hz) : "frequency not given",
+                 t.amplitude_m, preload,
                  t.cycles.size(), t.first_stable_cycle, loops::trend_name(t.trend));
       if (t.trend != loops::Trend::Stable) fmt::print(", drift {:+.3g} % per cycle", 100.0 * t.drift_per_cycle);
       fmt::print(")\n");

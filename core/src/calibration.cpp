@@ -851,9 +851,12 @@ CalibratedModel initial_model(const Problem& p, std::string& reference, std::str
     };
     if (key(g) < key(ref)) ref = g;
   }
-  reference = fmt::format("frequency {} Hz, preload {} m ({} points)",
-                          std::isnan(d.groups[ref].first) ? std::string("not given") : fmt::format("{:.6g}", d.groups[ref].first),
-                          d.groups[ref].second, count[ref]);
+  // A preload below a picometre is the rounding of a mean displacement: it reads 0.
+  const double ref_preload = std::abs(d.groups[ref].second) < 1e-12 ? 0.0 : d.groups[ref].second;
+  reference = fmt::format("{}, preload {:.4g} m ({} points)",
+                          std::isnan(d.groups[ref].first) ? std::string("frequency not given")
+                                                          : fmt::format("frequency {:.6g} Hz", d.groups[ref].first),
+                          ref_preload, count[ref]);
   std::vector<CharacterisationPoint> table;
   for (const auto& o : d.points)
     if (o.group == ref) table.push_back({o.amplitude_m, o.k_dyn, o.loss_factor});

@@ -76,9 +76,11 @@ void load_table(DataSet& d, const std::string& path) {
     auto it = last.find(o.group);
     if (it != last.end() && !(o.amplitude_m > it->second.first))
       throw InputError(fmt::format(
-          "{}:{}:{}: amplitudes must increase strictly down the file within one test condition (frequency {} Hz, "
-          "preload {} m): {} m follows {} m on line {}",
-          path, line, amp.index + 1, o.frequency_hz, o.preload_m, o.amplitude_m, it->second.first, it->second.second));
+          "{}:{}:{}: amplitudes must increase strictly down the file within one test condition ({}, "
+          "preload {:.4g} m): {} m follows {} m on line {}",
+          path, line, amp.index + 1,
+          std::isnan(o.frequency_hz) ? std::string("frequency not given") : fmt::format("frequency {:.6g} Hz", o.frequency_hz),
+          o.preload_m, o.amplitude_m, it->second.first, it->second.second));
     last[o.group] = {o.amplitude_m, line};
     d.points.push_back(o);
   }

@@ -353,7 +353,11 @@ CharacterisationData read_characterisation(const std::string& path, double sel_f
     }
     if (!found) {
       std::string list;
-      for (const auto& g : groups) list += fmt::format("{}(frequency {} Hz, preload {} m)", list.empty() ? "" : ", ", g.first, g.second);
+      for (const auto& g : groups)
+        list += fmt::format("{}({}, preload {:.4g} m)", list.empty() ? "" : ", ",
+                            std::isnan(g.first) ? std::string("frequency not given")
+                                                : fmt::format("frequency {:.6g} Hz", g.first),
+                            std::abs(g.second) < 1e-12 ? 0.0 : g.second);
       throw InputError(fmt::format(
           "{}: holds several test conditions: {}; choose one with \"frequency_hz\"/\"preload_m\" in the model file",
           path, list));
