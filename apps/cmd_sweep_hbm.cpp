@@ -240,6 +240,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
         Crossing& c = crossings[k];
         c.result = hb.solve(to_excitation(spec.kind, spec.levels[c.level]), grid[c.grid_index], c.guess);
         if (c.result.converged()) hb.stability(c.result);
+        std::vector<double>().swap(c.result.amplitudes);  // not used below: a quarter of a crossing's memory
       }
       progress.add(end - b * kBlock);
     });
