@@ -35,7 +35,8 @@ struct CalibrateOptions {
 std::string fmt_cond(const DataSet& d, int g) {
   const auto& [f, p] = d.groups[g];
   // A preload below a picometre is the rounding of a mean displacement: it reads 0.
-  return fmt::format("{}, u_s {:.3g} mm", std::isnan(f) ? std::string("frequency not given") : fmt::format("{:.4g} Hz", f),
+  return fmt::format("{}, u_s {:.3g} mm",
+                     std::isnan(f) ? std::string("frequency not given") : fmt::format("{:.4g} Hz", f),
                      std::abs(p) < 1e-12 ? 0.0 : 1e3 * p);
 }
 

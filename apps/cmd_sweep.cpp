@@ -204,7 +204,8 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
                                    ? " (the plain iteration oscillates or diverges there; try --method robust)"
                                    : ""));
         if (!sum.above_range_bands.empty())
-          rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m{}) at {}", solver.z_max(),
+          rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m{}) at {}",
+                                          solver.z_max(),
                                           solver.z_max() >= system.isolator->validity_limit()
                                               ? ", the model's validity limit: no meaningful solution above it"
                                               : "",
@@ -258,7 +259,9 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
                                                          : ruzicka::Excitation::acceleration(spec.levels[l]);
   };
   LevelReport rep;
-  std::optional<std::size_t> i_peak, i_onset;  // onset: the first grid point from the peak on with |T| < 1
+  // the peak's grid point, and the first grid point from the peak on with |T| < 1 (kNone: none yet)
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  std::size_t i_peak = kNone, i_onset = kNone;
   Progress progress(levels * grid.size());
   std::size_t done = 0;
   for (std::size_t t0 = 0; t0 < tasks; t0 += window) {
@@ -279,7 +282,7 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
         rep.kind = spec.kind;
         rep.level = level;
         rep.frequencies = grid.size();
-        i_peak.reset(), i_onset.reset();
+        i_peak = i_onset = kNone;
       }
       for (std::size_t i = begin; i < end; ++i) {
         const ruzicka::Response& r = chunk[task - t0][i - begin];
@@ -306,20 +309,20 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
           ++out.converged;
           ++rep.solved;
           const double t = r.transmissibility;
-          if (!i_peak || t > *rep.peak_value) {
+          if (i_peak == kNone || t > *rep.peak_value) {
             i_peak = i;
             rep.peak_hz = grid[i], rep.peak_value = t, rep.peak_z_m = r.relative_amplitude_m;
-            i_onset.reset();
+            i_onset = kNone;
           }
-          if (!i_onset && std::isfinite(t) && t < 1.0) i_onset = i;
+          if (i_onset == kNone && std::isfinite(t) && t < 1.0) i_onset = i;
         }
         sink.add(std::move(row), i);
       }
       progress.update(done += end - begin);
       if (end < grid.size()) continue;
-      if (i_onset) {
-        rep.isolation_onset_hz = grid[*i_onset];
-        rep.isolation_at_start = *i_onset == 0;
+      if (i_onset != kNone) {
+        rep.isolation_onset_hz = grid[i_onset];
+        rep.isolation_at_start = i_onset == 0;
       }
       const ruzicka::Excitation e = excitation(l);
       const ruzicka::FrequencyBand band = solver.band(e);

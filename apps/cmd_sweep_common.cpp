@@ -187,8 +187,9 @@ std::size_t append_iterative_point_rows(const iterative::PointResult& p, Excitat
                                         std::vector<SweepRow>& rows) {
   if (p.count == 0) {
     rows.push_back({"iterative", kind, level, p.frequency_hz, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
-                    p.status == iterative::PointStatus::AboveAmplitudeRange ? "no_solution_below_z_max"
-                                                                            : std::string(iterative::to_string(p.status))});
+                    p.status == iterative::PointStatus::AboveAmplitudeRange
+                        ? "no_solution_below_z_max"
+                        : std::string(iterative::to_string(p.status))});
     return 0;
   }
   std::size_t converged = 0;
@@ -235,8 +236,8 @@ namespace {
 constexpr std::size_t kFlushRows = 1 << 15;
 /// Grids of at least this many points (frequencies x levels x solvers) are announced up front.
 constexpr std::size_t kHugeRun = 200000;
-/// Typical CSV row lengths [bytes] of an iterative-style row and one with the harmonic columns.
-constexpr double kRowBytes = 118.0, kHarmonicRowBytes = 132.0;
+/// Typical CSV row lengths [bytes] (measured: 128 iterative, 146 hbm) without and with the harmonic columns.
+constexpr double kRowBytes = 128.0, kHarmonicRowBytes = 146.0;
 }  // namespace
 
 CsvStream::CsvStream(const std::string& path, bool harmonic_columns, int threads, bool keep_for_plot,

@@ -218,7 +218,8 @@ void write_svg(const std::string& path, const std::vector<Plot>& plots) {
         // Markers on a dense series merge into a band that hides everything else: a thin line
         // through the points with a marker every few points instead.
         std::size_t n = 0;
-        for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) n += std::isfinite(s.x[i]) && std::isfinite(s.y[i]);
+        for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+          n += std::isfinite(s.x[i]) && std::isfinite(s.y[i]);
         style = n <= kMarkersPerSeries
                     ? fmt::format("points pt {} ps 0.6 lw 2", s.point_type)
                     : fmt::format("linespoints pt {} ps 0.8 lw 1 pi {}", s.point_type,

@@ -134,7 +134,8 @@ class Pictures : public ::testing::Test {
 
 TEST_F(Pictures, SweepOfEverySolver) {
   const std::string base = "sweep " + cases("thesis-bilinear.json") + " --base-amplitude 0.05e-3,1e-3 --quiet";
-  ASSERT_EQ(run_wri(base + " --freq 5:200:1000:log --out " + path("i.csv") + " --plot " + path("iterative.svg")).code, 0);
+  ASSERT_EQ(run_wri(base + " --freq 5:200:1000:log --out " + path("i.csv") + " --plot " + path("iterative.svg")).code,
+            0);
   check_picture(path("iterative.svg"), {"frequency [Hz]", "transmissibility |T| = |X/Y|", "Y = 0.05 mm", "Y = 1 mm"});
   // 5-200 Hz is drawn on 5-200 Hz with plain tic labels, not on 1-1000 Hz
   EXPECT_TRUE(has_text(path("iterative.svg"), "5"));
@@ -189,7 +190,8 @@ TEST_F(Pictures, CalibrateReport) {
 
 TEST_F(Pictures, CalibrateFrfAndPredict) {
   std::ofstream(path("system.json"))
-      << R"({"mass_kg": 2.59, "isolators": 4, "isolator": {"model": "bilinear", "k_inf": 5000, "k": 55000, "slip_force": 1}})";
+      << R"({"mass_kg": 2.59, "isolators": 4,
+             "isolator": {"model": "bilinear", "k_inf": 5000, "k": 55000, "slip_force": 1}})";
   // |T| of a damped linear system per level, resonance falling with level: enough for the pictures
   std::ofstream csv(path("frf.csv"));
   csv << "frequency_hz,level[mm],transmissibility\n";

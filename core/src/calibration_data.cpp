@@ -79,7 +79,8 @@ void load_table(DataSet& d, const std::string& path) {
           "{}:{}:{}: amplitudes must increase strictly down the file within one test condition ({}, "
           "preload {:.4g} m): {} m follows {} m on line {}",
           path, line, amp.index + 1,
-          std::isnan(o.frequency_hz) ? std::string("frequency not given") : fmt::format("frequency {:.6g} Hz", o.frequency_hz),
+          std::isnan(o.frequency_hz) ? std::string("frequency not given")
+                                     : fmt::format("frequency {:.6g} Hz", o.frequency_hz),
           o.preload_m, o.amplitude_m, it->second.first, it->second.second));
     last[o.group] = {o.amplitude_m, line};
     d.points.push_back(o);

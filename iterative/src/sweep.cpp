@@ -321,7 +321,8 @@ LevelSummary SummaryBuilder::finish(const IterativeSolver& solver, int branches)
   // --- slip state along every branch, branch by branch ---
   if (!solver.slip_displacements().empty())
     for (const auto& [label, slip] : m_slip)
-      if (label >= 0 && label < std::max(1, branches)) sum.slip.insert(sum.slip.end(), slip.runs.begin(), slip.runs.end());
+      if (label >= 0 && label < std::max(1, branches))
+        sum.slip.insert(sum.slip.end(), slip.runs.begin(), slip.runs.end());
   return sum;
 }
 
