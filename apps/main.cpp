@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include "command.hpp"
+#include "plot.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 
@@ -69,7 +70,7 @@ const CLI::Validator& finite_number() {
 }
 
 // Declared where it is used (cmd_*.cpp). Checked before any work, so that a long solve never ends in
-// "cannot write", and an input is never overwritten by an output.
+// "cannot write" (or "gnuplot was not found" for --plot), and an input is never overwritten by an output.
 void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,
                    const std::vector<std::string>& inputs) {
   namespace fs = std::filesystem;
@@ -82,6 +83,7 @@ void check_outputs(const std::vector<std::pair<std::string, std::string>>& outpu
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const auto& [option, path] = outputs[i];
     if (path.empty() || path == "-") continue;
+    if (option == "--plot") require_gnuplot(path);  // before any output is written
     std::error_code ec;
     if (fs::is_directory(path, ec))
       throw wri::InputError(fmt::format("{} {}: is a folder; give a file name (e.g. {}/out.csv)", option, path, path));

@@ -37,8 +37,7 @@ struct GnuplotFiles {
 };
 
 GnuplotFiles gnuplot_files(const std::string& path) {
-  if (!have_gnuplot())
-    throw InputError(fmt::format("cannot draw {}: gnuplot was not found (apt-get install gnuplot-nox)", path));
+  require_gnuplot(path);
   namespace fs = std::filesystem;
   GnuplotFiles g;
   g.path = path;
@@ -85,6 +84,11 @@ void run_gnuplot(const std::string& script_text, const GnuplotFiles& g) {
 }
 
 }  // namespace
+
+void require_gnuplot(const std::string& path) {
+  if (!have_gnuplot())
+    throw InputError(fmt::format("cannot draw {}: gnuplot was not found (apt-get install gnuplot-nox)", path));
+}
 
 void write_svg(const std::string& path, const std::vector<Plot>& plots) {
   const GnuplotFiles files = gnuplot_files(path);

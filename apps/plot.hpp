@@ -39,6 +39,10 @@ struct Plot {
   int width = 900, height = 600;
 };
 
+/// Throws wri::InputError naming `path` when gnuplot is not installed. Commands call it (through
+/// check_outputs, apps/main.cpp) before any work, so a run that cannot draw writes nothing.
+void require_gnuplot(const std::string& path);
+
 /// Draws `plots` stacked vertically in one SVG at `path`. Throws wri::InputError when gnuplot is
 /// missing or fails.
 void write_svg(const std::string& path, const std::vector<Plot>& plots);
