@@ -277,7 +277,15 @@ int run(const CalibrateOptions& o) {
   base["description"] = "baseline of wri calibrate: §7.3 Masing identification refined on k_dyn and eta (" +
                         r.identification_note + ")";
   stage_text("baseline.json", base.dump(2) + "\n");
-  stage_text("summary.json", r.summary_json());
+  {
+    // The amplitudes the model was fitted on: wri predict says when a prediction leaves them.
+    nlohmann::json summary = nlohmann::json::parse(r.summary_json());
+    double lo = 0.0, hi = 0.0;
+    for (const Observation& p : d.points)
+      if (p.amplitude_m > 0.0) lo = lo > 0.0 ? std::min(lo, p.amplitude_m) : p.amplitude_m, hi = std::max(hi, p.amplitude_m);
+    if (lo > 0.0) summary["amplitude_range_m"] = {lo, hi};
+    stage_text("summary.json", summary.dump(2) + "\n");
+  }
 
   std::vector<std::string> svgs;
   std::string plot_note;

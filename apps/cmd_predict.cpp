@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -60,6 +62,45 @@ System combine(const std::string& model_path, const System& declared) {
   }
   return s;
 }
+
+/// The isolator deflection amplitudes Z a model was calibrated on, from the summary.json that
+/// `wri calibrate` writes beside its model.json: `amplitude_range_m` [lo, hi], or for an FRF
+/// calibration the resonance amplitudes of its levels (`eq_6_5_estimates[].z_m`). Empty when
+/// there is no such file (a model from elsewhere: nothing is known about its range).
+struct CalibratedRange {
+  double lo_m = 0.0, hi_m = 0.0;
+  std::string source;
+};
+
+std::optional<CalibratedRange> calibrated_range(const std::string& model_path) {
+  namespace fs = std::filesystem;
+  const fs::path summary = fs::path(model_path).parent_path() / "summary.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(summary, ec)) return std::nullopt;
+  std::ifstream in(summary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(ss.str(), nullptr, false);
+  if (!j.is_object()) return std::nullopt;
+  CalibratedRange r;
+  r.source = summary.string();
+  if (j.contains("amplitude_range_m") && j["amplitude_range_m"].is_array() && j["amplitude_range_m"].size() == 2 &&
+      j["amplitude_range_m"][0].is_number() && j["amplitude_range_m"][1].is_number()) {
+    r.lo_m = j["amplitude_range_m"][0].get<double>(), r.hi_m = j["amplitude_range_m"][1].get<double>();
+  } else if (j.contains("eq_6_5_estimates") && j["eq_6_5_estimates"].is_array()) {
+    r.lo_m = std::numeric_limits<double>::infinity(), r.hi_m = 0.0;
+    for (const nlohmann::json& e : j["eq_6_5_estimates"])
+      if (e.is_object() && e.contains("z_m") && e["z_m"].is_number()) {
+        const double z = e["z_m"].get<double>();
+        if (z > 0.0) r.lo_m = std::min(r.lo_m, z), r.hi_m = std::max(r.hi_m, z);
+      }
+  }
+  if (!(r.lo_m > 0.0 && r.hi_m >= r.lo_m && std::isfinite(r.hi_m))) return std::nullopt;
+  return r;
+}
+
+/// A resonance amplitude this far (factor) outside the calibrated range is an extrapolation.
+constexpr double kRangeSlack = 1.25;
 
 /// Measured value at f by linear interpolation in (ln f, ln value) inside the measured band.
 double measured_at(const iterative::frf::FrfLevel& lv, double f) {
@@ -121,7 +162,9 @@ int run(const PredictCli& o) {
   std::vector<SweepRow> rows;
   std::vector<double> row_measured;
   std::vector<LevelReport> reports;
+  std::vector<std::string> warnings;
   std::size_t converged = 0;
+  const std::optional<CalibratedRange> range = calibrated_range(o.model_path);
   for (double level : spec.levels) {
     const iterative::frf::FrfLevel* ml = measured_level(level);
     const std::vector<double>& g = !grid.empty() ? grid : (ml ? ml->frequency_hz : grid);
@@ -139,10 +182,28 @@ int run(const PredictCli& o) {
     rep.level = level;
     rep.frequencies = sum.frequencies;
     rep.solved = sum.solved_points;
-    if (sum.has_peak) rep.peak_hz = sum.peak_frequency_hz, rep.peak_value = sum.peak_response, rep.peak_z_m = sum.peak_z_m;
+    if (sum.has_peak) {
+      rep.peak_hz = sum.peak_frequency_hz, rep.peak_value = sum.peak_response, rep.peak_z_m = sum.peak_z_m;
+      rep.peak_refined = sum.peak_refined, rep.peak_at_grid_end = sum.peak_at_grid_end;
+    }
+    rep.peak_unbounded = sum.peak_unbounded;
+    if (sum.peak_unbounded) rep.unbounded_near_hz = sum.unbounded_near_hz;
     if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
     rep.isolation_at_start = sum.isolation_at_start;
+    if (sum.isolation_unknown) rep.isolation_unknown_above_hz = sum.isolation_unknown_above_hz;
     if (!sum.multiple_solution_bands.empty()) rep.notes.push_back("several solutions (a fold) in the band");
+    if (!sum.outside_table_bands.empty()) rep.notes.push_back("amplitudes outside the table's data (end values held)");
+    // Outside the amplitudes the model was calibrated on, a prediction is an extrapolation.
+    if (range && sum.has_peak &&
+        (sum.peak_unbounded || sum.peak_z_m > kRangeSlack * range->hi_m || sum.peak_z_m < range->lo_m / kRangeSlack)) {
+      const std::string line = fmt::format(
+          "outside the calibrated amplitude range: the resonance's Z = {}{:.4g} mm, the model was calibrated on "
+          "Z = {:.4g}–{:.4g} mm ({}): an extrapolation, not a prediction the data support",
+          sum.peak_unbounded ? "more than " : "", sum.peak_z_m * 1e3, range->lo_m * 1e3, range->hi_m * 1e3,
+          range->source);
+      rep.notes.push_back(line);
+      warnings.push_back(describe_level(spec.kind, level) + ": " + line);
+    }
     reports.push_back(std::move(rep));
   }
 
@@ -192,6 +253,7 @@ int run(const PredictCli& o) {
       write_svg(o.plot, {p});
     }
   }
+  for (const std::string& w : warnings) fmt::print(stderr, "wri predict: warning: {}\n", w);
   if (o.summary) std::fputs(format_reports(reports).c_str(), (o.out.empty() || o.out == "-") ? stderr : stdout);
   if (converged == 0) {
     fmt::print(stderr, "wri predict: error: no point converged; see the status column\n");

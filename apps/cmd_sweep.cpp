@@ -201,10 +201,16 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
       rep.peak_hz = sum.peak_frequency_hz;
       rep.peak_value = sum.peak_response;
       rep.peak_z_m = sum.peak_z_m;
-      rep.peak_unbounded = sum.peak_unbounded;
+      rep.peak_refined = sum.peak_refined;
+      rep.peak_at_grid_end = sum.peak_at_grid_end;
     }
+    rep.peak_unbounded = sum.peak_unbounded;
+    if (sum.peak_unbounded) rep.unbounded_near_hz = sum.unbounded_near_hz;
     if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
     rep.isolation_at_start = sum.isolation_at_start;
+    // robust: refined to |T| = 1; fixed point: interpolated in ln |T|, ln f between grid points
+    rep.onset_refined = true;
+    if (sum.isolation_unknown) rep.isolation_unknown_above_hz = sum.isolation_unknown_above_hz;
     if (!sum.multiple_solution_bands.empty())
       rep.notes.push_back("several solutions (a fold; its middle branch is unstable) at " +
                           band_list(sum.multiple_solution_bands));
@@ -309,7 +315,10 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
         rep.isolation_at_start = i == 0;
         break;
       }
+    rep.onset_refined = false;  // grid values of the closed form (peak_refined stays false)
+    if (rep.peak_hz) rep.peak_at_grid_end = *rep.peak_hz == grid.front() || *rep.peak_hz == grid.back();
     const ruzicka::FrequencyBand band = solver.band(e);
+    if (band.unbounded) rep.peak_unbounded = true, rep.unbounded_near_hz = solver.natural_frequency_hz();
     if (band.unbounded)
       rep.notes.push_back(fmt::format("unbounded resonance at f0 = {:.5g} Hz (r = 4 Psi / pi <= 1): no finite "
                                       "steady state there, so the peak on this grid is a lower bound",
@@ -437,6 +446,19 @@ int run(const SweepCli& o) {
   const std::size_t missing = std::count_if(res.rows.begin(), res.rows.end(), [](const SweepRow& r) { return !r.converged; });
   if (res.converged == 0) {
     fmt::print(stderr, "wri sweep: error: no point converged ({} points); see the status column\n", res.points);
+    return kNotConverged;
+  }
+  // A level where most of the grid has no solution (e.g. harmonic balance stopped at an unbounded
+  // resonance) is a run that did not do its job: exit 4, naming the levels (the CSV is written).
+  std::string short_levels;
+  for (const LevelReport& r : res.reports)
+    if (2 * r.solved < r.frequencies)
+      short_levels += fmt::format("{}{}{}: {} of {}", short_levels.empty() ? "" : "; ",
+                                  r.solver.empty() ? "" : r.solver + " ", describe_level(r.kind, r.level), r.solved,
+                                  r.frequencies);
+  if (!short_levels.empty()) {
+    fmt::print(stderr, "wri sweep: error: fewer than half of the frequencies solved at {} (see the status column{})\n",
+               short_levels, hbm || all ? "; with --solver hbm, --direction both also traces from the high end" : "");
     return kNotConverged;
   }
   if (missing > 0)

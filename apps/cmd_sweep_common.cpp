@@ -129,10 +129,18 @@ std::string describe_level(ExcitationKind kind, double level) {
   return fmt::format("{}", level);
 }
 
-std::string csv_header(bool harmonic_columns) {
+std::string csv_header(bool harmonic_columns, bool accel_column) {
   return std::string("solver,excitation,level,frequency_hz,branch,z_amplitude_m,transmissibility,phase_deg,"
                      "storage_N_per_m,loss_factor,converged,iterations,stable,") +
-         (harmonic_columns ? "peak_accel_ratio,harmonics," : "") + "status";
+         (harmonic_columns ? "peak_accel_ratio,harmonics," : "") + (accel_column ? "peak_accel_m_per_s2," : "") +
+         "status";
+}
+
+double peak_accel_m_per_s2(const SweepRow& r) {
+  if (r.excitation != ExcitationKind::BaseAcceleration || !r.converged) return kNaN;
+  // max|y''| is the level A: harmonic balance's ratio gives max|x''|; a first-harmonic row's |X/Y|
+  // gives the amplitude w^2 |X| = |T| A of the mass's acceleration.
+  return r.level * (std::isfinite(r.peak_accel_ratio) ? r.peak_accel_ratio : r.transmissibility);
 }
 
 iterative::Excitation to_iterative(ExcitationKind kind, double level) {
@@ -203,7 +211,10 @@ std::size_t append_iterative_rows(const iterative::LevelSweep& sweep, Excitation
 }
 
 std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns) {
-  std::string out = csv_header(harmonic_columns) + "\n";
+  // Base-acceleration runs (every row of a run has the same excitation) carry the mass's peak
+  // acceleration in m/s^2 as well as the ratios.
+  const bool accel = !rows.empty() && rows.front().excitation == ExcitationKind::BaseAcceleration;
+  std::string out = csv_header(harmonic_columns, accel) + "\n";
   out.reserve(out.size() + rows.size() * 160);
   for (const SweepRow& r : rows) {
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},", r.solver, to_string(r.excitation),
@@ -213,6 +224,7 @@ std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns) {
                        r.stable ? "true" : "false");
     if (harmonic_columns)
       out += fmt::format("{},{},", cell(r.peak_accel_ratio), r.harmonics > 0 ? std::to_string(r.harmonics) : "");
+    if (accel) out += cell(peak_accel_m_per_s2(r)) + ",";
     out += r.status;
     out += '\n';
   }
@@ -373,21 +385,47 @@ std::string format_reports(const std::vector<LevelReport>& reports) {
   for (const LevelReport& r : reports) {
     if (r.solver != solver) out += "== " + r.solver + " ==\n", solver = r.solver;
     out += fmt::format("{}: {} of {} frequencies solved\n", describe_level(r.kind, r.level), r.solved, r.frequencies);
-    if (r.peak_hz) {
-      const bool force = r.kind == ExcitationKind::Force;
-      out += fmt::format("  resonance {:.6g} Hz, {} {:.6g}{} (Z = {:.4g} mm){}\n", *r.peak_hz,
-                         force ? "|X/F|" : "|T|", *r.peak_value, force ? " m/N" : "",
-                         r.peak_z_m.value_or(kNaN) * 1e3,
-                         r.peak_unbounded ? "; unbounded: the response reaches the amplitude limit "
-                                            "there, the peak is a lower bound"
-                                          : "");
+    const bool force = r.kind == ExcitationKind::Force;
+    const char* what = force ? "|X/F|" : "|T|";
+    const char* unit = force ? " m/N" : "";
+    if (r.peak_unbounded) {
+      out += fmt::format("  resonance unbounded{}: the response reaches the amplitude limit, so the peak is not "
+                         "known; the largest solved {} is a lower bound",
+                         r.unbounded_near_hz ? fmt::format(" near {:.6g} Hz", *r.unbounded_near_hz) : std::string(),
+                         what);
+      out += r.peak_hz ? fmt::format(": {:.6g}{} at {:.6g} Hz (Z = {:.4g} mm)\n", *r.peak_value, unit, *r.peak_hz,
+                                     r.peak_z_m.value_or(kNaN) * 1e3)
+                       : std::string("\n");
+    } else if (r.peak_hz) {
+      std::string how;
+      if (!r.peak_refined)
+        how = fmt::format("; grid value, not refined: the resonance may lie between grid points{} (a coarse grid "
+                          "misses it)", r.peak_at_grid_end ? " or beyond the grid" : "");
+      else if (r.peak_at_grid_end)
+        how = "; at the end of the grid: the response may rise beyond it";
+      out += fmt::format("  resonance {:.6g} Hz, {} {:.6g}{} (Z = {:.4g} mm){}\n", *r.peak_hz, what, *r.peak_value, unit,
+                         r.peak_z_m.value_or(kNaN) * 1e3, how);
     } else {
       out += "  resonance: no converged stable solution\n";
     }
-    if (r.kind != ExcitationKind::Force) {
+    if (r.kind == ExcitationKind::BaseAcceleration) {
+      const std::optional<double> a = r.peak_accel_m_per_s2 ? r.peak_accel_m_per_s2
+                                      : r.peak_value         ? std::optional<double>(*r.peak_value * r.level)
+                                                             : std::nullopt;
+      const std::optional<double> at = r.peak_accel_m_per_s2 ? r.peak_accel_hz : r.peak_hz;
+      if (a)
+        out += fmt::format("  peak acceleration of the mass {:.4g} g ({:.4g} m/s²) at {:.6g} Hz{}\n",
+                           *a / kStandardGravity, *a, at.value_or(kNaN), r.peak_unbounded ? ", a lower bound" : "");
+    }
+    if (!force) {
       if (r.isolation_onset_hz)
-        out += r.isolation_at_start ? fmt::format("  isolation (|T| < 1) over the whole grid, from {:.6g} Hz\n", *r.isolation_onset_hz)
-                                    : fmt::format("  isolation (|T| < 1) above {:.6g} Hz\n", *r.isolation_onset_hz);
+        out += r.isolation_at_start
+                   ? fmt::format("  isolation (|T| < 1) over the whole grid, from {:.6g} Hz\n", *r.isolation_onset_hz)
+                   : fmt::format("  isolation (|T| < 1) above {:.6g} Hz{}\n", *r.isolation_onset_hz,
+                                 r.onset_refined ? "" : " (the first grid frequency with |T| < 1; not refined)");
+      else if (r.isolation_unknown_above_hz)
+        out += fmt::format("  isolation: not known: |T| >= 1 at {:.6g} Hz and the rows above it are not all solved\n",
+                           *r.isolation_unknown_above_hz);
       else
         out += "  isolation: |T| >= 1 up to the end of the grid\n";
     }

@@ -112,6 +112,93 @@ std::string bands(const std::vector<double>& grid, const std::vector<std::size_t
   return s;
 }
 
+/// Coefficients interpolated linearly in frequency along `cv` at f, from the curve segment of
+/// points[k-1..k+1] that holds f (k is the point the search starts from).
+std::vector<double> guess_at(const hbm::Curve& cv, std::size_t k, double f) {
+  const auto& pts = cv.points;
+  for (std::size_t a : {k > 0 ? k - 1 : k, k}) {
+    if (a + 1 >= pts.size()) continue;
+    const double fa = pts[a].frequency_hz, fb = pts[a + 1].frequency_hz;
+    if ((f - fa) * (f - fb) <= 0.0 && fa != fb) {
+      const double t = (f - fa) / (fb - fa);
+      std::vector<double> g(pts[a].coefficients.size());
+      for (std::size_t j = 0; j < g.size(); ++j) g[j] = (1 - t) * pts[a].coefficients[j] + t * pts[a + 1].coefficients[j];
+      return g;
+    }
+  }
+  return pts[k].coefficients;
+}
+
+/// The resonance of one continuation curve: the largest |T| over its points, then golden-section
+/// search in ln f between that point's neighbours, each trial a Newton solve at the trial frequency
+/// from the coefficients interpolated along the curve. Where the curve folds at its largest point
+/// the located fold is the peak (the stable branch ends there). The result's stability is decided;
+/// an unconverged result has status != Converged.
+hbm::Point curve_peak(hbm::HarmonicBalance& hb, const hbm::Excitation& e, const hbm::Curve& cv) {
+  const auto& pts = cv.points;
+  std::size_t k = pts.size();
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (pts[i].converged() && (k == pts.size() || pts[i].transmissibility() > pts[k].transmissibility())) k = i;
+  if (k == pts.size()) return {};
+  hbm::Point best = pts[k];
+  if (k > 0 && k + 1 < pts.size()) {
+    const double fa = pts[k - 1].frequency_hz, fk = pts[k].frequency_hz, fb = pts[k + 1].frequency_hz;
+    if ((fa - fk) * (fb - fk) < 0.0) {  // the curve runs through f_k: a maximum in frequency
+      const auto value = [&](double lf) {
+        const double f = std::exp(lf);
+        hbm::Point p = hb.solve(e, f, guess_at(cv, k, f));
+        const double t = p.converged() ? p.transmissibility() : -1.0;
+        if (t > best.transmissibility()) best = std::move(p);
+        return t;
+      };
+      constexpr double kGolden = 0.3819660112501051;
+      constexpr int kSteps = 40;  // the bracket shrinks by 0.618^40 ~ 4e-9
+      double a = std::log(std::min(fa, fb)), b = std::log(std::max(fa, fb));
+      double x1 = a + kGolden * (b - a), x2 = b - kGolden * (b - a);
+      double v1 = value(x1), v2 = value(x2);
+      for (int i = 0; i < kSteps; ++i) {
+        if (v1 >= v2) {
+          b = x2, x2 = x1, v2 = v1;
+          x1 = a + kGolden * (b - a), v1 = value(x1);
+        } else {
+          a = x1, x1 = x2, v1 = v2;
+          x2 = b - kGolden * (b - a), v2 = value(x2);
+        }
+      }
+    } else {  // a fold next to the largest point: the located fold is the end of the stable branch
+      for (const hbm::Fold& fd : cv.folds)
+        if (fd.located && fd.point.converged() && (fd.after_point + 1 == k || fd.after_point == k) &&
+            fd.point.transmissibility() > best.transmissibility())
+          best = fd.point;
+    }
+  }
+  hb.stability(best);
+  return best;
+}
+
+/// The frequency in [f0, f1] (f0 < f1, |T| >= 1 at f0, < 1 at f1 on the grid) where the curve's
+/// |T| falls through 1, by bisection with Newton solves from the interpolated coefficients; NaN when
+/// no segment of the curve crosses |T| = 1 downward there.
+double curve_onset(hbm::HarmonicBalance& hb, const hbm::Excitation& e, const hbm::Curve& cv, double f0, double f1) {
+  const auto& pts = cv.points;
+  for (std::size_t i = pts.size(); i-- > 1;) {  // the last crossing along the curve
+    const hbm::Point &a = pts[i - 1], &b = pts[i];
+    if (!a.converged() || !b.converged()) continue;
+    const hbm::Point &lo = a.frequency_hz < b.frequency_hz ? a : b, &hi = a.frequency_hz < b.frequency_hz ? b : a;
+    if (!(lo.transmissibility() >= 1.0 && hi.transmissibility() < 1.0)) continue;
+    if (hi.frequency_hz < f0 || lo.frequency_hz > f1) continue;
+    double x = std::max(lo.frequency_hz, f0), y = std::min(hi.frequency_hz, f1);
+    for (int it = 0; it < 50 && y - x > 1e-10 * y; ++it) {
+      const double m = 0.5 * (x + y);
+      const hbm::Point p = hb.solve(e, m, guess_at(cv, i, m));
+      if (!p.converged()) return kNaN;
+      (p.transmissibility() >= 1.0 ? x : y) = m;
+    }
+    return y;
+  }
+  return kNaN;
+}
+
 }  // namespace
 
 void check_hbm_settings(const HbmSettings& s) {
@@ -355,21 +442,60 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
       }
     }
     for (std::size_t gi = 0; gi < grid.size(); ++gi) rep.solved += converged_at[gi] > 0;
-    // Isolation onset: the lowest grid frequency from which every converged row has |T| < 1.
-    if (spec.kind != ExcitationKind::Force) {
-      std::size_t k = order.size();
-      while (k > 0) {
-        const std::size_t gi = order[k - 1];
-        bool below = converged_at[gi] > 0;
-        if (below)
-          for (const Candidate& d : cands[gi])
-            if (d.converged && !(d.crossing->result.transmissibility() < 1.0)) below = false;
-        if (!below) break;
-        --k;
+    const hbm::Excitation level_e = to_excitation(spec.kind, level);
+    hbm::HarmonicBalance hb_report(system, options);  // the solves of the refinements below
+    // Resonance between grid points: each curve's own peak, refined (curve_peak), when stable and
+    // at least the grid value. A curve that stopped at the amplitude limit has an unbounded
+    // resonance: its last point is a lower bound and is reported as one.
+    for (const CurveTask& t : curves) {
+      if (t.level != l || t.curve.points.empty() || f_lo == f_hi) continue;
+      if (t.curve.status == hbm::CurveStatus::AmplitudeLimit) {
+        const hbm::Point& last = t.curve.points.back();
+        rep.peak_unbounded = true;
+        if (!rep.unbounded_near_hz) rep.unbounded_near_hz = last.frequency_hz;
+        if (last.converged() && (!rep.peak_value || last.transmissibility() > *rep.peak_value))
+          rep.peak_hz = last.frequency_hz, rep.peak_value = last.transmissibility(),
+          rep.peak_z_m = last.first_harmonic_amplitude();
+        continue;
       }
-      if (k < order.size()) {
-        rep.isolation_onset_hz = grid[order[k]];
-        rep.isolation_at_start = k == 0;
+      const hbm::Point p = curve_peak(hb_report, level_e, t.curve);
+      if (!p.converged() || p.stability != hbm::Stability::Stable) continue;
+      if (!rep.peak_value || p.transmissibility() >= *rep.peak_value * (1.0 - 1e-9)) {
+        rep.peak_hz = p.frequency_hz, rep.peak_value = p.transmissibility(), rep.peak_z_m = p.first_harmonic_amplitude();
+        rep.peak_refined = true;
+      }
+      if (p.peak_acceleration_ratio > best_accel) best_accel = p.peak_acceleration_ratio, best_accel_hz = p.frequency_hz;
+    }
+    if (rep.peak_hz && !rep.peak_unbounded) rep.peak_at_grid_end = *rep.peak_hz <= f_lo || *rep.peak_hz >= f_hi;
+    // Isolation onset, from the solved rows only: the last grid frequency with a converged |T| >= 1
+    // must be followed by a solved one (else whether and where |T| falls below 1 is not known);
+    // then refined to |T| = 1 along the curves between the two.
+    if (spec.kind != ExcitationKind::Force) {
+      const auto max_t = [&](std::size_t gi) {
+        double t = -1.0;
+        for (const Candidate& d : cands[gi])
+          if (d.converged) t = std::max(t, d.crossing->result.transmissibility());
+        return t;
+      };
+      std::size_t last = order.size();  // position in `order` of the last |T| >= 1
+      for (std::size_t k = 0; k < order.size(); ++k)
+        if (max_t(order[k]) >= 1.0) last = k;
+      if (last == order.size()) {
+        std::size_t first = 0;
+        while (first < order.size() && converged_at[order[first]] == 0) ++first;
+        if (first < order.size()) {
+          rep.isolation_onset_hz = grid[order[first]];
+          rep.isolation_at_start = first == 0;
+        }
+      } else if (last + 1 < order.size() && converged_at[order[last + 1]] > 0) {
+        const double f0 = grid[order[last]], f1 = grid[order[last + 1]];
+        double onset = kNaN;
+        for (const CurveTask& t : curves)
+          if (t.level == l && std::isnan(onset)) onset = curve_onset(hb_report, level_e, t.curve, f0, f1);
+        rep.onset_refined = std::isfinite(onset);
+        rep.isolation_onset_hz = std::isfinite(onset) ? onset : f1;
+      } else if (last + 1 < order.size()) {
+        rep.isolation_unknown_above_hz = grid[order[last]];
       }
     }
     for (const CurveTask& t : curves) {
@@ -387,6 +513,8 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
       }
       rep.notes.push_back(line);
     }
+    if (best_accel > 0.0 && spec.kind == ExcitationKind::BaseAcceleration)
+      rep.peak_accel_m_per_s2 = best_accel * level, rep.peak_accel_hz = best_accel_hz;
     if (best_accel > 0.0)
       rep.notes.push_back(fmt::format("largest peak acceleration ratio {} {:.6g}{} at {:.6g} Hz (stable rows)",
                                       spec.kind == ExcitationKind::Force ? "max|x''|/F" : "max|x''|/max|y''|",

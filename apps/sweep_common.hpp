@@ -101,9 +101,14 @@ std::size_t append_iterative_rows(const iterative::LevelSweep& sweep, Excitation
                                   std::vector<SweepRow>& rows);
 
 /// The header row, without newline. `harmonic_columns` inserts `peak_accel_ratio,harmonics`
-/// before `status` (--solver hbm and all), so `status` is always the last column.
-std::string csv_header(bool harmonic_columns = false);
-/// Header and rows; NaN or infinite numbers become empty cells.
+/// before `status` (--solver hbm and all), `accel_column` then `peak_accel_m_per_s2` (base
+/// acceleration runs), so `status` is always the last column.
+std::string csv_header(bool harmonic_columns = false, bool accel_column = false);
+/// The mass's peak acceleration of a converged base-acceleration row [m/s^2]: max|x''| =
+/// peak_accel_ratio A (harmonic balance) or the first harmonic's w^2 |X| = |T| A; NaN otherwise.
+double peak_accel_m_per_s2(const SweepRow& r);
+/// Header and rows (with peak_accel_m_per_s2 when the rows are of base acceleration); NaN or
+/// infinite numbers become empty cells.
 std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns = false);
 /// Writes the CSV to stdout ("-" or empty) or atomically to a file.
 void write_csv(const std::string& path, const std::vector<SweepRow>& rows, bool harmonic_columns = false);
@@ -122,9 +127,22 @@ struct LevelReport {
   double level = 0.0;
   std::size_t frequencies = 0, solved = 0;  ///< grid points; of which with a converged solution
   std::optional<double> peak_hz, peak_value, peak_z_m;
+  /// The peak was located between grid points (further solves); false: the largest grid value,
+  /// which a grid coarser than the resonance misses (the summary says so).
+  bool peak_refined = false;
+  /// The peak lies at the first or last grid frequency: the response may rise beyond the grid.
+  bool peak_at_grid_end = false;
   bool peak_unbounded = false;
+  std::optional<double> unbounded_near_hz;  ///< where the response reaches the amplitude limit
   std::optional<double> isolation_onset_hz;
   bool isolation_at_start = false;
+  bool onset_refined = true;  ///< false: the onset is the first grid frequency with |T| < 1
+  /// No onset is stated because |T| >= 1 at this frequency and rows above it were not solved, so
+  /// whether (and where) |T| falls below 1 is not known.
+  std::optional<double> isolation_unknown_above_hz;
+  /// Base acceleration: the largest max|x''| of the mass [m/s^2] over the stable solved rows and
+  /// its frequency (the summary prints it in g and m/s^2).
+  std::optional<double> peak_accel_m_per_s2, peak_accel_hz;
   std::vector<std::string> notes;  ///< one line each: folds, slip state, unconverged bands
   std::string solver;  ///< set by --solver all: format_reports then heads each solver's block
 };

@@ -96,6 +96,15 @@ TEST(PredictCli, CalibrateFrfThenPredictHeldOutLevels) {
   const auto p = run_wri("predict " + w.path("fit/model.json") + " --system " + w.path("system.json") + " --measured " +
                          w.path("frf.csv") + " --out " + w.path("pred.csv") + " --plot " + w.path("pred.svg"));
   ASSERT_EQ(p.code, 0) << p.err;
+  // At the measured levels the prediction stays inside the amplitudes the model was fitted on ...
+  EXPECT_EQ(p.err.find("outside the calibrated amplitude range"), std::string::npos) << p.err;
+  // ... and far above them (Y = 1 mm, 12 x the largest measured level) it says it extrapolates.
+  const auto far = run_wri("predict " + w.path("fit/model.json") + " --system " + w.path("system.json") +
+                           " --base-amplitude 0.04e-3,1e-3 --freq 5:100:200:log --out " + w.path("far.csv") + " --summary");
+  ASSERT_EQ(far.code, 0) << far.err;
+  EXPECT_NE(far.err.find("Y = 1 mm: outside the calibrated amplitude range"), std::string::npos) << far.err;
+  EXPECT_EQ(far.err.find("Y = 0.04 mm: outside"), std::string::npos) << far.err;
+  EXPECT_NE(far.out.find("outside the calibrated amplitude range"), std::string::npos) << far.out;  // the summary
   EXPECT_TRUE(fs::exists(w.path("pred.svg")));
   const io::CsvTable t = io::read_csv(w.path("pred.csv"), {"level", "frequency", "measured", "model", "relative_error"}, {});
   const auto& level = t.column("level");

@@ -106,4 +106,135 @@ TEST_F(SummariesCli, PlotWithoutGnuplotFailsBeforeAnyOutput) {
   }
 }
 
+/// typeB-masing23 (four type-B isolators) under a 12 kg box instead of 2.59 kg.
+std::string typeb_box(const std::string& typeb_json) {
+  std::string s = typeb_json;
+  const std::string key = "\"mass_kg\": 2.59";
+  const std::size_t at = s.find(key);
+  if (at != std::string::npos) s.replace(at, key.size(), "\"mass_kg\": 12");
+  return s;
+}
+
+/// Column `name` of a CSV text, as numbers (NaN for empty cells).
+std::vector<double> column(const std::string& csv, const std::string& name) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::istringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) head.push_back(c);
+  }
+  std::size_t k = 0;
+  while (k < head.size() && head[k] != name) ++k;
+  std::vector<double> v;
+  if (k == head.size()) return v;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string c;
+    for (std::size_t i = 0; i <= k; ++i) std::getline(ls, c, ',');
+    v.push_back(c.empty() ? std::nan("") : std::strtod(c.c_str(), nullptr));
+  }
+  return v;
+}
+
+// Harmonic balance continued up from 5 Hz stops at the unbounded resonance of the undamped box at
+// 0.5 g (the curve reaches the amplitude limit near 6.49 Hz), leaving 929 of 1000 rows not
+// reached. The summary flags the resonance as unbounded with a lower bound, claims no isolation
+// from the unreached rows, and the run exits 4 (fewer than half of the level's rows solved). With
+// --direction both the far side is solved too: the resonance is still flagged unbounded and the
+// isolation onset agrees with the iterative solver's.
+TEST_F(SummariesCli, HbmUnboundedResonanceIsFlaggedAndClaimsNothingUnsolved) {
+  const CliRun up = run("sweep box.json --solver hbm --base-accel 0.5g --freq 5:200:1000:log --out up.csv --summary");
+  EXPECT_EQ(up.code, 4) << up.err;
+  EXPECT_TRUE(fs::exists(path("up.csv")));  // exit 4: the CSV is written, every row marked
+  EXPECT_NE(up.out.find("resonance unbounded near 6.49"), std::string::npos) << up.out;
+  EXPECT_NE(up.out.find("lower bound"), std::string::npos) << up.out;
+  EXPECT_EQ(up.out.find("up to the end of the grid"), std::string::npos) << up.out;
+  EXPECT_NE(up.out.find("isolation: not known"), std::string::npos) << up.out;
+  EXPECT_NE(up.err.find("fewer than half of the frequencies solved"), std::string::npos) << up.err;
+
+  const CliRun both = run("sweep box.json --solver hbm --base-accel 0.5g --freq 5:200:1000:log --direction both "
+                          "--out both.csv --summary");
+  EXPECT_EQ(both.code, 0) << both.err;
+  EXPECT_NE(both.out.find("resonance unbounded near"), std::string::npos) << both.out;
+  const CliRun it = run("sweep box.json --base-accel 0.5g --freq 5:200:1000:log --out it.csv --summary");
+  EXPECT_EQ(it.code, 0) << it.err;
+  EXPECT_NE(it.out.find("resonance unbounded near"), std::string::npos) << it.out;
+  const double onset_hbm = number_after(both.out, "isolation (|T| < 1) above ");
+  const double onset_it = number_after(it.out, "isolation (|T| < 1) above ");
+  constexpr double kOnsetAgreement = 0.01;  // H = 7 against the first harmonic, both refined to |T| = 1
+  EXPECT_NEAR(onset_hbm / onset_it, 1.0, kOnsetAgreement) << both.out << it.out;
+}
+
+// On a 10-point grid (linear and log) both solvers find the resonance of the 12 kg type-B box at
+// 0.1 g between grid points: the iterative one the same as on 1000 points, harmonic balance (H = 7)
+// within 1 % of it. Before, a linear 10-point grid gave 26.7 Hz, |T| 1.08 (HBM) and the log grid
+// 17.1 Hz (HBM) against 13.22 Hz, |T| 2.370.
+TEST_F(SummariesCli, CoarseGridResonanceIsRefinedBetweenGridPoints) {
+  write("typeb-box.json", typeb_box(slurp(source("validation/cases/typeB-masing23.json"))));
+  const CliRun fine = run("sweep typeb-box.json --base-accel 0.1g --freq 5:200:1000:log --out fine.csv --summary");
+  ASSERT_EQ(fine.code, 0) << fine.err;
+  const double f_ref = number_after(fine.out, "resonance "), t_ref = number_after(fine.out, "|T| ");
+  ASSERT_TRUE(std::isfinite(f_ref) && std::isfinite(t_ref)) << fine.out;
+  constexpr double kSameRefinedPeak = 1e-4;  // the same maximum, refined from different grids
+  constexpr double kHbmVsFirstHarmonic = 0.01;
+  for (const std::string grid : {"5:200:10", "5:200:10:log"}) {
+    SCOPED_TRACE(grid);
+    const CliRun it = run("sweep typeb-box.json --base-accel 0.1g --freq " + grid + " --out it.csv --summary");
+    ASSERT_EQ(it.code, 0) << it.err;
+    EXPECT_NEAR(number_after(it.out, "resonance ") / f_ref, 1.0, kSameRefinedPeak) << it.out;
+    EXPECT_NEAR(number_after(it.out, "|T| ") / t_ref, 1.0, kSameRefinedPeak) << it.out;
+    EXPECT_EQ(it.out.find("grid value"), std::string::npos) << it.out;
+    const CliRun hb = run("sweep typeb-box.json --solver hbm --base-accel 0.1g --freq " + grid + " --out hb.csv --summary");
+    ASSERT_EQ(hb.code, 0) << hb.err;
+    EXPECT_NEAR(number_after(hb.out, "resonance ") / f_ref, 1.0, kHbmVsFirstHarmonic) << hb.out;
+    EXPECT_NEAR(number_after(hb.out, "|T| ") / t_ref, 1.0, kHbmVsFirstHarmonic) << hb.out;
+  }
+  // Ruzicka's closed form is evaluated on the grid only, and says so.
+  const CliRun rz = run("sweep box.json --solver ruzicka --base-amplitude 0.05e-3 --freq 5:200:10 --out rz.csv --summary");
+  ASSERT_EQ(rz.code, 0) << rz.err;
+  EXPECT_NE(rz.out.find("grid value, not refined"), std::string::npos) << rz.out;
+}
+
+// --base-accel: the summary gives the mass's peak acceleration in g and m/s^2, and the CSV a
+// peak_accel_m_per_s2 column before status: |T| A for the first-harmonic solvers, the peak
+// acceleration ratio times A for harmonic balance. Other excitations keep their columns.
+TEST_F(SummariesCli, BaseAccelRunsReportPeakAcceleration) {
+  write("typeb-box.json", typeb_box(slurp(source("validation/cases/typeB-masing23.json"))));
+  constexpr double kG = 9.80665, kA = 0.1 * kG, kCellDigits = 1e-8;
+  const CliRun it = run("sweep typeb-box.json --base-accel 0.1g --freq 5:200:50:log --out it.csv --summary");
+  ASSERT_EQ(it.code, 0) << it.err;
+  const std::string csv = slurp(path("it.csv"));
+  EXPECT_NE(csv.find(",stable,peak_accel_m_per_s2,status\n"), std::string::npos) << csv.substr(0, 200);
+  const std::vector<double> t = column(csv, "transmissibility"), a = column(csv, "peak_accel_m_per_s2");
+  ASSERT_EQ(t.size(), a.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::isfinite(t[i])) {
+      EXPECT_NEAR(a[i], t[i] * kA, kCellDigits * a[i]) << i;
+    }
+  const double peak_t = number_after(it.out, "|T| ");
+  const double peak_g = number_after(it.out, "peak acceleration of the mass ");
+  const double peak_ms2 = number_after(it.out.substr(it.out.find("peak acceleration")), "g (");
+  EXPECT_NEAR(peak_g, 0.1 * peak_t, 1e-3 * peak_g) << it.out;
+  EXPECT_NEAR(peak_ms2, peak_g * kG, 1e-3 * peak_ms2) << it.out;
+
+  const CliRun hb = run("sweep typeb-box.json --solver hbm --base-accel 0.1g --freq 5:200:50:log --out hb.csv");
+  ASSERT_EQ(hb.code, 0) << hb.err;
+  const std::string hcsv = slurp(path("hb.csv"));
+  EXPECT_NE(hcsv.find(",peak_accel_ratio,harmonics,peak_accel_m_per_s2,status\n"), std::string::npos);
+  const std::vector<double> r = column(hcsv, "peak_accel_ratio"), ha = column(hcsv, "peak_accel_m_per_s2");
+  ASSERT_EQ(r.size(), ha.size());
+  for (std::size_t i = 0; i < ha.size(); ++i)
+    if (std::isfinite(r[i])) {
+      EXPECT_NEAR(ha[i], r[i] * kA, kCellDigits * ha[i]) << i;
+    }
+
+  const CliRun y = run("sweep typeb-box.json --base-amplitude 1e-4 --freq 5:200:20:log --out y.csv --summary");
+  ASSERT_EQ(y.code, 0) << y.err;
+  EXPECT_EQ(slurp(path("y.csv")).find("peak_accel_m_per_s2"), std::string::npos);
+  EXPECT_EQ(y.out.find("peak acceleration of the mass"), std::string::npos);
+}
+
 }  // namespace

@@ -17,6 +17,9 @@ constexpr double kUnmatched = 1e3;
 constexpr double kStabilityMismatch = 10.0;
 /// A refinement between grid points follows a branch only within this distance in ln Z.
 constexpr double kFollowReach = 0.5;
+/// Steps of the scan from the grid peak to each neighbouring grid frequency before the peak is
+/// refined (so a grid coarser than the resonance still finds it).
+constexpr int kScanSteps = 16;
 
 /// Order-preserving matching of `prev` to `cur` (both sorted by Z); match[j] = index in prev or -1.
 void match_solutions(const PointResult& prev, const PointResult& cur, int* match) {
@@ -195,40 +198,70 @@ LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
     sum.peak_z_m = x.z_m;
     sum.peak_branch = x.branch;
     const int n = static_cast<int>(s.points.size());
-    if (robust && n >= 3) {
+    if (robust && n >= 2) {
       const int lo = std::max(0, peak_i - 1), hi = std::min(n - 1, peak_i + 1);
-      const double x_a = std::log(s.points[lo].frequency_hz), x_b = std::log(s.points[hi].frequency_hz);
-      const double x_lo = std::min(x_a, x_b), x_hi = std::max(x_a, x_b);  // either grid direction
       const double x0 = std::log(sum.peak_frequency_hz), ln_z0 = std::log(x.z_m);
-      double best_f = sum.peak_frequency_hz, best_t = sum.peak_response, best_z = x.z_m;
-      // Follow the branch by continuation: a trial's reference is the solution found at the
-      // nearest frequency tried so far (the grid point to start with).
-      constexpr int kTrials = 128;
-      double tried_lf[kTrials], tried_lz[kTrials];
+      // Trials so far (ln f, ln Z, |T|); a trial's reference is the solution at the nearest
+      // frequency tried so far, so the refinement follows the branch by continuation.
+      constexpr int kTrials = 192;
+      double tried_lf[kTrials], tried_lz[kTrials], tried_t[kTrials];
       int tried = 0;
-      tried_lf[tried] = x0, tried_lz[tried++] = ln_z0;
-      for (int k : {lo, hi})
-        if (k != peak_i)
-          for (const Solution& y : s.points[k])
-            if (y.branch == x.branch) tried_lf[tried] = std::log(s.points[k].frequency_hz), tried_lz[tried++] = std::log(y.z_m);
+      tried_lf[tried] = x0, tried_lz[tried] = ln_z0, tried_t[tried++] = sum.peak_response;
+      double best_f = sum.peak_frequency_hz, best_t = sum.peak_response, best_z = x.z_m;
+      const auto record = [&](double lf, const Solution& y) {
+        if (tried < kTrials) tried_lf[tried] = lf, tried_lz[tried] = std::log(y.z_m), tried_t[tried++] = response_of(y);
+        if (response_of(y) > best_t) best_f = std::exp(lf), best_t = response_of(y), best_z = y.z_m;
+      };
+      // 1. Scan from the grid peak toward both neighbours in small steps of ln f: on a coarse grid
+      //    the resonance can lie anywhere between them and the branch moves far in Z across it.
+      for (int k : {lo, hi}) {
+        if (k == peak_i) continue;
+        const double end = std::log(s.points[k].frequency_hz), h0 = (end - x0) / kScanSteps;
+        double lf_at = x0, ref = ln_z0, h = h0;
+        // Steps halve where the branch moves more than the follow reach (steep flanks), and grow
+        // back after a success; the scan stops where the branch ends (a fold).
+        for (int solves = 0; solves < 4 * kScanSteps && (end - lf_at) / h0 > 1e-12; ++solves) {
+          const double lf = std::abs(end - lf_at) < std::abs(h) ? end : lf_at + h;
+          const Solution* y = follow(solver.solve(s.excitation, std::exp(lf)), ref);
+          if (!y) {
+            if (std::abs(h) < std::abs(h0) / 64) break;
+            h /= 2;
+            continue;
+          }
+          lf_at = lf, ref = std::log(y->z_m);
+          record(lf, *y);
+          h = std::abs(2 * h) < std::abs(h0) ? 2 * h : h0;
+        }
+      }
+      // 2. Brent's minimum of -|T| between the scanned neighbours of the best scanned point.
+      int ib = 0;
+      for (int k = 1; k < tried; ++k)
+        if (tried_t[k] > tried_t[ib]) ib = k;
+      double a = tried_lf[ib], b = tried_lf[ib];
+      for (int k = 0; k < tried; ++k) {
+        if (tried_lf[k] < tried_lf[ib] && (a == tried_lf[ib] || tried_lf[k] > a)) a = tried_lf[k];
+        if (tried_lf[k] > tried_lf[ib] && (b == tried_lf[ib] || tried_lf[k] < b)) b = tried_lf[k];
+      }
       auto objective = [&](double lf) {
-        const double f = std::exp(lf);
-        const PointResult r = solver.solve(s.excitation, f);
         int near = 0;
         for (int k = 1; k < tried; ++k)
           if (std::abs(tried_lf[k] - lf) < std::abs(tried_lf[near] - lf)) near = k;
-        const Solution* y = follow(r, tried_lz[near]);
+        const Solution* y = follow(solver.solve(s.excitation, std::exp(lf)), tried_lz[near]);
         if (!y) return kInf;
-        if (tried < kTrials) tried_lf[tried] = lf, tried_lz[tried++] = std::log(y->z_m);
-        if (response_of(*y) > best_t) best_f = f, best_t = response_of(*y), best_z = y->z_m;
-        return -response_of(*y);
+        const double t = response_of(*y);
+        record(lf, *y);
+        return -t;
       };
-
-      if (x_hi > x_lo && x0 > x_lo && x0 < x_hi) {
-        detail::brent_min(objective, x_lo, x_hi, x0, -sum.peak_response, 1e-9, -kInf, 100);
-        sum.peak_refined = true;
-        sum.peak_frequency_hz = best_f, sum.peak_response = best_t, sum.peak_z_m = best_z;
-      }
+      const double lf_best = tried_lf[ib];
+      if (a < lf_best && lf_best < b) detail::brent_min(objective, a, b, lf_best, -tried_t[ib], 1e-9, -kInf, 100);
+      sum.peak_refined = true;  // the neighbouring grid intervals were searched
+      const double f_first = std::min(s.points.front().frequency_hz, s.points.back().frequency_hz);
+      const double f_last = std::max(s.points.front().frequency_hz, s.points.back().frequency_hz);
+      sum.peak_at_grid_end = best_f == f_first || best_f == f_last;  // the response may rise beyond the grid
+      sum.peak_frequency_hz = best_f, sum.peak_response = best_t, sum.peak_z_m = best_z;
+    } else if (n >= 1) {
+      const double f = sum.peak_frequency_hz;
+      sum.peak_at_grid_end = f == s.points.front().frequency_hz || f == s.points.back().frequency_hz;
     }
   }
 
@@ -257,10 +290,16 @@ LevelSummary summarize(const IterativeSolver& solver, const LevelSweep& s) {
     for (int k = 0; k < n; ++k)
       if (max_t(at(k)) >= 1.0) last = k;
     if (last < 0) {
-      sum.has_isolation_onset = at(0).any_converged();
-      sum.isolation_at_start = sum.has_isolation_onset;
-      sum.isolation_onset_hz = at(0).frequency_hz;
-    } else if (last < n - 1 && at(last + 1).any_converged()) {
+      // |T| < 1 at every solved point: from the first grid point, or above the first solved one
+      int first = 0;
+      while (first < n && !at(first).any_converged()) ++first;
+      sum.has_isolation_onset = first < n;
+      sum.isolation_at_start = first == 0;
+      if (first < n) sum.isolation_onset_hz = at(first).frequency_hz;
+    } else if (last < n - 1 && !at(last + 1).any_converged()) {
+      sum.isolation_unknown = true;  // the point after the last |T| >= 1 is not solved
+      sum.isolation_unknown_above_hz = at(last).frequency_hz;
+    } else if (last < n - 1) {
       sum.has_isolation_onset = true;
       const double f0 = at(last).frequency_hz, f1 = at(last + 1).frequency_hz;
       const double t0 = max_t(at(last)), t1 = max_t(at(last + 1));

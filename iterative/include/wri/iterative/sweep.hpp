@@ -78,6 +78,8 @@ struct LevelSummary {
   double peak_frequency_hz = 0.0, peak_response = 0.0, peak_z_m = 0.0;
   int peak_branch = 0;
   bool peak_refined = false;
+  /// The peak is at the first or last grid frequency (the response may rise beyond the grid).
+  bool peak_at_grid_end = false;
   /// The response curve reaches z_max at a frequency inside the grid (IterativeSolver::
   /// frequencies_at(z_max)): it is unbounded there or continues above the amplitude grid, and the
   /// peak given is a lower bound.
@@ -90,6 +92,11 @@ struct LevelSummary {
   bool has_isolation_onset = false;
   double isolation_onset_hz = 0.0;
   bool isolation_at_start = false;
+  /// No onset can be stated: |T| >= 1 at isolation_unknown_above_hz and the next grid point above
+  /// it has no converged solution (or no grid point is solved), so where |T| falls below 1 is not
+  /// known from the solved points.
+  bool isolation_unknown = false;
+  double isolation_unknown_above_hz = 0.0;
 
   std::vector<FrequencyBand> multiple_solution_bands;  ///< grid runs with more than one solution
   std::vector<FrequencyBand> unconverged_bands;        ///< grid runs with an unconverged solution
