@@ -174,7 +174,10 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
   s += fmt::format("; {} points at {} test conditions, {} sine tests.\n\n", d.points.size(), d.groups.size(), d.tests.size());
   s += fmt::format("- Errors are RMS relative errors of k_dyn and eta (and of the force, relative to its amplitude, for "
                    "time series), on held-out data: {}.\n", r.fold_kind);
-  s += fmt::format("- Noise estimated from the data: **{:.4f}** ({}).\n", r.noise, r.noise_method);
+  s += fmt::format("- Noise estimated from the data: at most **{:.4f}** ({}).\n", r.noise, r.noise_method);
+  if (std::isfinite(r.repeatability))
+    s += fmt::format("- Repeatability of the sine tests (cycle-to-cycle scatter of the stabilised cycles' k_dyn and "
+                     "eta, as the standard error of their means): {:.2g}.\n", r.repeatability);
   s += fmt::format("- Baseline: {}; reference condition {}.\n", r.identification_note, r.reference);
   s += fmt::format("- **Baseline held-out error {:.4f}** (k {:.4f}, eta {:.4f}, force/cycle {:.4f}); **final {:.4f}** "
                    "(k {:.4f}, eta {:.4f}, force/cycle {:.4f}).\n\n",
@@ -320,7 +323,11 @@ int run(const CalibrateOptions& o) {
     fmt::print(stderr, "calibrate: warning: the final model does not explain the data to the noise (held-out error "
                        "{:.4f} = {:.1f} x the noise {:.4f}); see report.md\n",
                r.final.error, r.final.error / std::max(r.noise, 1e-300), r.noise);
-  fmt::print("baseline error {:.4f}, final error {:.4f}, noise {:.4f}; effects:", r.baseline.error, r.final.error, r.noise);
+  // Every noise estimate is an upper bound (a model's misfit adds to it); the sine tests' own
+  // repeatability says how much of it is measurement noise (near 0 for noise-free loops).
+  fmt::print("baseline error {:.4f}, final error {:.4f}, noise at most {:.4f}{}; effects:", r.baseline.error,
+             r.final.error, r.noise,
+             std::isfinite(r.repeatability) ? fmt::format(" (the sine tests repeat to {:.2g})", r.repeatability) : "");
   for (const auto& e : r.effects) fmt::print(" {}", e.name);
   if (r.effects.empty()) fmt::print(" none");
   fmt::print("\nwrote {}/model.json, baseline.json, summary.json, report.md\n", o.out);

@@ -237,4 +237,47 @@ TEST_F(SummariesCli, BaseAccelRunsReportPeakAcceleration) {
   EXPECT_EQ(y.out.find("peak acceleration of the mass"), std::string::npos);
 }
 
+// Noise-free sine tests (loops of the 23-element type-B model, six identical cycles per test at
+// eight amplitudes): wri calibrate's noise figure is an upper bound (the baseline's misfit), and
+// it says so, with the tests' own repeatability (cycle-to-cycle scatter), which is ~0 here.
+TEST_F(SummariesCli, NoiseFreeLoopsAreNotReportedAsNoisy) {
+  const CliRun loops = run("loop " + source("validation/cases/typeB-masing23.json") +
+                           " --amplitude 1e-4,2e-4,4e-4,8e-4,1.6e-3,3.2e-3,6.4e-3,1.28e-2 --samples 256 --out loops.csv");
+  ASSERT_EQ(loops.code, 0) << loops.err;
+  // amplitude_m,displacement_m,force_N -> test,time_s,displacement_m,force_N at 2 Hz, 6 cycles
+  std::istringstream in(slurp(path("loops.csv")));
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> amps;
+  std::vector<std::vector<std::string>> cycle;
+  while (std::getline(in, line)) {
+    const std::size_t c1 = line.find(',');
+    const std::string a = line.substr(0, c1);
+    if (amps.empty() || amps.back() != a) amps.push_back(a), cycle.emplace_back();
+    cycle.back().push_back(line.substr(c1 + 1));
+  }
+  std::ostringstream raw;
+  raw << "test,time_s,displacement_m,force_N\n";
+  constexpr double kFrequency = 2.0;
+  for (std::size_t t = 0; t < cycle.size(); ++t) {
+    const std::size_t n = cycle[t].size();
+    for (std::size_t c = 0; c < 6; ++c)
+      for (std::size_t i = 0; i < n; ++i) {
+        char time[32];
+        std::snprintf(time, sizeof time, "%.12g", double(c * n + i) / (double(n) * kFrequency));
+        raw << t << "," << time << "," << cycle[t][i] << "\n";
+      }
+  }
+  write("raw.csv", raw.str());
+  const CliRun cal = run("calibrate --data raw.csv --out cal --no-plots");
+  ASSERT_EQ(cal.code, 0) << cal.err;
+  EXPECT_NE(cal.out.find("noise at most "), std::string::npos) << cal.out;
+  const double repeat = number_after(cal.out, "the sine tests repeat to ");
+  constexpr double kNoiseFree = 1e-9;  // identical cycles: rounding only
+  EXPECT_LT(repeat, kNoiseFree) << cal.out;
+  const std::string summary = slurp(path("cal/summary.json"));
+  EXPECT_LT(number_after(summary, "\"repeatability\": "), kNoiseFree) << summary;
+  EXPECT_NE(slurp(path("cal/report.md")).find("Repeatability of the sine tests"), std::string::npos);
+}
+
 }  // namespace

@@ -1239,6 +1239,33 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
       if (applicable(p, e, full, why)) full.on[e] = true;
     const CalibratedModel fm = fit(p, all, full, current, options.max_evaluations);
     out.noise = estimate_noise(p, evaluate(p, full, fm, options.max_evaluations), cur_ev.error, out.noise_method);
+    // The repeatability of the sine tests: every estimate above is an upper bound (misfit adds to
+    // it); the scatter of the stabilised cycles is not, so it says how much of it is noise at all.
+    if (!data.tests.empty()) {
+      double s2 = 0.0;
+      int n = 0;
+      for (const loops::TestAnalysis& t : data.tests) {
+        // standard errors of the means of ln k_dyn and ln eta over the stabilised cycles
+        std::vector<double> lk, le;
+        for (std::size_t c = static_cast<std::size_t>(std::max(0, t.first_stable_cycle)); c < t.cycles.size(); ++c)
+          if (t.cycles[c].k_secant > 0.0 && t.cycles[c].eta_secant > 0.0)
+            lk.push_back(std::log(t.cycles[c].k_secant)), le.push_back(std::log(t.cycles[c].eta_secant));
+        if (lk.size() < 2) continue;
+        const auto se2 = [](const std::vector<double>& v) {
+          const double m = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+          double q = 0.0;
+          for (double x : v) q += (x - m) * (x - m);
+          return q / (v.size() - 1) / v.size();
+        };
+        s2 += 0.5 * (se2(lk) + se2(le));
+        ++n;
+      }
+      if (n > 0) out.repeatability = std::sqrt(s2 / n);
+    }
+    if (std::isfinite(out.repeatability) && out.repeatability < out.noise / 3.0)
+      out.noise_method += fmt::format("; the sine tests themselves repeat to {:.2g} (cycle-to-cycle scatter of the "
+                                      "stabilised cycles), so the estimate is model misfit, not measurement noise: an upper bound",
+                                      out.repeatability);
     say(fmt::format("noise estimated from the data: {:.4f} ({})", out.noise, out.noise_method));
   }
 
@@ -1357,6 +1384,7 @@ std::string CalibrationResult::summary_json() const {
     j["rejected"].push_back(x);
   }
   j["noise"] = noise;
+  if (std::isfinite(repeatability)) j["repeatability"] = repeatability;
   // Honest verdict: does the final model explain the data to the noise the data show?
   j["explained"] = final.error <= kExplainedOverNoise * noise;
   if (!conditioning.empty()) {

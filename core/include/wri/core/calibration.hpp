@@ -176,8 +176,13 @@ struct CalibrationResult {
   ModelReport baseline, final;
   std::vector<Effect> effects;
   std::vector<Rejected> rejected;
-  double noise = 0.0;  ///< noise level estimated from the data (relative RMS)
+  double noise = 0.0;  ///< noise level estimated from the data (relative RMS); an upper bound (misfit adds to it)
   std::string noise_method;
+  /// Sine tests: what the tests themselves show of measurement noise, free of any model's misfit:
+  /// the RMS over tests of the standard errors of the means of ln k_dyn and ln eta over the
+  /// stabilised cycles (cycle-to-cycle scatter / sqrt(cycles)). Near 0 for noise-free loops; NaN
+  /// without sine tests (or with fewer than 2 stabilised cycles each).
+  double repeatability = std::numeric_limits<double>::quiet_NaN();
   std::string fold_kind;  ///< how the data were held out
   std::string reference;  ///< the reference condition of the baseline
   std::string identification_note;
