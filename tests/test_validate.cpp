@@ -15,6 +15,7 @@
 
 #include "cli_support.hpp"
 #include "wri/core/masing.hpp"
+#include "wri/validation/accuracy.hpp"
 #include "wri/validation/report.hpp"
 
 namespace fs = std::filesystem;
@@ -75,6 +76,25 @@ TEST(ValidationBlocks, EveryMethodMatchesTheClosedFormOfALockedBilinearSystem) {
   EXPECT_LT(worst_relative_error(compare_methods(shooting_curve(s, {}, e, few), closed_form(s, few))), kShootingTol);
 }
 
+// The peak frequency of a comparison lies between grid points: two damped linear resonances at
+// 20.5 and 21.0 Hz sampled every 0.5 Hz (so both peaks fall on or between samples) differ by
+// 21.0 / 20.5 - 1 = 2.44 %, not by a whole number of grid steps (or +0.00 % on a coarse grid).
+TEST(ValidationBlocks, ComparisonPeakFrequencyIsNotQuantisedToTheGrid) {
+  std::vector<double> f;
+  for (double x = 18.0; x <= 24.0 + 1e-9; x += 0.5) f.push_back(x);
+  const auto sdof = [](double fn, double x) {
+    constexpr double kZeta = 0.05;
+    const double r = x / fn;
+    return 1.0 / std::hypot(1 - r * r, 2 * kZeta * r);
+  };
+  std::vector<double> a, b;
+  for (double x : f) a.push_back(sdof(21.0, x)), b.push_back(sdof(20.5, x));
+  const wri::validation::CurveComparison c = wri::validation::compare_curves(f, a, b, std::vector<bool>(f.size(), true));
+  constexpr double kParabolaOnTwoPercentSteps = 2e-3;  // vertex of a 3-point parabola on a 2.4 % grid
+  EXPECT_NEAR(c.peak_frequency_rel, 21.0 / 20.5 - 1, kParabolaOnTwoPercentSteps);
+  EXPECT_NEAR(c.peak_value_rel, 0.0, 2e-2);  // the same peak height, up to the parabola's error
+}
+
 TEST(ValidationBlocks, ComparisonOfAScaledCurveReportsTheScale) {
   const wri::System s = locked_system();
   const auto f = geometric_grid(5, 200, 101);
@@ -87,7 +107,7 @@ TEST(ValidationBlocks, ComparisonOfAScaledCurveReportsTheScale) {
   EXPECT_NEAR(c.max_rel_band, 0.01, kClosedFormTol);
   EXPECT_NEAR(c.rms_rel_outside, 0.01, kClosedFormTol);
   EXPECT_NEAR(c.peak_value_rel, 0.01, kClosedFormTol);
-  EXPECT_EQ(c.peak_frequency_rel, 0.0);
+  EXPECT_NEAR(c.peak_frequency_rel, 0.0, kClosedFormTol);  // the same vertex: a scale moves no peak
   EXPECT_EQ(c.points_band + c.points_outside, 100);
   EXPECT_GT(c.points_band, 0);
   // Resonance band: reference |T| > 0.7 of the peak (DESIGN.md).
@@ -165,6 +185,38 @@ TEST(ValidateCommand, QuickReportIsCompleteAndEveryGateHolds) {
   EXPECT_NE(map.find("peak error"), std::string::npos);
   // summary.json: every gated check passes, with the thresholds the issue specifies.
   const nlohmann::json j = nlohmann::json::parse(slurp(dir / "summary.json"));
+  // The peak-acceleration table's HBM |T1| peaks are the refined ones of the HBM = shooting checks
+  // (not a parabola through the coarse grid, which read 1.44912 against 1.4243).
+  for (const std::string name : {"thesis-bilinear", "typeB-masing23"}) {
+    double gate_peak = std::nan("");
+    for (const auto& c : j["checks"]) {
+      const std::string n = c["name"], d = c.value("description", std::string());
+      const std::size_t at = d.find("HBM H = 15 (");
+      if (n.find("hbm_vs_shooting_peak." + name) != std::string::npos && at != std::string::npos)
+        gate_peak = std::strtod(d.c_str() + at + 12, nullptr);
+    }
+    const std::smatch row = [&] {
+      std::smatch m;
+      std::regex_search(md, m, std::regex("\\| " + name + " \\| Y = [^|]+\\| [^|]+\\| ([0-9.]+) \\|"));
+      return m;
+    }();
+    ASSERT_FALSE(row.empty()) << name;
+    EXPECT_NEAR(std::stod(row[1].str()) / gate_peak, 1.0, 1e-5) << name << ": table " << row[1] << " vs " << gate_peak;
+  }
+  // The cross-check matrix's peak frequency is not quantised to the grid: Ruzicka's 21.0 Hz peak
+  // against the iterative 20.5 Hz reads about +2.4 %, not +0.00 %.
+  {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(md, m, std::regex(R"(\| Ruzicka vs iterative \|(?:[^|]*\|){6} ([-+0-9.]+) %[^|]*\|)")));
+    EXPECT_NEAR(std::stod(m[1].str()), 2.4, 0.3) << m[0];
+  }
+  // typeB resonance versus level: an unbounded level has no resonance frequency in the table.
+  for (std::size_t at = md.find("(lower bound)"); at != std::string::npos; at = md.find("(lower bound)", at + 1)) {
+    const std::size_t line = md.rfind('\n', at) + 1;
+    const std::string text = md.substr(line, md.find('\n', at) - line);
+    if (text.rfind("| ", 0) == 0 && text.find(">=") != std::string::npos)
+      EXPECT_NE(text.find("unbounded (no resonance frequency)"), std::string::npos) << text;
+  }
   ASSERT_TRUE(j.contains("checks"));
   std::set<std::string> names;
   for (const auto& c : j["checks"]) {

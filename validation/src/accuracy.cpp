@@ -1,6 +1,8 @@
 #include "wri/validation/accuracy.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <stdexcept>
 
 namespace wri::validation {
@@ -36,8 +38,23 @@ CurveComparison compare_curves(const std::vector<double>& f, const std::vector<d
   }
   if (c.points_band) c.rms_rel_band = std::sqrt(s_band / c.points_band);
   if (c.points_outside) c.rms_rel_outside = std::sqrt(s_out / c.points_outside);
-  c.peak_value_rel = (v[i_val] - ref[i_ref]) / ref[i_ref];
-  c.peak_frequency_rel = (f[i_val] - f[i_ref]) / f[i_ref];
+  // Peaks between grid points: the vertex of the parabola in ln f through the largest valid sample
+  // and its two neighbours (the sample itself at a grid end or beside an invalid point), so the
+  // peak frequency is not quantised to the grid.
+  const auto peak = [&](const std::vector<double>& y, std::size_t i) -> std::pair<double, double> {
+    if (i == 0 || i + 1 >= n || !valid[i - 1] || !valid[i + 1] || !(f[i - 1] > 0.0) || !(f[i + 1] > 0.0))
+      return {f[i], y[i]};
+    const double x0 = std::log(f[i - 1]), x1 = std::log(f[i]), x2 = std::log(f[i + 1]);
+    const double d0 = (y[i] - y[i - 1]) / (x1 - x0), d1 = (y[i + 1] - y[i]) / (x2 - x1);
+    const double a = (d1 - d0) / (x2 - x0), b = d0 + a * (x1 - x0);
+    if (!(a < 0.0) || !std::isfinite(a)) return {f[i], y[i]};
+    const double xv = std::clamp(x1 - b / (2 * a), std::min(x0, x2), std::max(x0, x2));
+    return {std::exp(xv), y[i] + b * (xv - x1) + a * (xv - x1) * (xv - x1)};
+  };
+  const auto [fv, pv] = peak(v, i_val);
+  const auto [fr, pr] = peak(ref, i_ref);
+  c.peak_value_rel = (pv - pr) / pr;
+  c.peak_frequency_rel = (fv - fr) / fr;
   return c;
 }
 

@@ -165,6 +165,34 @@ PeakEstimate golden_peak(Eval&& eval, const std::vector<double>& grid, int itera
   return p;
 }
 
+// Peak of a function already evaluated on a grid (v[i] at grid[i], NaN where it failed): the
+// best grid point, then golden-section search between its neighbours with further evaluations.
+template <class Eval>
+PeakEstimate golden_peak_from(Eval&& eval, const std::vector<double>& grid, const std::vector<double>& v,
+                              int iterations = 30) {
+  std::size_t best = grid.size();
+  for (std::size_t i = 0; i < grid.size() && i < v.size(); ++i)
+    if (std::isfinite(v[i]) && (best == grid.size() || v[i] > v[best])) best = i;
+  PeakEstimate p;
+  if (best == grid.size()) return p;
+  p = {true, grid[best], v[best]};
+  double a = grid[best > 0 ? best - 1 : 0], b = grid[std::min(best + 1, grid.size() - 1)];
+  const auto val = [&](double x) {
+    const double y = eval(x);
+    return std::isfinite(y) ? y : -std::numeric_limits<double>::infinity();
+  };
+  const double gr = (std::sqrt(5.0) - 1) / 2;
+  double c = b - gr * (b - a), d = a + gr * (b - a);
+  double fc = val(c), fd = val(d);
+  for (int k = 0; k < iterations; ++k) {
+    if (fc > fd) b = d, d = c, fd = fc, c = b - gr * (b - a), fc = val(c);
+    else a = c, c = d, fc = fd, d = a + gr * (b - a), fd = val(d);
+  }
+  const double x = fc > fd ? c : d, y = std::max(fc, fd);
+  if (y > p.value) p = {true, x, y};
+  return p;
+}
+
 std::string check_table(const std::vector<Check>& checks) {
   std::string t = "| check | value | threshold | gated | pass | what |\n|---|---|---|---|---|---|\n";
   for (const Check& c : checks)
@@ -174,6 +202,9 @@ std::string check_table(const std::vector<Check>& checks) {
 }
 
 // ---------------------------------------------------------------------------------------------
+
+// The curves of a cross-check case, for the pairs of the matrix.
+enum CurveId : int { kCurveIterative, kCurveHbm1, kCurveHbm, kCurveHbmOnShooting, kCurveShooting, kCurveRuzicka };
 
 class Run {
  public:
@@ -223,8 +254,13 @@ class Run {
     bool has_ruzicka = false;
     double peak_hbm = kNaN, peak_shoot = kNaN, peak_f = kNaN;
     double peak_acc = kNaN, peak_acc_f = kNaN;
+    double peak_fh = kNaN, peak_fh_f = kNaN;  // HBM peak of |T1| (base) or w^2 |X1/F| (force), refined
     IterPeak iter_peak;
     std::vector<std::pair<std::string, CurveComparison>> pairs;
+    // The two curves of each pair (kCurve* ids), for their refined peaks in the matrix.
+    std::vector<std::pair<int, int>> pair_curves;
+    double peak_f_shoot = kNaN;                // shooting's own vertex at the HBM peak
+    double ruz_peak_f = kNaN, ruz_peak = kNaN;  // Ruzicka's closed-form maximum
   };
 
   void progress(std::string_view what) {
@@ -496,22 +532,33 @@ class Run {
       r.has_ruzicka = true;
     }
     // Pairs (value vs reference).
-    const auto pair = [&](const std::string& label, const MethodCurve& a, const MethodCurve& b) {
+    const auto curve = [&](int id) -> const MethodCurve& {
+      switch (id) {
+        case kCurveIterative: return r.iterative;
+        case kCurveHbm1: return r.hbm1;
+        case kCurveHbm: return r.hbm;
+        case kCurveHbmOnShooting: return r.hbm_on_shooting;
+        case kCurveShooting: return r.shooting;
+        default: return r.ruzicka;
+      }
+    };
+    const auto pair = [&](const std::string& label, int a, int b) {
       try {
-        r.pairs.emplace_back(label, compare_methods(a, b));
+        r.pairs.emplace_back(label, compare_methods(curve(a), curve(b)));
+        r.pair_curves.emplace_back(a, b);
       } catch (const std::invalid_argument&) {
         // no common valid point: left out of the matrix (the curve table says why)
       }
     };
-    pair("iterative vs HBM H=1", r.iterative, r.hbm1);
-    pair(fmt::format("HBM H=1 vs HBM H={}", m_s.hbm_harmonics), r.hbm1, r.hbm);
-    pair(fmt::format("iterative vs HBM H={}", m_s.hbm_harmonics), r.iterative, r.hbm);
-    pair(fmt::format("HBM H={} vs shooting", m_s.hbm_harmonics), r.hbm_on_shooting, r.shooting);
-    if (full_shooting) pair("iterative vs shooting", r.iterative, r.shooting);
+    pair("iterative vs HBM H=1", kCurveIterative, kCurveHbm1);
+    pair(fmt::format("HBM H=1 vs HBM H={}", m_s.hbm_harmonics), kCurveHbm1, kCurveHbm);
+    pair(fmt::format("iterative vs HBM H={}", m_s.hbm_harmonics), kCurveIterative, kCurveHbm);
+    pair(fmt::format("HBM H={} vs shooting", m_s.hbm_harmonics), kCurveHbmOnShooting, kCurveShooting);
+    if (full_shooting) pair("iterative vs shooting", kCurveIterative, kCurveShooting);
     if (r.has_ruzicka) {
-      pair("Ruzicka vs iterative", r.ruzicka, r.iterative);
-      pair(fmt::format("Ruzicka vs HBM H={}", m_s.hbm_harmonics), r.ruzicka, r.hbm);
-      pair("Ruzicka vs shooting", r.ruzicka, r.shooting);
+      pair("Ruzicka vs iterative", kCurveRuzicka, kCurveIterative);
+      pair(fmt::format("Ruzicka vs HBM H={}", m_s.hbm_harmonics), kCurveRuzicka, kCurveHbm);
+      pair("Ruzicka vs shooting", kCurveRuzicka, kCurveShooting);
     }
     // Gate: iterative = HBM(H = 1) (Masing cases: the iterative Bouc-Wen DF is a table to 1e-7).
     if (!r.pairs.empty()) {
@@ -551,6 +598,7 @@ class Run {
           r.peak_hbm = ph.value;
           r.peak_shoot = ps.value;
           r.peak_f = ph.x;
+          r.peak_f_shoot = ps.x;
         }
         const bool gated = name != "typeB-masing23";
         add(make_check(fmt::format("{}.hbm_vs_shooting_peak.{}", gated ? "gate" : "report", name),
@@ -559,9 +607,31 @@ class Run {
                                    m_s.hbm_harmonics, g6(r.peak_hbm), g6(r.peak_shoot), g6(r.peak_f),
                                    gated ? "" : " (reported; the issue gates thesis-bilinear and bouc-wen-benchmark)")));
       }
-      const PeakEstimate pa = parabolic_peak(r.hbm.frequency_hz, r.hbm.peak_acceleration_ratio, r.hbm.valid);
-      r.peak_acc = pa.value;
-      r.peak_acc_f = pa.x;
+      // The peaks of the acceleration table, refined like the gate's |T| peak (a parabola through
+      // the coarse grid overstates the steep bilinear peak by ~2 %): the first-harmonic measure
+      // (|T1|, or w^2 |X1/F| for force) and the peak acceleration ratio, each by golden section.
+      std::vector<double> fh(r.hbm.value.size());
+      for (std::size_t i = 0; i < fh.size(); ++i) {
+        const double w = 2 * kPi * r.hbm.frequency_hz[i];
+        fh[i] = r.base ? r.hbm.value[i] : w * w * r.hbm.value[i];
+      }
+      const PeakEstimate p1 = golden_peak_from(
+          [&](double fr) {
+            const hbm::Point p = hb_peak.solve(e, fr);
+            const double w = 2 * kPi * fr;
+            return p.converged() ? (r.base ? 1.0 : w * w) * p.transmissibility() : kNaN;
+          },
+          r.hbm.frequency_hz, fh);
+      r.peak_fh = p1.found ? p1.value : kNaN;
+      r.peak_fh_f = p1.found ? p1.x : kNaN;
+      const PeakEstimate pa = golden_peak_from(
+          [&](double fr) {
+            const hbm::Point p = hb_peak.solve(e, fr);
+            return p.converged() ? p.peak_acceleration_ratio : kNaN;
+          },
+          r.hbm.frequency_hz, r.hbm.peak_acceleration_ratio);
+      r.peak_acc = pa.found ? pa.value : kNaN;
+      r.peak_acc_f = pa.found ? pa.x : kNaN;
     }
     // Gate: Ruzicka = its own closed form (eq. 3.33 locked, corrected eq. 3.34 slipping).
     if (r.has_ruzicka) {
@@ -591,7 +661,10 @@ class Run {
       // Threshold: the first-harmonic (Table 3.3) method's own peak error on the same system. Ruzicka's
       // closed form simplifies that method; where it errs more, the simplification costs accuracy of
       // its own (a fixed 5 % would be a number without a source).
-      const double ruz_peak = ruzicka::resonant_peak(N, psi).transmissibility;
+      const ruzicka::Peak rz = ruzicka::resonant_peak(N, psi);
+      const double ruz_peak = rz.transmissibility;
+      r.ruz_peak = rz.transmissibility;
+      r.ruz_peak_f = rz.beta * rs.natural_frequency_hz();
       const double fh_err = rel(r.iter_peak.value, r.peak_shoot);
       add(make_check("report.ruzicka_vs_exact_peak." + name, rel(ruz_peak, r.peak_shoot), fh_err, false,
                      fmt::format("{}, Y = {} mm: Ruzicka resonant peak {} vs the exact (shooting) peak {}; threshold: the "
@@ -679,10 +752,31 @@ class Run {
                           g4(r.grid.front()), g4(r.grid.back()));
       body += "| value vs reference | points band / outside | max rel band | RMS rel band | max rel outside | "
               "RMS rel outside | peak value | peak frequency |\n|---|---|---|---|---|---|---|---|\n";
-      for (const auto& [label, c] : r.pairs)
+      // Peaks refined per method where the report refines them (the iterative sweep summary, HBM's
+      // golden section, shooting's parabola at the HBM peak, Ruzicka's closed-form maximum); HBM H = 1
+      // has no refinement of its own: the parabola through the grid's largest value (marked *).
+      const auto refined = [&](int id) -> std::pair<double, double> {
+        switch (id) {
+          case kCurveIterative:
+            return r.iter_peak.found && !r.iter_peak.unbounded ? std::make_pair(r.iter_peak.f, r.iter_peak.value)
+                                                               : std::make_pair(kNaN, kNaN);
+          case kCurveHbm:
+          case kCurveHbmOnShooting: return {r.peak_f, r.peak_hbm};
+          case kCurveShooting: return {r.peak_f_shoot, r.peak_shoot};
+          case kCurveRuzicka: return {r.ruz_peak_f, r.ruz_peak};
+          default: return {kNaN, kNaN};
+        }
+      };
+      for (std::size_t k = 0; k < r.pairs.size(); ++k) {
+        const auto& [label, c] = r.pairs[k];
+        const auto [fa, va] = refined(r.pair_curves[k].first);
+        const auto [fb, vb] = refined(r.pair_curves[k].second);
+        const bool both = std::isfinite(fa) && std::isfinite(fb) && std::isfinite(va) && std::isfinite(vb);
         body += fmt::format("| {} | {} / {} | {} | {} | {} | {} | {} | {} |\n", label, c.points_band, c.points_outside,
                             e2(c.max_rel_band), e2(c.rms_rel_band), e2(c.max_rel_outside), e2(c.rms_rel_outside),
-                            pct(c.peak_value_rel), pct(c.peak_frequency_rel));
+                            both ? pct(va / vb - 1) : pct(c.peak_value_rel) + " *",
+                            both ? pct(fa / fb - 1) : pct(c.peak_frequency_rel) + " *");
+      }
       body += "\n| method | converged points | time |\n|---|---|---|\n";
       for (const MethodCurve* c : {&r.iterative, &r.hbm1, &r.hbm, &r.shooting, &r.ruzicka}) {
         if (c->method.empty()) continue;
@@ -702,7 +796,10 @@ class Run {
     s.heading = "Cross-check matrix";
     s.intro = fmt::format("For each case and each pair of methods on the same frequency grid: max and RMS relative error "
                           "of |T| (|X/F| for force) in the resonance band (reference |T| > 0.7 of its peak) and elsewhere, "
-                          "and the errors of the peak value and peak frequency (DESIGN.md \"Measuring accuracy\"). "
+                          "and the errors of the peak value and peak frequency (DESIGN.md \"Measuring accuracy\"), of the peaks "
+                          "refined between grid points per method (iterative: its sweep summary; HBM: golden section; "
+                          "shooting: a parabola through 3 points 0.1 % apart at the HBM peak; Ruzicka: its closed-form "
+                          "maximum), or, marked *, of the parabola through the grid's largest value and its neighbours. "
                           "The reference is the second method named. HBM converged is H = {} with the default samples; "
                           "HBM H = 1 uses N = {} samples; iterative residual 1e-10; HBM residual 1e-10 of R(w); shooting "
                           "step tolerance {:g} and periodicity {:g}.",
@@ -911,13 +1008,17 @@ class Run {
     int unbounded = 0;
     for (double g : levels) {
       const IterPeak p = iterative_peak(solver, Excitation::base_acceleration(g * kG), f);
-      fr.x.push_back(g), fr.y.push_back(p.found ? p.f : kNaN);
-      if (std::isnan(f_small) && p.found) f_small = p.f;
       // An unbounded peak (the response reaches the top of the amplitude grid: all elements slip and
-      // the viscous-free k_inf resonance is undamped) has no resonance frequency, only a bound.
-      if (p.found && !p.unbounded) rise = std::max(rise, (p.f - prev) / prev), prev = p.f;
+      // the viscous-free k_inf resonance is undamped) has no resonance frequency, only a bound: it is
+      // neither drawn (a gap) nor used by the gate, and the table says so.
+      const bool bounded = p.found && !p.unbounded;
+      fr.x.push_back(g), fr.y.push_back(bounded ? p.f : kNaN);
+      if (std::isnan(f_small) && bounded) f_small = p.f;
+      if (bounded) rise = std::max(rise, (p.f - prev) / prev), prev = p.f;
       else if (p.unbounded) ++unbounded;
-      body += fmt::format("| {} | {} | {}{} |\n", g4(g), g6(p.f), g6(p.value), p.unbounded ? " (lower bound)" : "");
+      body += p.unbounded ? fmt::format("| {} | unbounded (no resonance frequency) | >= {} (lower bound) |\n", g4(g),
+                                        g6(p.value))
+                          : fmt::format("| {} | {} | {} |\n", g4(g), g6(p.f), g6(p.value));
     }
     fst.x = fsl.x = {levels.front(), levels.back()};
     fst.y = {f_stick, f_stick};
@@ -970,7 +1071,7 @@ class Run {
   // --- peak acceleration -------------------------------------------------------------------------
   void acceleration_section() {
     std::string body = "| case | excitation | first-harmonic peak (iterative) | HBM peak \\|T1\\| | HBM peak acceleration "
-                       "ratio | at [Hz] | acceleration / first harmonic |\n|---|---|---|---|---|---|---|\n";
+                       "ratio | at [Hz] | peak acceleration / first-harmonic peak - 1 |\n|---|---|---|---|---|---|---|\n";
     Section s;
     for (const CaseResult& r : m_cases_done) {
       // First-harmonic acceleration measure: |T1| (base) or w^2 |X1/F| (force).
@@ -979,15 +1080,14 @@ class Run {
         const double w = 2 * kPi * r.hbm.frequency_hz[i];
         fh[i] = r.base ? r.hbm.value[i] : w * w * r.hbm.value[i];
       }
-      const PeakEstimate p1 = parabolic_peak(r.hbm.frequency_hz, fh, r.hbm.valid);
       const double iter = r.base ? r.iter_peak.value
                                  : std::pow(2 * kPi * r.iter_peak.f, 2) * r.iter_peak.value;
       const std::string unit = r.base ? "" : " (m/s^2)/N";
       body += fmt::format("| {} | {} | {}{} | {}{} | {}{} | {} | {} |\n", r.name,
                           r.base ? fmt::format("Y = {} mm", g4(r.excitation.level * 1e3))
                                  : fmt::format("F = {} N", g4(r.excitation.level)),
-                          g6(iter), unit, g6(p1.value), unit, g6(r.peak_acc), unit, g6(r.peak_acc_f),
-                          pct(r.peak_acc / p1.value - 1));
+                          g6(iter), unit, g6(r.peak_fh), unit, g6(r.peak_acc), unit, g6(r.peak_acc_f),
+                          pct(r.peak_acc / r.peak_fh - 1));
       Figure fig;
       fig.file = "acceleration_" + r.name;
       fig.caption = r.name + ": peak acceleration ratio against the first-harmonic response";
@@ -1008,8 +1108,11 @@ class Run {
     s.heading = "What the first-harmonic methods miss: peak acceleration";
     s.intro = "The equipment feels the peak absolute acceleration, max|x''(t)|, which includes every harmonic the "
               "stick-slip corners make; the first-harmonic methods only give |X1/Y| (= the first harmonic of the "
-              "acceleration ratio). The last column is how much larger the true peak acceleration ratio is than the "
-              "first-harmonic one, both from HBM at its peak.";
+              "acceleration ratio). Both HBM peaks are refined between grid points (golden section, as the HBM = "
+              "shooting check), so the |T1| peak here is the one that check reports. The last column is the HBM peak "
+              "acceleration ratio over the HBM first-harmonic peak, minus 1: positive where the higher harmonics raise "
+              "the crest of the acceleration above its first harmonic, negative where they flatten it (a stick-slip "
+              "corner clips the crest, so max|x''| can be below the first harmonic's amplitude).";
     s.body = body + fmt::format("\nHBM H = {}; the peak acceleration of Jenkins models converges more slowly in H than "
                                 "|T1| (0.5-0.8 % at H = 15, docs/hbm.md).\n", m_s.hbm_harmonics);
     m_sections_back.push_back(std::move(s));

@@ -12,8 +12,10 @@ struct CurveComparison {
   int points_band = 0, points_outside = 0;  ///< points compared in each region
   double max_rel_band = 0.0, rms_rel_band = 0.0;
   double max_rel_outside = 0.0, rms_rel_outside = 0.0;
-  double peak_value_rel = 0.0;      ///< (peak - peak_ref) / peak_ref
-  double peak_frequency_rel = 0.0;  ///< (f_peak - f_peak_ref) / f_peak_ref
+  /// (peak - peak_ref) / peak_ref and (f_peak - f_peak_ref) / f_peak_ref, each peak the vertex of
+  /// the parabola in ln f through the largest valid sample and its neighbours (between grid points).
+  double peak_value_rel = 0.0;
+  double peak_frequency_rel = 0.0;
 };
 
 /// `valid` marks points both curves computed (converged); the others are skipped and counted
