@@ -208,8 +208,9 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
     if (sum.peak_unbounded) rep.unbounded_near_hz = sum.unbounded_near_hz;
     if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
     rep.isolation_at_start = sum.isolation_at_start;
-    // robust: refined to |T| = 1; fixed point: interpolated in ln |T|, ln f between grid points
-    rep.onset_refined = true;
+    // robust: refined to |T| = 1; fixed point: interpolated in ln |T|, ln f between grid points,
+    // which a coarse grid can get wrong (a resonance between them), so it is said to be so
+    rep.onset_refined = so.method == iterative::Method::Robust;
     if (sum.isolation_unknown) rep.isolation_unknown_above_hz = sum.isolation_unknown_above_hz;
     if (!sum.multiple_solution_bands.empty())
       rep.notes.push_back("several solutions (a fold; its middle branch is unstable) at " +

@@ -422,7 +422,7 @@ std::string format_reports(const std::vector<LevelReport>& reports) {
         out += r.isolation_at_start
                    ? fmt::format("  isolation (|T| < 1) over the whole grid, from {:.6g} Hz\n", *r.isolation_onset_hz)
                    : fmt::format("  isolation (|T| < 1) above {:.6g} Hz{}\n", *r.isolation_onset_hz,
-                                 r.onset_refined ? "" : " (the first grid frequency with |T| < 1; not refined)");
+                                 r.onset_refined ? "" : " (from grid values, not refined: |T| may exceed 1 between grid points)");
       else if (r.isolation_unknown_above_hz)
         out += fmt::format("  isolation: not known: |T| >= 1 at {:.6g} Hz and the rows above it are not all solved\n",
                            *r.isolation_unknown_above_hz);

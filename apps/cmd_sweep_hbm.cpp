@@ -456,6 +456,8 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
         if (last.converged() && (!rep.peak_value || last.transmissibility() > *rep.peak_value))
           rep.peak_hz = last.frequency_hz, rep.peak_value = last.transmissibility(),
           rep.peak_z_m = last.first_harmonic_amplitude();
+        if (last.converged() && last.peak_acceleration_ratio > best_accel)  // a lower bound, as the peak
+          best_accel = last.peak_acceleration_ratio, best_accel_hz = last.frequency_hz;
         continue;
       }
       const hbm::Point p = curve_peak(hb_report, level_e, t.curve);
@@ -516,9 +518,11 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
     if (best_accel > 0.0 && spec.kind == ExcitationKind::BaseAcceleration)
       rep.peak_accel_m_per_s2 = best_accel * level, rep.peak_accel_hz = best_accel_hz;
     if (best_accel > 0.0)
-      rep.notes.push_back(fmt::format("largest peak acceleration ratio {} {:.6g}{} at {:.6g} Hz (stable rows)",
+      rep.notes.push_back(fmt::format("largest peak acceleration ratio {} {:.6g}{} at {:.6g} Hz ({})",
                                       spec.kind == ExcitationKind::Force ? "max|x''|/F" : "max|x''|/max|y''|",
-                                      best_accel, spec.kind == ExcitationKind::Force ? " m/s² per N" : "", best_accel_hz));
+                                      best_accel, spec.kind == ExcitationKind::Force ? " m/s² per N" : "", best_accel_hz,
+                                      rep.peak_unbounded ? "stable solutions; unbounded: a lower bound"
+                                                         : "stable solutions: the grid rows and the refined resonance"));
     const std::string several = bands(grid, order, [&](std::size_t gi) { return converged_at[gi] > 1; });
     if (!several.empty()) rep.notes.push_back("several solutions (a fold) at " + several);
     const std::string failed = bands(grid, order, [&](std::size_t gi) { return failed_at[gi] > 0; });

@@ -191,6 +191,13 @@ TEST_F(SummariesCli, CoarseGridResonanceIsRefinedBetweenGridPoints) {
     EXPECT_NEAR(number_after(hb.out, "resonance ") / f_ref, 1.0, kHbmVsFirstHarmonic) << hb.out;
     EXPECT_NEAR(number_after(hb.out, "|T| ") / t_ref, 1.0, kHbmVsFirstHarmonic) << hb.out;
   }
+  // The fixed point interpolates its onset between grid values, and says so (here |T| is 1.05 at
+  // 5 Hz and below 1 at 26.7 Hz, with the resonance, |T| 2.7 near 14 Hz, between them).
+  const CliRun fp = run("sweep typeb-box.json --base-amplitude 1e-4 --method fixed-point --freq 5:200:10 --out fp.csv "
+                        "--summary");
+  ASSERT_EQ(fp.code, 0) << fp.err;
+  EXPECT_NE(fp.out.find("grid value, not refined"), std::string::npos) << fp.out;
+  EXPECT_NE(fp.out.find("(from grid values, not refined"), std::string::npos) << fp.out;
   // Ruzicka's closed form is evaluated on the grid only, and says so.
   const CliRun rz = run("sweep box.json --solver ruzicka --base-amplitude 0.05e-3 --freq 5:200:10 --out rz.csv --summary");
   ASSERT_EQ(rz.code, 0) << rz.err;
