@@ -284,8 +284,11 @@ int run(const CalibrateOptions& o) {
     // The amplitudes the model was fitted on: wri predict says when a prediction leaves them.
     nlohmann::json summary = nlohmann::json::parse(r.summary_json());
     double lo = 0.0, hi = 0.0;
-    for (const Observation& p : d.points)
-      if (p.amplitude_m > 0.0) lo = lo > 0.0 ? std::min(lo, p.amplitude_m) : p.amplitude_m, hi = std::max(hi, p.amplitude_m);
+    for (const Observation& p : d.points) {
+      if (!(p.amplitude_m > 0.0)) continue;
+      lo = lo > 0.0 ? std::min(lo, p.amplitude_m) : p.amplitude_m;
+      hi = std::max(hi, p.amplitude_m);
+    }
     if (lo > 0.0) summary["amplitude_range_m"] = {lo, hi};
     stage_text("summary.json", summary.dump(2) + "\n");
   }

@@ -403,8 +403,8 @@ std::string format_reports(const std::vector<LevelReport>& reports) {
                           "misses it)", r.peak_at_grid_end ? " or beyond the grid" : "");
       else if (r.peak_at_grid_end)
         how = "; at the end of the grid: the response may rise beyond it";
-      out += fmt::format("  resonance {:.6g} Hz, {} {:.6g}{} (Z = {:.4g} mm){}\n", *r.peak_hz, what, *r.peak_value, unit,
-                         r.peak_z_m.value_or(kNaN) * 1e3, how);
+      out += fmt::format("  resonance {:.6g} Hz, {} {:.6g}{} (Z = {:.4g} mm){}\n", *r.peak_hz, what, *r.peak_value,
+                         unit, r.peak_z_m.value_or(kNaN) * 1e3, how);
     } else {
       out += "  resonance: no converged stable solution\n";
     }
@@ -422,7 +422,9 @@ std::string format_reports(const std::vector<LevelReport>& reports) {
         out += r.isolation_at_start
                    ? fmt::format("  isolation (|T| < 1) over the whole grid, from {:.6g} Hz\n", *r.isolation_onset_hz)
                    : fmt::format("  isolation (|T| < 1) above {:.6g} Hz{}\n", *r.isolation_onset_hz,
-                                 r.onset_refined ? "" : " (from grid values, not refined: |T| may exceed 1 between grid points)");
+                                 r.onset_refined ? ""
+                                                 : " (from grid values, not refined: |T| may exceed 1 between grid "
+                                                   "points)");
       else if (r.isolation_unknown_above_hz)
         out += fmt::format("  isolation: not known: |T| >= 1 at {:.6g} Hz and the rows above it are not all solved\n",
                            *r.isolation_unknown_above_hz);

@@ -122,7 +122,8 @@ std::vector<double> guess_at(const hbm::Curve& cv, std::size_t k, double f) {
     if ((f - fa) * (f - fb) <= 0.0 && fa != fb) {
       const double t = (f - fa) / (fb - fa);
       std::vector<double> g(pts[a].coefficients.size());
-      for (std::size_t j = 0; j < g.size(); ++j) g[j] = (1 - t) * pts[a].coefficients[j] + t * pts[a + 1].coefficients[j];
+      for (std::size_t j = 0; j < g.size(); ++j)
+        g[j] = (1 - t) * pts[a].coefficients[j] + t * pts[a + 1].coefficients[j];
       return g;
     }
   }
@@ -463,10 +464,12 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
       const hbm::Point p = curve_peak(hb_report, level_e, t.curve);
       if (!p.converged() || p.stability != hbm::Stability::Stable) continue;
       if (!rep.peak_value || p.transmissibility() >= *rep.peak_value * (1.0 - 1e-9)) {
-        rep.peak_hz = p.frequency_hz, rep.peak_value = p.transmissibility(), rep.peak_z_m = p.first_harmonic_amplitude();
+        rep.peak_hz = p.frequency_hz, rep.peak_value = p.transmissibility();
+        rep.peak_z_m = p.first_harmonic_amplitude();
         rep.peak_refined = true;
       }
-      if (p.peak_acceleration_ratio > best_accel) best_accel = p.peak_acceleration_ratio, best_accel_hz = p.frequency_hz;
+      if (p.peak_acceleration_ratio > best_accel)
+        best_accel = p.peak_acceleration_ratio, best_accel_hz = p.frequency_hz;
     }
     if (rep.peak_hz && !rep.peak_unbounded) rep.peak_at_grid_end = *rep.peak_hz <= f_lo || *rep.peak_hz >= f_hi;
     // Isolation onset, from the solved rows only: the last grid frequency with a converged |T| >= 1
@@ -520,9 +523,11 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
     if (best_accel > 0.0)
       rep.notes.push_back(fmt::format("largest peak acceleration ratio {} {:.6g}{} at {:.6g} Hz ({})",
                                       spec.kind == ExcitationKind::Force ? "max|x''|/F" : "max|x''|/max|y''|",
-                                      best_accel, spec.kind == ExcitationKind::Force ? " m/s² per N" : "", best_accel_hz,
+                                      best_accel, spec.kind == ExcitationKind::Force ? " m/s² per N" : "",
+                                      best_accel_hz,
                                       rep.peak_unbounded ? "stable solutions; unbounded: a lower bound"
-                                                         : "stable solutions: the grid rows and the refined resonance"));
+                                                         : "stable solutions: the grid rows and the refined "
+                                                           "resonance"));
     const std::string several = bands(grid, order, [&](std::size_t gi) { return converged_at[gi] > 1; });
     if (!several.empty()) rep.notes.push_back("several solutions (a fold) at " + several);
     const std::string failed = bands(grid, order, [&](std::size_t gi) { return failed_at[gi] > 0; });

@@ -100,7 +100,8 @@ TEST(PredictCli, CalibrateFrfThenPredictHeldOutLevels) {
   EXPECT_EQ(p.err.find("outside the calibrated amplitude range"), std::string::npos) << p.err;
   // ... and far above them (Y = 1 mm, 12 x the largest measured level) it says it extrapolates.
   const auto far = run_wri("predict " + w.path("fit/model.json") + " --system " + w.path("system.json") +
-                           " --base-amplitude 0.04e-3,1e-3 --freq 5:100:200:log --out " + w.path("far.csv") + " --summary");
+                           " --base-amplitude 0.04e-3,1e-3 --freq 5:100:200:log --out " + w.path("far.csv") +
+                           " --summary");
   ASSERT_EQ(far.code, 0) << far.err;
   EXPECT_NE(far.err.find("Y = 1 mm: outside the calibrated amplitude range"), std::string::npos) << far.err;
   EXPECT_EQ(far.err.find("Y = 0.04 mm: outside"), std::string::npos) << far.err;

@@ -186,7 +186,8 @@ TEST_F(SummariesCli, CoarseGridResonanceIsRefinedBetweenGridPoints) {
     EXPECT_NEAR(number_after(it.out, "resonance ") / f_ref, 1.0, kSameRefinedPeak) << it.out;
     EXPECT_NEAR(number_after(it.out, "|T| ") / t_ref, 1.0, kSameRefinedPeak) << it.out;
     EXPECT_EQ(it.out.find("grid value"), std::string::npos) << it.out;
-    const CliRun hb = run("sweep typeb-box.json --solver hbm --base-accel 0.1g --freq " + grid + " --out hb.csv --summary");
+    const CliRun hb =
+        run("sweep typeb-box.json --solver hbm --base-accel 0.1g --freq " + grid + " --out hb.csv --summary");
     ASSERT_EQ(hb.code, 0) << hb.err;
     EXPECT_NEAR(number_after(hb.out, "resonance ") / f_ref, 1.0, kHbmVsFirstHarmonic) << hb.out;
     EXPECT_NEAR(number_after(hb.out, "|T| ") / t_ref, 1.0, kHbmVsFirstHarmonic) << hb.out;
@@ -199,7 +200,8 @@ TEST_F(SummariesCli, CoarseGridResonanceIsRefinedBetweenGridPoints) {
   EXPECT_NE(fp.out.find("grid value, not refined"), std::string::npos) << fp.out;
   EXPECT_NE(fp.out.find("(from grid values, not refined"), std::string::npos) << fp.out;
   // Ruzicka's closed form is evaluated on the grid only, and says so.
-  const CliRun rz = run("sweep box.json --solver ruzicka --base-amplitude 0.05e-3 --freq 5:200:10 --out rz.csv --summary");
+  const CliRun rz =
+      run("sweep box.json --solver ruzicka --base-amplitude 0.05e-3 --freq 5:200:10 --out rz.csv --summary");
   ASSERT_EQ(rz.code, 0) << rz.err;
   EXPECT_NE(rz.out.find("grid value, not refined"), std::string::npos) << rz.out;
 }
@@ -249,7 +251,8 @@ TEST_F(SummariesCli, BaseAccelRunsReportPeakAcceleration) {
 // it says so, with the tests' own repeatability (cycle-to-cycle scatter), which is ~0 here.
 TEST_F(SummariesCli, NoiseFreeLoopsAreNotReportedAsNoisy) {
   const CliRun loops = run("loop " + source("validation/cases/typeB-masing23.json") +
-                           " --amplitude 1e-4,2e-4,4e-4,8e-4,1.6e-3,3.2e-3,6.4e-3,1.28e-2 --samples 256 --out loops.csv");
+                           " --amplitude 1e-4,2e-4,4e-4,8e-4,1.6e-3,3.2e-3,6.4e-3,1.28e-2 --samples 256 "
+                           "--out loops.csv");
   ASSERT_EQ(loops.code, 0) << loops.err;
   // amplitude_m,displacement_m,force_N -> test,time_s,displacement_m,force_N at 2 Hz, 6 cycles
   std::istringstream in(slurp(path("loops.csv")));

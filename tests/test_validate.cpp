@@ -89,7 +89,8 @@ TEST(ValidationBlocks, ComparisonPeakFrequencyIsNotQuantisedToTheGrid) {
   };
   std::vector<double> a, b;
   for (double x : f) a.push_back(sdof(21.0, x)), b.push_back(sdof(20.5, x));
-  const wri::validation::CurveComparison c = wri::validation::compare_curves(f, a, b, std::vector<bool>(f.size(), true));
+  const wri::validation::CurveComparison c =
+      wri::validation::compare_curves(f, a, b, std::vector<bool>(f.size(), true));
   constexpr double kParabolaOnTwoPercentSteps = 2e-3;  // vertex of a 3-point parabola on a 2.4 % grid
   EXPECT_NEAR(c.peak_frequency_rel, 21.0 / 20.5 - 1, kParabolaOnTwoPercentSteps);
   EXPECT_NEAR(c.peak_value_rel, 0.0, 2e-2);  // the same peak height, up to the parabola's error
@@ -207,15 +208,17 @@ TEST(ValidateCommand, QuickReportIsCompleteAndEveryGateHolds) {
   // against the iterative 20.5 Hz reads about +2.4 %, not +0.00 %.
   {
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(md, m, std::regex(R"(\| Ruzicka vs iterative \|(?:[^|]*\|){6} ([-+0-9.]+) %[^|]*\|)")));
+    const std::regex ruzicka_row(R"(\| Ruzicka vs iterative \|(?:[^|]*\|){6} ([-+0-9.]+) %[^|]*\|)");
+    ASSERT_TRUE(std::regex_search(md, m, ruzicka_row));
     EXPECT_NEAR(std::stod(m[1].str()), 2.4, 0.3) << m[0];
   }
   // typeB resonance versus level: an unbounded level has no resonance frequency in the table.
   for (std::size_t at = md.find("(lower bound)"); at != std::string::npos; at = md.find("(lower bound)", at + 1)) {
     const std::size_t line = md.rfind('\n', at) + 1;
     const std::string text = md.substr(line, md.find('\n', at) - line);
-    if (text.rfind("| ", 0) == 0 && text.find(">=") != std::string::npos)
+    if (text.rfind("| ", 0) == 0 && text.find(">=") != std::string::npos) {
       EXPECT_NE(text.find("unbounded (no resonance frequency)"), std::string::npos) << text;
+    }
   }
   ASSERT_TRUE(j.contains("checks"));
   std::set<std::string> names;

@@ -1264,7 +1264,8 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     }
     if (std::isfinite(out.repeatability) && out.repeatability < out.noise / 3.0)
       out.noise_method += fmt::format("; the sine tests themselves repeat to {:.2g} (cycle-to-cycle scatter of the "
-                                      "stabilised cycles), so the estimate is model misfit, not measurement noise: an upper bound",
+                                      "stabilised cycles), so the estimate is model misfit, not measurement noise: "
+                                      "an upper bound",
                                       out.repeatability);
     say(fmt::format("noise estimated from the data: {:.4f} ({})", out.noise, out.noise_method));
   }

@@ -796,10 +796,11 @@ class Run {
     s.heading = "Cross-check matrix";
     s.intro = fmt::format("For each case and each pair of methods on the same frequency grid: max and RMS relative error "
                           "of |T| (|X/F| for force) in the resonance band (reference |T| > 0.7 of its peak) and elsewhere, "
-                          "and the errors of the peak value and peak frequency (DESIGN.md \"Measuring accuracy\"), of the peaks "
-                          "refined between grid points per method (iterative: its sweep summary; HBM: golden section; "
-                          "shooting: a parabola through 3 points 0.1 % apart at the HBM peak; Ruzicka: its closed-form "
-                          "maximum), or, marked *, of the parabola through the grid's largest value and its neighbours. "
+                          "and the errors of the peak value and peak frequency (DESIGN.md \"Measuring accuracy\"), "
+                          "of the peaks refined between grid points per method (iterative: its sweep summary; HBM: "
+                          "golden section; shooting: a parabola through 3 points 0.1 % apart at the HBM peak; "
+                          "Ruzicka: its closed-form maximum), or, marked *, of the parabola through the grid's "
+                          "largest value and its neighbours. "
                           "The reference is the second method named. HBM converged is H = {} with the default samples; "
                           "HBM H = 1 uses N = {} samples; iterative residual 1e-10; HBM residual 1e-10 of R(w); shooting "
                           "step tolerance {:g} and periodicity {:g}.",
@@ -1071,7 +1072,8 @@ class Run {
   // --- peak acceleration -------------------------------------------------------------------------
   void acceleration_section() {
     std::string body = "| case | excitation | first-harmonic peak (iterative) | HBM peak \\|T1\\| | HBM peak acceleration "
-                       "ratio | at [Hz] | peak acceleration / first-harmonic peak - 1 |\n|---|---|---|---|---|---|---|\n";
+                       "ratio | at [Hz] | peak acceleration / first-harmonic peak - 1 |\n"
+                       "|---|---|---|---|---|---|---|\n";
     Section s;
     for (const CaseResult& r : m_cases_done) {
       // First-harmonic acceleration measure: |T1| (base) or w^2 |X1/F| (force).
