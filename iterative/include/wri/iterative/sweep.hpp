@@ -79,6 +79,8 @@ struct LevelSummary {
   double peak_frequency_hz = 0.0, peak_response = 0.0, peak_z_m = 0.0;
   int peak_branch = 0;
   bool peak_refined = false;
+  /// The peak is at the first or last grid frequency (the response may rise beyond the grid).
+  bool peak_at_grid_end = false;
   /// The response curve reaches z_max at a frequency inside the grid (IterativeSolver::
   /// frequencies_at(z_max)): it is unbounded there or continues above the amplitude grid, and the
   /// peak given is a lower bound.
@@ -91,6 +93,11 @@ struct LevelSummary {
   bool has_isolation_onset = false;
   double isolation_onset_hz = 0.0;
   bool isolation_at_start = false;
+  /// No onset can be stated: |T| >= 1 at isolation_unknown_above_hz and the next grid point above
+  /// it has no converged solution (or no grid point is solved), so where |T| falls below 1 is not
+  /// known from the solved points.
+  bool isolation_unknown = false;
+  double isolation_unknown_above_hz = 0.0;
 
   std::vector<FrequencyBand> multiple_solution_bands;  ///< grid runs with more than one solution
   std::vector<FrequencyBand> unconverged_bands;        ///< grid runs with an unconverged solution
@@ -144,6 +151,9 @@ class SummaryBuilder {
   long m_last_hit = -1, m_first_hit = -1;
   PointResult m_last_hit_point, m_after_last_hit, m_first_hit_point, m_before_first_hit;
   bool m_have_after_last_hit = false;
+  // the first and last points (in grid order) with a converged solution
+  long m_first_solved = -1, m_last_solved = -1;
+  PointResult m_first_solved_point, m_last_solved_point;
   std::map<int, BranchSlip> m_slip;  ///< by branch label
 };
 
