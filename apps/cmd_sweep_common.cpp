@@ -273,11 +273,15 @@ CsvStream::CsvStream(const std::string& path, bool harmonic_columns, int threads
       m_to_stdout(path.empty() || path == "-"),
       m_threads(std::max(1, threads)),
       m_stride(std::max<std::size_t>(1, (grid_size + kPlotFrequencies - 1) / kPlotFrequencies)) {
+  const io::OutputTarget out = m_to_stdout ? io::OutputTarget{} : io::resolve_output(path);
   if (m_to_stdout) {
     m_file = stdout;
+  } else if (out.direct) {  // a device or descriptor (/dev/null, /dev/stdout): written into as rows come
+    m_file = std::fopen(path.c_str(), "wb");
+    if (!m_file) throw InputError(fmt::format("cannot write {}: it cannot be opened for writing", path));
   } else {
     namespace fs = std::filesystem;
-    const fs::path target(path);
+    const fs::path target(out.file);  // a symlink's final target: the link stays
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
     std::error_code ec;
     if (fs::is_directory(target, ec))
@@ -285,6 +289,7 @@ CsvStream::CsvStream(const std::string& path, bool harmonic_columns, int threads
     if (!fs::is_directory(dir, ec))
       throw InputError(fmt::format("cannot write {}: folder {} does not exist", path, dir.string()));
     m_tmp = (dir / fmt::format(".{}.{}.tmp", target.filename().string(), ::getpid())).string();
+    m_target = out.file;
     m_file = std::fopen(m_tmp.c_str(), "wb");
     if (!m_file) throw InputError(fmt::format("cannot write {}: folder {} is not writable", path, dir.string()));
   }
@@ -295,7 +300,7 @@ CsvStream::~CsvStream() {
   if (!m_to_stdout && m_file) {
     std::fclose(m_file);
     std::error_code ec;
-    std::filesystem::remove(m_tmp, ec);
+    if (!m_tmp.empty()) std::filesystem::remove(m_tmp, ec);
   }
 }
 
@@ -346,15 +351,10 @@ void CsvStream::commit() {
   m_file = nullptr;
   std::error_code ec;
   if (!ok) {
-    std::filesystem::remove(m_tmp, ec);
+    if (!m_tmp.empty()) std::filesystem::remove(m_tmp, ec);
     throw InputError(fmt::format("cannot write {}: write failed (disk full?)", m_path));
   }
-  std::filesystem::rename(m_tmp, m_path, ec);
-  if (ec) {
-    const std::string why = ec.message();
-    std::filesystem::remove(m_tmp, ec);
-    throw InputError(fmt::format("cannot write {}: {}", m_path, why));
-  }
+  if (!m_tmp.empty()) io::replace_file(m_tmp, m_target, m_path);
 }
 
 std::string cost_note(std::size_t frequencies, std::size_t levels, std::size_t solvers, bool harmonic_columns) {

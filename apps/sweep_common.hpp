@@ -150,7 +150,7 @@ class CsvStream {
 
  private:
   void flush();
-  std::string m_path, m_tmp;
+  std::string m_path, m_tmp, m_target;  // m_target: the regular file m_tmp replaces (a link followed)
   bool m_harmonic, m_keep, m_to_stdout, m_header_written = false;
   int m_threads;
   std::size_t m_stride, m_rows = 0, m_unconverged = 0;

@@ -146,12 +146,13 @@ TEST_F(Pictures, SweepOfEverySolver) {
                     path("ruzicka.svg")).code, 0);
   check_picture(path("ruzicka.svg"), {"Y = 0.05 mm", "Ruzicka"});
 
-  ASSERT_EQ(run_wri(base + " --solver hbm --harmonics 3 --freq 5:200:150:log --out " + path("h.csv") + " --plot " +
-                    path("hbm.svg")).code, 0);
+  // Y = 1 mm has an unbounded resonance: traced from both ends, or most rows stay unsolved (exit 4)
+  ASSERT_EQ(run_wri(base + " --solver hbm --harmonics 3 --freq 5:200:150:log --direction both --out " + path("h.csv") +
+                    " --plot " + path("hbm.svg")).code, 0);
   check_picture(path("hbm.svg"), {"max |d²x/dt²| / max |d²y/dt²|", "peak acceleration of the mass", "Y = 1 mm"});
 
-  ASSERT_EQ(run_wri(base + " --solver all --harmonics 3 --freq 5:200:1000:log --out " + path("a.csv") + " --plot " +
-                    path("all.svg")).code, 0);
+  ASSERT_EQ(run_wri(base + " --solver all --harmonics 3 --freq 5:200:1000:log --direction both --out " + path("a.csv") +
+                    " --plot " + path("all.svg")).code, 0);
   check_picture(path("all.svg"), {"hbm Y = 0.05 mm", "ruzicka Y = 1 mm", "iterative Y = 1 mm"});
   const std::string all = slurp(path("all.svg"));
   EXPECT_LT(count_of(all, "xlink:href='#gpPt"), kMostMarkers) << "one marker per point hides the lines";
@@ -160,7 +161,7 @@ TEST_F(Pictures, SweepOfEverySolver) {
 TEST_F(Pictures, DescribeLoopTimeseriesRuzicka) {
   ASSERT_EQ(run_wri("describe " + cases("typeB-masing23.json") + " --out " + path("d.csv") + " --plot " +
                     path("describe.svg")).code, 0);
-  check_picture(path("describe.svg"), {"displacement amplitude Z [m]", "eta(Z) [-]"});
+  check_picture(path("describe.svg"), {"displacement amplitude Z [mm]", "eta(Z) [-]"});
   ASSERT_EQ(run_wri("loop " + cases("bouc-wen-benchmark.json") + " --amplitude 1e-3 --out " + path("l.csv") +
                     " --plot " + path("loop.svg")).code, 0);
   check_picture(path("loop.svg"), {"steady loops"});

@@ -24,6 +24,20 @@ namespace fs = std::filesystem;
 constexpr long kStreamedPeak_kB = 120 * 1024;
 constexpr const char* kFrequencies = "400000";
 
+// Under AddressSanitizer the program's resident memory is the sanitizer's (shadow memory and a
+// quarantine of freed blocks up to 256 MB), so the bound is only checked in a plain build.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 std::string slurp(const fs::path& p) {
   std::ifstream f(p);
   std::stringstream ss;
@@ -57,7 +71,8 @@ TEST_F(SweepStream, HugeGridIsStreamedWithBoundedMemory) {
   ASSERT_EQ(r.code, 0) << r.err;
   rusage usage{};
   ASSERT_EQ(::getrusage(RUSAGE_CHILDREN, &usage), 0);
-  EXPECT_LT(usage.ru_maxrss, kStreamedPeak_kB) << "peak RSS of wri sweep over " << kFrequencies << " frequencies";
+  if (!kSanitized)
+    EXPECT_LT(usage.ru_maxrss, kStreamedPeak_kB) << "peak RSS of wri sweep over " << kFrequencies << " frequencies";
   // said up front: the rows and the approximate size
   EXPECT_NE(r.err.find(std::string(kFrequencies) + " frequencies x 1 level"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("MB"), std::string::npos) << r.err;
@@ -107,6 +122,25 @@ TEST_F(SweepStream, StreamedRowsEqualAcrossThreadsAndBlocks) {
     EXPECT_TRUE(one.out == three.out) << solver << ": the CSV differs between 1 and 3 threads";
     EXPECT_EQ(one.err, three.err) << solver;
   }
+}
+
+TEST_F(SweepStream, OutputOntoDevNullOrThroughALinkKeepsThem) {
+  // Run as root, a rename onto --out /dev/null replaced the device with a regular file.
+  const std::string args = "sweep " + file("bilinear.json") + " --base-amplitude 0.1e-3 --freq 5:200:50:log";
+  const wri::test::CliRun reference = wri::test::run_wri(args + " --out -");
+  ASSERT_EQ(reference.code, 0) << reference.err;
+  if (fs::is_character_file("/dev/null")) {
+    const wri::test::CliRun r = wri::test::run_wri(args + " --out /dev/null");
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::is_character_file("/dev/null")) << "wri sweep --out /dev/null replaced the device";
+  }
+  // a link is written through: the link stays, its target gets the rows
+  std::ofstream(m_dir / "target.csv") << "old\n";
+  fs::create_symlink(m_dir / "target.csv", m_dir / "link.csv");
+  const wri::test::CliRun r = wri::test::run_wri(args + " --out " + file("link.csv"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::is_symlink(m_dir / "link.csv"));
+  EXPECT_EQ(slurp(m_dir / "target.csv"), reference.out);
 }
 
 TEST_F(SweepStream, RefusedOptionWritesNoHeader) {

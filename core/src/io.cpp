@@ -754,7 +754,7 @@ namespace {
 /// stays a link; a path that is or leads to a descriptor (/dev/stdout -> /proc/self/fd/1, /dev/fd/N)
 /// or to an existing device, FIFO or socket (/dev/null) must be written into, never renamed onto:
 /// a rename would replace the link or the device with a regular file (`direct` is then true).
-fs::path resolve_output(const fs::path& p, bool& direct) {
+fs::path resolve_output_path(const fs::path& p, bool& direct) {
   direct = false;
   std::error_code ec;
   fs::path cur = p;
@@ -791,10 +791,16 @@ std::string read_whole(const std::string& path) {
 
 }  // namespace
 
+OutputTarget resolve_output(const std::string& path) {
+  OutputTarget t;
+  t.file = resolve_output_path(path, t.direct).string();
+  return t;
+}
+
 void replace_file(const std::string& tmp, const std::string& target, const std::string& what) {
   std::error_code ec;
   bool direct = false;
-  const fs::path real = resolve_output(target, direct);
+  const fs::path real = resolve_output_path(target, direct);
   if (direct || real != fs::path(target)) {  // a device, a descriptor, or through a symlink
     const std::string content = read_whole(tmp);
     fs::remove(tmp, ec);
@@ -815,7 +821,7 @@ void replace_file(const std::string& tmp, const std::string& target, const std::
 void write_file_atomically(const std::string& path, const std::string& content) {
   if (path.empty()) throw InputError("cannot write a file with an empty name");
   bool direct = false;
-  const fs::path target = resolve_output(path, direct);
+  const fs::path target = resolve_output_path(path, direct);
   if (direct) {
     write_into(path, content);
     return;

@@ -98,6 +98,15 @@ nlohmann::json isolator_to_json(const IsolatorModel& m);
 /// rename would replace it with a regular file. Throws InputError when it cannot.
 void write_file_atomically(const std::string& path, const std::string& content);
 
+/// Where a write to `path` really goes (the rules of write_file_atomically): `file` is the regular
+/// file to replace atomically (a symlink followed to its final target), or, when `direct`, `path`
+/// itself must be opened and written into (a device, FIFO or descriptor such as /dev/stdout).
+struct OutputTarget {
+  std::string file;
+  bool direct = false;
+};
+OutputTarget resolve_output(const std::string& path);
+
 /// Moves the finished file `tmp` onto `target` (the last step of an atomic write): a rename, or,
 /// when `target` is a symlink, a device, a FIFO or a descriptor, tmp's bytes written through it as
 /// write_file_atomically does. `tmp` is removed in every case. Throws InputError naming `what` (the
