@@ -1,0 +1,354 @@
+#include "wri/random/linearisation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/core.h>
+
+#include "quadrature.hpp"
+
+namespace wri::random {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// u = a^2 / (2 sigma^2) range of the Rayleigh average: the mass outside is below 1e-26.
+constexpr double kULow = 1e-14;
+constexpr double kUHigh = 60.0;
+/// Below this loss factor a resonance inside the band is taken by its asymptotic area.
+constexpr double kNarrowPeakEta = 1e-7;
+
+struct Evaluation {
+  double sigma = 0.0;
+  double g = 0.0;  ///< sigma_response(sigma) - sigma (+inf when unbounded)
+  EquivalentStiffness k;
+  LinearResponse r;
+};
+
+}  // namespace
+
+const char* to_string(LinearisationStatus s) noexcept {
+  switch (s) {
+    case LinearisationStatus::NotRun: return "not-run";
+    case LinearisationStatus::Converged: return "converged";
+    case LinearisationStatus::MultipleSolutions: return "multiple-solutions";
+    case LinearisationStatus::Unbounded: return "unbounded";
+    case LinearisationStatus::OutsideValidity: return "outside-validity";
+    case LinearisationStatus::NotConverged: return "not-converged";
+    case LinearisationStatus::Stopped: return "stopped";
+  }
+  return "unknown";
+}
+
+EquivalentStiffness equivalent_stiffness(const AmplitudeModel& model, double sigma, int panels,
+                                         double validity_limit_m, double small_amplitude_m) {
+  // E[a^2 k(a)] / (2 sigma^2) = int_0^inf u k(sigma sqrt(2u)) e^-u du, u = a^2 / (2 sigma^2);
+  // in t = ln u the integrand is u^2 k e^-u, smooth on a log scale where k(Z) changes.
+  EquivalentStiffness out;
+  const double t0 = std::log(kULow), t1 = std::log(kUHigh);
+  const double h = (t1 - t0) / panels;
+  double weight_sum = 0.0;
+  AmplitudePoint at_limit, at_small;
+  bool held = false, held_small = false;
+  for (int p = 0; p < panels; ++p) {
+    const double c = t0 + (p + 0.5) * h;
+    for (int j = 0; j < 8; ++j) {
+      const double u = std::exp(c + 0.5 * h * detail::kGl8Nodes[j]);
+      const double w = 0.5 * h * detail::kGl8Weights[j] * u * u * std::exp(-u);
+      const double a = sigma * std::sqrt(2.0 * u);
+      // Beyond the validity limit the model means nothing (and a tabulated law is evaluated
+      // exactly there, at a loop integration per call): the value at the limit is held, and the
+      // probability of those amplitudes is what the caller checks.
+      if (a > validity_limit_m && !held) {
+        at_limit = model.at(validity_limit_m);
+        held = true;
+      }
+      if (a < small_amplitude_m && !held_small) {
+        at_small = model.at(small_amplitude_m);
+        held_small = true;
+      }
+      const AmplitudePoint pt = a > validity_limit_m ? at_limit : a < small_amplitude_m ? at_small : model.at(a);
+      out.storage += w * pt.k.storage;
+      out.loss += w * pt.k.loss;
+      weight_sum += w;
+      if (pt.range == RangeStatus::AboveRange) out.outside_probability += w / u;  // density e^-u du
+    }
+  }
+  // The quadrature of int u e^-u du = 1 is exact to ~1e-15; dividing by it removes that error.
+  out.storage /= weight_sum;
+  out.loss /= weight_sum;
+  if (std::isfinite(validity_limit_m)) {
+    const double u_lim = validity_limit_m * validity_limit_m / (2.0 * sigma * sigma);
+    out.outside_probability = std::max(out.outside_probability, std::exp(-u_lim));
+  }
+  return out;
+}
+
+LinearResponse linear_response(double m, double storage, double loss, double c, const Psd& psd, double rtol) {
+  LinearResponse out;
+  const double w_r = std::sqrt(storage / m);
+  const double f_r = w_r / (2.0 * kPi);
+  const double eta = (loss + c * w_r) / storage;  // loss factor at the undamped resonance
+  if (eta <= 0.0 && f_r >= psd.f_min() && f_r <= psd.f_max()) {
+    out.bounded = false;
+    out.rms_deflection_m = out.response_grms = out.rms_velocity_m_per_s = kInf;
+    return out;
+  }
+  const double g2 = kStandardGravity * kStandardGravity;
+  if (eta < kNarrowPeakEta && f_r > psd.f_min() && f_r < psd.f_max()) {
+    // A peak too narrow to resolve in ln f: its area, S(f_r) (m/k)^2 pi f_r / (2 eta) (Miles),
+    // dominates the rest by 1 / eta and is exact to O(eta).
+    const double var = psd.level(f_r) * g2 * (m / storage) * (m / storage) * kPi * f_r / (2.0 * eta);
+    out.rms_deflection_m = std::sqrt(var);
+    out.response_grms = std::sqrt(psd.level(f_r) * kPi * f_r / (2.0 * eta));
+    out.rms_velocity_m_per_s = w_r * out.rms_deflection_m;
+    return out;
+  }
+  // Break points in ln f: the PSD breakpoints, the resonance and 1, 3, 10 half-power widths about it.
+  std::vector<double> pts;
+  for (const PsdBreakpoint& b : psd.breakpoints()) pts.push_back(std::log(b.frequency_hz));
+  if (eta > 0.0) {
+    // half-power half-width eta/2 in ln f, and widths growing by 3 up to the band's ends, so each
+    // piece is smooth on its own scale however light the damping
+    if (f_r > psd.f_min() && f_r < psd.f_max()) pts.push_back(std::log(f_r));
+    for (double width = 0.5 * std::min(eta, 0.5); width < 20.0; width *= 3.0)
+      for (double sign : {-1.0, 1.0}) {
+        const double lf = std::log(f_r) + sign * width;
+        if (lf > std::log(psd.f_min()) && lf < std::log(psd.f_max())) pts.push_back(lf);
+      }
+  }
+  std::sort(pts.begin(), pts.end());
+  auto integrand = [&](double lf, std::array<double, 3>& v) {
+    const double f = std::exp(lf);
+    const double w = 2.0 * kPi * f;
+    const std::complex<double> ks(storage, loss + c * w);
+    const std::complex<double> den = ks - m * w * w;
+    const double s = psd.level(f) * f;  // d f = f d(ln f)
+    const double h2 = m * m / std::norm(den);
+    v[0] = h2 * s * g2;                      // deflection
+    v[1] = std::norm(ks) / std::norm(den) * s;  // absolute acceleration
+    v[2] = w * w * h2 * s * g2;              // relative velocity
+  };
+  const auto I = detail::adaptive_gk15<3>(integrand, pts, rtol, {true, true, true}, out.evaluations);
+  out.rms_deflection_m = std::sqrt(I[0]);
+  out.response_grms = std::sqrt(I[1]);
+  out.rms_velocity_m_per_s = std::sqrt(I[2]);
+  return out;
+}
+
+bool LinearisationOptions::is_valid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (scan_points_per_decade < 2 || scan_points_per_decade > 1000) return fail("scan_points_per_decade must be 2 .. 1000");
+  if (!(scan_low > 0.0 && scan_low <= 1.0)) return fail("scan_low must be in (0, 1]");
+  if (!(scan_high >= 1.0 && std::isfinite(scan_high))) return fail("scan_high must be finite and >= 1");
+  if (!(root_rtol > 0.0 && root_rtol < 0.1)) return fail("root_rtol must be in (0, 0.1)");
+  if (max_refine_iterations < 1) return fail("max_refine_iterations must be >= 1");
+  if (!(frequency_rtol > 0.0 && frequency_rtol < 0.1)) return fail("frequency_rtol must be in (0, 0.1)");
+  if (!(small_amplitude_fraction >= 0.0 && small_amplitude_fraction <= 0.1))
+    return fail("small_amplitude_fraction must be in [0, 0.1]");
+  if (amplitude_panels < 8 || amplitude_panels > 100000) return fail("amplitude_panels must be 8 .. 100000");
+  if (!(max_outside_probability > 0.0 && max_outside_probability < 1.0))
+    return fail("max_outside_probability must be in (0, 1)");
+  if (output_points < 2 || output_points > 1000000) return fail("output_points must be 2 .. 1000000");
+  return true;
+}
+
+std::string LinearisationResult::brief_report() const {
+  std::string s = fmt::format("equivalent linearisation: {}", to_string(status));
+  if (ok())
+    s += fmt::format(", {} solution(s); sigma_z = {:.6g} m, response {:.6g} Grms (input {:.6g} Grms), k_eq = {:.6g} "
+                     "N/m, eta_eq = {:.4g}",
+                     solutions.size(), solution.rms_deflection_m, solution.response_grms, input_grms, solution.k_eq,
+                     solution.eta_eq);
+  if (!message.empty()) s += ": " + message;
+  return s;
+}
+
+LinearisationResult solve_linearised(const System& system, const Psd& psd, const LinearisationOptions& o) {
+  std::string why;
+  if (!o.is_valid(&why)) throw std::invalid_argument("LinearisationOptions: " + why);
+  system.validate();
+  LinearisationResult res;
+  res.input_grms = psd.grms();
+  const auto model = system.isolator->amplitude_model(Definition::FirstHarmonic, system.preload_m);
+  const double n = system.isolators, m = system.mass_kg, c = system.viscous_Ns_per_m;
+  const double ks = system.structural_loss_N_per_m;
+  const double limit = system.isolator->validity_limit();
+  const double d_char = system.isolator->characteristic_displacement();
+  // below this the describing function is held (see equivalent_stiffness)
+  const double small = std::isfinite(d_char) && d_char > 0.0 ? o.small_amplitude_fraction * d_char : 0.0;
+
+  auto evaluate = [&](double sigma) {
+    Evaluation e;
+    e.sigma = sigma;
+    e.k = equivalent_stiffness(*model, sigma, o.amplitude_panels, limit, small);
+    e.r = linear_response(m, n * e.k.storage, n * e.k.loss + ks, c, psd, o.frequency_rtol);
+    e.g = e.r.bounded ? e.r.rms_deflection_m - sigma : kInf;
+    ++res.sigma_evaluations;
+    return e;
+  };
+
+  // Scan range: around the larger of the model's yield displacement and the stuck response.
+  const LinearResponse stuck = linear_response(m, n * model->small_amplitude_storage(), ks, c, psd, 1e-6);
+  double ref_lo = std::isfinite(d_char) && d_char > 0.0 ? d_char : 1e-3;
+  double ref_hi = ref_lo;
+  if (stuck.bounded && stuck.rms_deflection_m > 0.0) {
+    ref_lo = std::min(ref_lo, stuck.rms_deflection_m);
+    ref_hi = std::max(ref_hi, stuck.rms_deflection_m);
+  }
+  double lo = ref_lo * o.scan_low, hi = ref_hi * o.scan_high;
+  // Above sigma_cap the Rayleigh tail beyond the validity limit exceeds max_outside_probability.
+  const double sigma_cap = std::isfinite(limit) ? limit / std::sqrt(-2.0 * std::log(o.max_outside_probability)) : kInf;
+  const bool capped = hi > sigma_cap;
+  if (capped) hi = sigma_cap;
+  if (!(lo < hi)) lo = hi * o.scan_low;
+  const int count = std::max(2, static_cast<int>(std::ceil(std::log10(hi / lo) * o.scan_points_per_decade)) + 1);
+  std::vector<Evaluation> scan;
+  // The lowest point must lie below every root: g -> sigma_response(0) > 0 as sigma -> 0.
+  for (int extend = 0;; ++extend) {
+    scan.assign(1, evaluate(lo));
+    if (scan[0].g > 0.0 || extend >= 10) break;
+    lo /= 1000.0;
+  }
+  for (int i = 1; i < count; ++i) {
+    const double sigma = lo * std::pow(hi / lo, double(i) / (count - 1));
+    scan.push_back(evaluate(sigma));
+    if (o.progress && !o.progress(i + 1, count)) {
+      res.status = LinearisationStatus::Stopped;
+      res.message = "stopped by the progress callback";
+      return res;
+    }
+  }
+
+  // Bracket and refine every sign change.
+  std::vector<EquivalentState> roots;
+  bool refine_failed = false;
+  for (std::size_t i = 0; i + 1 < scan.size(); ++i) {
+    Evaluation a = scan[i], b = scan[i + 1];
+    if (a.g == 0.0) {
+      b = a;
+    } else if (b.g == 0.0 || (a.g > 0.0) == (b.g > 0.0)) {
+      continue;  // no sign change (a root exactly on b is taken as the next a)
+    } else {
+      // safeguarded secant (regula falsi, Illinois) with bisection when g is not finite
+      int side = 0;
+      double ga = a.g, gb = b.g;
+      bool done = false;
+      for (int it = 0; it < o.max_refine_iterations; ++it) {
+        if (b.sigma - a.sigma <= o.root_rtol * a.sigma) {
+          done = true;
+          break;
+        }
+        double s = 0.5 * (a.sigma + b.sigma);
+        if (std::isfinite(ga) && std::isfinite(gb)) {
+          const double t = a.sigma - ga * (b.sigma - a.sigma) / (gb - ga);
+          if (t > a.sigma && t < b.sigma) s = t;
+        }
+        Evaluation e = evaluate(s);
+        if (e.g == 0.0) {
+          a = b = e;
+          done = true;
+          break;
+        }
+        if ((e.g > 0.0) == (a.g > 0.0)) {
+          a = e;
+          ga = e.g;
+          if (side == -1) gb *= 0.5;
+          side = -1;
+        } else {
+          b = e;
+          gb = e.g;
+          if (side == 1) ga *= 0.5;
+          side = 1;
+        }
+      }
+      if (!done) refine_failed = true;
+    }
+    const Evaluation& best = std::abs(a.g) <= std::abs(b.g) ? a : b;
+    EquivalentState st;
+    st.rms_deflection_m = best.r.rms_deflection_m;
+    st.k_eq = best.k.storage;
+    st.loss_eq = best.k.loss;
+    const double w_r = std::sqrt(n * st.k_eq / m);
+    st.resonance_hz = w_r / (2.0 * kPi);
+    st.eta_eq = (n * st.loss_eq + ks + c * w_r) / (n * st.k_eq);
+    st.response_grms = best.r.response_grms;
+    st.rms_velocity_m_per_s = best.r.rms_velocity_m_per_s;
+    st.outside_probability = best.k.outside_probability;
+    st.slope = b.sigma > a.sigma ? (b.g - a.g) / (b.sigma - a.sigma) : 0.0;
+    if (!roots.empty() && std::abs(roots.back().rms_deflection_m - st.rms_deflection_m) <=
+                              10 * o.root_rtol * st.rms_deflection_m)
+      continue;  // a root on a scan point is found from both sides
+    roots.push_back(st);
+  }
+
+  res.solutions = roots;
+  if (roots.empty()) {
+    if (capped && scan.back().g > 0.0) {
+      res.status = LinearisationStatus::OutsideValidity;
+      res.message = fmt::format(
+          "no self-consistent RMS deflection up to {:.4g} m, where amplitudes reach the model's validity limit "
+          "{:.4g} m with probability {:.2g}: the input is too strong for this model",
+          sigma_cap, limit, o.max_outside_probability);
+    } else {
+      res.status = LinearisationStatus::Unbounded;
+      res.message = fmt::format(
+          "no self-consistent RMS deflection between {:.4g} m and {:.4g} m: the response grows without bound "
+          "(an undamped resonance in the band, no isolation)",
+          scan.front().sigma, scan.back().sigma);
+    }
+    return res;
+  }
+  res.solution = roots.front();
+  if (refine_failed) {
+    res.status = LinearisationStatus::NotConverged;
+    res.message = fmt::format("a root of sigma_response(sigma) = sigma was bracketed but not refined to {:.2g} in {} "
+                              "iterations", o.root_rtol, o.max_refine_iterations);
+    return res;
+  }
+  for (const EquivalentState& st : roots) {
+    const bool table = !std::isfinite(limit);
+    if (!table && st.outside_probability > o.max_outside_probability) {
+      res.status = LinearisationStatus::OutsideValidity;
+      res.message = fmt::format("at sigma_z = {:.4g} m amplitudes exceed the model's validity limit {:.4g} m with "
+                                "probability {:.2g}", st.rms_deflection_m, limit, st.outside_probability);
+      return res;
+    }
+  }
+  res.status = roots.size() == 1 ? LinearisationStatus::Converged : LinearisationStatus::MultipleSolutions;
+  if (roots.size() > 1)
+    res.message = fmt::format("{} self-consistent RMS deflections; the smallest is reported", roots.size());
+
+  // Output spectra of the reported solution.
+  const EquivalentState& s = res.solution;
+  std::vector<double> f;
+  for (int i = 0; i < o.output_points; ++i)
+    f.push_back(psd.f_min() * std::pow(psd.f_max() / psd.f_min(), double(i) / (o.output_points - 1)));
+  for (const PsdBreakpoint& b : psd.breakpoints()) f.push_back(b.frequency_hz);
+  for (int k = -40; k <= 40; ++k) {
+    const double fr = s.resonance_hz * (1.0 + 0.05 * k * std::min(s.eta_eq, 0.5));
+    if (fr > psd.f_min() && fr < psd.f_max()) f.push_back(fr);
+  }
+  std::sort(f.begin(), f.end());
+  f.erase(std::unique(f.begin(), f.end()), f.end());
+  const double g2 = kStandardGravity * kStandardGravity;
+  for (double fi : f) {
+    const double w = 2.0 * kPi * fi;
+    const std::complex<double> kc(n * s.k_eq, n * s.loss_eq + ks + c * w);
+    const std::complex<double> den = kc - m * w * w;
+    const double S = psd.level(fi);
+    res.frequency_hz.push_back(fi);
+    res.input_g2_per_Hz.push_back(S);
+    res.response_g2_per_Hz.push_back(std::norm(kc) / std::norm(den) * S);
+    res.deflection_m2_per_Hz.push_back(m * m / std::norm(den) * S * g2);
+  }
+  return res;
+}
+
+}  // namespace wri::random
