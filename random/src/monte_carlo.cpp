@@ -99,11 +99,13 @@ std::vector<double> synthesise(const Psd& psd, double rate, std::size_t samples,
   std::mt19937_64 rng(seed);
   const double df = rate / static_cast<double>(samples);
   std::vector<std::complex<double>> c(samples);
+  auto uniform = [&] { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; };  // in (0, 1)
   for (std::size_t k = 1; k < samples / 2; ++k) {
-    // one draw per line whether or not it is in the band, so the phases do not depend on the band
-    const double phase = 2.0 * kPi * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    // Gaussian line coefficients (Rayleigh amplitude, uniform phase; Box-Muller), one pair per
+    // line whether or not it is in the band, so the draws do not depend on the band
+    const double r = std::sqrt(-2.0 * std::log(uniform())), phase = 2.0 * kPi * uniform();
     const double S = psd.level(static_cast<double>(k) * df);
-    if (S > 0.0) c[k] = std::polar(std::sqrt(2.0 * S * df), phase);
+    if (S > 0.0) c[k] = std::polar(r * std::sqrt(S * df), phase);
   }
   detail::fft(c, +1);
   std::vector<double> x(samples);

@@ -82,7 +82,10 @@ MonteCarloResult run_monte_carlo(const System& system, const Psd& psd, const Mon
 
 /// One realisation of the base acceleration [g] at `samples` points of spacing 1 / rate_hz,
 /// periodic with period samples / rate_hz: sum over lines f_k = k rate / samples inside the band
-/// of sqrt(2 S(f_k) df) cos(2 pi f_k t + phi_k), phi_k uniform from the stream `seed`.
+/// of A_k cos(2 pi f_k t + phi_k), phi_k uniform and A_k Rayleigh with E[A_k^2] = 2 S(f_k) df
+/// (Gaussian line coefficients, from the stream `seed`), so that each realisation is a sample of a
+/// Gaussian process: with deterministic amplitudes every record of a linear system would have the
+/// same mean square and the spread over realisations would say nothing.
 /// `samples` must be a power of two.
 std::vector<double> synthesise(const Psd& psd, double rate_hz, std::size_t samples, std::uint64_t seed);
 
