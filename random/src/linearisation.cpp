@@ -15,8 +15,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// u = a^2 / (2 sigma^2) range of the Rayleigh average: the mass outside is below 1e-26.
-constexpr double kULow = 1e-14;
+/// u = a^2 / (2 sigma^2) range of the Rayleigh average (weight u e^-u du).
+constexpr double kULow = 1e-7;  // the mass below, u0^2 / 2 = 5e-15, is dropped
 constexpr double kUHigh = 60.0;
 /// Below this loss factor a resonance inside the band is taken by its asymptotic area.
 constexpr double kNarrowPeakEta = 1e-7;
