@@ -43,39 +43,53 @@ const char* to_string(LinearisationStatus s) noexcept {
   return "unknown";
 }
 
-EquivalentStiffness equivalent_stiffness(const AmplitudeModel& model, double sigma, int panels,
-                                         double validity_limit_m, double small_amplitude_m) {
+namespace {
+
+/// Nodes u and weights of the Rayleigh average: Gauss-Legendre panels in t = ln u, weight
+/// u^2 e^-u dt (= u e^-u du). The same for every sigma, so built once per solve.
+struct RayleighRule {
+  std::vector<double> u, w;
+  explicit RayleighRule(int panels) {
+    const double t0 = std::log(kULow), t1 = std::log(kUHigh);
+    const double h = (t1 - t0) / panels;
+    for (int p = 0; p < panels; ++p) {
+      const double c = t0 + (p + 0.5) * h;
+      for (int j = 0; j < 8; ++j) {
+        const double uj = std::exp(c + 0.5 * h * detail::kGl8Nodes[j]);
+        u.push_back(uj);
+        w.push_back(0.5 * h * detail::kGl8Weights[j] * uj * uj * std::exp(-uj));
+      }
+    }
+  }
+};
+
+EquivalentStiffness average(const AmplitudeModel& model, const RayleighRule& rule, double sigma,
+                            double validity_limit_m, double small_amplitude_m) {
   // E[a^2 k(a)] / (2 sigma^2) = int_0^inf u k(sigma sqrt(2u)) e^-u du, u = a^2 / (2 sigma^2);
   // in t = ln u the integrand is u^2 k e^-u, smooth on a log scale where k(Z) changes.
   EquivalentStiffness out;
-  const double t0 = std::log(kULow), t1 = std::log(kUHigh);
-  const double h = (t1 - t0) / panels;
   double weight_sum = 0.0;
   AmplitudePoint at_limit, at_small;
   bool held = false, held_small = false;
-  for (int p = 0; p < panels; ++p) {
-    const double c = t0 + (p + 0.5) * h;
-    for (int j = 0; j < 8; ++j) {
-      const double u = std::exp(c + 0.5 * h * detail::kGl8Nodes[j]);
-      const double w = 0.5 * h * detail::kGl8Weights[j] * u * u * std::exp(-u);
-      const double a = sigma * std::sqrt(2.0 * u);
-      // Beyond the validity limit the model means nothing (and a tabulated law is evaluated
-      // exactly there, at a loop integration per call): the value at the limit is held, and the
-      // probability of those amplitudes is what the caller checks.
-      if (a > validity_limit_m && !held) {
-        at_limit = model.at(validity_limit_m);
-        held = true;
-      }
-      if (a < small_amplitude_m && !held_small) {
-        at_small = model.at(small_amplitude_m);
-        held_small = true;
-      }
-      const AmplitudePoint pt = a > validity_limit_m ? at_limit : a < small_amplitude_m ? at_small : model.at(a);
-      out.storage += w * pt.k.storage;
-      out.loss += w * pt.k.loss;
-      weight_sum += w;
-      if (pt.range == RangeStatus::AboveRange) out.outside_probability += w / u;  // density e^-u du
+  for (std::size_t i = 0; i < rule.u.size(); ++i) {
+    const double u = rule.u[i], w = rule.w[i];
+    const double a = sigma * std::sqrt(2.0 * u);
+    // Beyond the validity limit the model means nothing (and a tabulated law is evaluated
+    // exactly there, at a loop integration per call): the value at the limit is held, and the
+    // probability of those amplitudes is what the caller checks.
+    if (a > validity_limit_m && !held) {
+      at_limit = model.at(validity_limit_m);
+      held = true;
     }
+    if (a < small_amplitude_m && !held_small) {
+      at_small = model.at(small_amplitude_m);
+      held_small = true;
+    }
+    const AmplitudePoint pt = a > validity_limit_m ? at_limit : a < small_amplitude_m ? at_small : model.at(a);
+    out.storage += w * pt.k.storage;
+    out.loss += w * pt.k.loss;
+    weight_sum += w;
+    if (pt.range == RangeStatus::AboveRange) out.outside_probability += w / u;  // density e^-u du
   }
   // The quadrature of int u e^-u du = 1 is exact to ~1e-15; dividing by it removes that error.
   out.storage /= weight_sum;
@@ -85,6 +99,13 @@ EquivalentStiffness equivalent_stiffness(const AmplitudeModel& model, double sig
     out.outside_probability = std::max(out.outside_probability, std::exp(-u_lim));
   }
   return out;
+}
+
+}  // namespace
+
+EquivalentStiffness equivalent_stiffness(const AmplitudeModel& model, double sigma, int panels,
+                                         double validity_limit_m, double small_amplitude_m) {
+  return average(model, RayleighRule(panels), sigma, validity_limit_m, small_amplitude_m);
 }
 
 LinearResponse linear_response(double m, double storage, double loss, double c, const Psd& psd, double rtol) {
@@ -184,10 +205,11 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
   // below this the describing function is held (see equivalent_stiffness)
   const double small = std::isfinite(d_char) && d_char > 0.0 ? o.small_amplitude_fraction * d_char : 0.0;
 
+  const RayleighRule rule(o.amplitude_panels);
   auto evaluate = [&](double sigma) {
     Evaluation e;
     e.sigma = sigma;
-    e.k = equivalent_stiffness(*model, sigma, o.amplitude_panels, limit, small);
+    e.k = average(*model, rule, sigma, limit, small);
     e.r = linear_response(m, n * e.k.storage, n * e.k.loss + ks, c, psd, o.frequency_rtol);
     e.g = e.r.bounded ? e.r.rms_deflection_m - sigma : kInf;
     ++res.sigma_evaluations;
