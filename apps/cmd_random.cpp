@@ -281,7 +281,8 @@ Registration reg{Command{
                      "Monte Carlo transient discarded per realisation [s] (default: 4 decay times of the linearised "
                      "system, 0.5 .. 20 s)")
           ->check(CLI::Range(0.0, 1e4));
-      sub.add_option("--out", o->out, "output folder: psd.csv, summary.json (psd_monte_carlo.csv, psd.svg)")->required();
+      sub.add_option("--out", o->out, "output folder: psd.csv, summary.json (psd_monte_carlo.csv, psd.svg)")
+          ->required();
       sub.add_flag("--plot", o->plot, "draw DIR/psd.svg (needs gnuplot)");
       sub.footer("Single-axis systems only. Exit 3 on a bad PSD file, system or a PSD that drives the model beyond "
                  "its validity, 4 when there is no self-consistent response (unbounded); nothing is written then.");

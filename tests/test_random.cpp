@@ -37,8 +37,8 @@ double simpson_log(const Psd& psd, const F& f, int half = 1 << 17) {
     for (int i = 0; i <= n; ++i) {
       const double x = std::exp(a + i * h);
       // inside the segment the power law of this segment (the end points belong to both)
-      const double S = b[s].level * std::pow(x / b[s].frequency_hz, std::log(b[s + 1].level / b[s].level) /
-                                                                          std::log(b[s + 1].frequency_hz / b[s].frequency_hz));
+      const double e = std::log(b[s + 1].level / b[s].level) / std::log(b[s + 1].frequency_hz / b[s].frequency_hz);
+      const double S = b[s].level * std::pow(x / b[s].frequency_hz, e);
       const double w = (i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0);
       sum += w * f(x, S) * x;
     }
@@ -208,7 +208,8 @@ TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
       // spectra: the response PSD integrates (trapezoid on the output grid) to about the Grms
       double ms = 0.0;
       for (std::size_t i = 0; i + 1 < r.frequency_hz.size(); ++i)
-        ms += 0.5 * (r.response_g2_per_Hz[i] + r.response_g2_per_Hz[i + 1]) * (r.frequency_hz[i + 1] - r.frequency_hz[i]);
+        ms += 0.5 * (r.response_g2_per_Hz[i] + r.response_g2_per_Hz[i + 1]) *
+              (r.frequency_hz[i + 1] - r.frequency_hz[i]);
       EXPECT_NEAR(std::sqrt(ms), r.solution.response_grms, 0.02 * r.solution.response_grms) << name << " " << scale;
     }
   }

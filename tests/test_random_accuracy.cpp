@@ -3,7 +3,9 @@
 // not tuned: where the response is near Gaussian (kurtosis 3 +- 0.5) the linearisation must lie
 // within 5 % of Monte Carlo plus the half-width of its 95 % interval; elsewhere the error is only
 // recorded (docs/random.md has the table). bouc-wen-benchmark is force-excited in the validation
-// suite; here the same system is base-excited.
+// suite; here the same system is base-excited. Known: thesis-bilinear at the middle level has
+// kurtosis 3.53 in this run (3.45 in a longer one) and its deflection is 23 % low; the criterion
+// "5 % where the kurtosis is within 3 +- 0.5" does not hold there (docs/random.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,7 +40,8 @@ void check_case(const char* file) {
     o.realisations = 8;
     o.record_seconds = 8.0;
     const double zeta = 0.5 * lin.solution.eta_eq;
-    o.transient_seconds = std::min(20.0, std::max(0.5, 4.0 / (zeta * 2.0 * 3.14159265358979 * lin.solution.resonance_hz)));
+    const double decay = 1.0 / (zeta * 2.0 * 3.14159265358979 * lin.solution.resonance_hz);
+    o.transient_seconds = std::min(20.0, std::max(0.5, 4.0 * decay));
     const MonteCarloResult mc = run_monte_carlo(sys, psd, o);
     ASSERT_TRUE(mc.ok()) << file << " " << lv.name << ": " << mc.message;
     const double e_acc = lin.solution.response_grms / mc.response_grms.value - 1.0;

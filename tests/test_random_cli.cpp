@@ -51,7 +51,8 @@ TEST(RandomCli, WritesPsdAndSummaryWithTheNamedKeys) {
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_NEAR(j["three_sigma_deflection_m"].get<double>(), 3 * j["rms_deflection_m"].get<double>(), 1e-15);
   const auto& mc = j["monte_carlo"];
-  for (const char* key : {"response_grms", "response_grms_ci95", "rms_deflection_m", "kurtosis", "realisations", "seconds"})
+  for (const char* key :
+       {"response_grms", "response_grms_ci95", "rms_deflection_m", "kurtosis", "realisations", "seconds"})
     EXPECT_TRUE(mc.contains(key)) << key;
   EXPECT_EQ(mc["realisations"].get<int>(), 3);
   EXPECT_EQ(mc["response_grms_ci95"].size(), 2u);
@@ -67,7 +68,8 @@ TEST(RandomCli, WritesPsdAndSummaryWithTheNamedKeys) {
 TEST(RandomCli, PsdFromACsvFileEqualsTheCommandLine) {
   const fs::path dir = scratch("csv");
   fs::create_directories(dir);
-  write(dir / "spec.csv", "# the issue's spectrum\nfrequency_hz,level_g2_per_Hz\n20,0.01\n80,0.04\n350,0.04\n2000,-3.0103dB\n");
+  write(dir / "spec.csv",
+        "# the issue's spectrum\nfrequency_hz,level_g2_per_Hz\n20,0.01\n80,0.04\n350,0.04\n2000,-3.0103dB\n");
   const auto a = run_wri("random " + source_path("validation/cases/typeB-masing23.json") + " --psd " +
                          (dir / "spec.csv").string() + " --out " + (dir / "a").string());
   ASSERT_EQ(a.code, 0) << a.err;
@@ -77,7 +79,8 @@ TEST(RandomCli, PsdFromACsvFileEqualsTheCommandLine) {
 }
 
 TEST(RandomCli, BadPsdIsACommandLineErrorAndWritesNothing) {
-  for (const std::string psd : {"\"20:0.01,20:0.04\"", "\"80:0.01,20:0.04\"", "\"20:0.01,80:-0.04\"", "\"20:0.01,80:0\"",
+  for (const std::string psd : {"\"20:0.01,20:0.04\"", "\"80:0.01,20:0.04\"", "\"20:0.01,80:-0.04\"",
+                                "\"20:0.01,80:0\"",
                                 "\"20:abc,80:0.1\""}) {
     const fs::path out = scratch("bad");
     const auto r = run_wri("random " + source_path("validation/cases/thesis-bilinear.json") + " --psd " + psd +
@@ -111,8 +114,10 @@ TEST(RandomCli, BeyondTheModelsValidityIsBadInputAndWritesNothing) {
 TEST(RandomCli, UnboundedResponseExitsFourAndWritesNothing) {
   const fs::path dir = scratch("undamped");
   fs::create_directories(dir);
-  write(dir / "linear.json", R"({"mass_kg": 2.59, "isolators": 4, "isolator": {"model": "masing", "k_inf": 50000, "elements": []}})");
-  const auto r = run_wri("random " + (dir / "linear.json").string() + " --psd " + kPsd + " --out " + (dir / "o").string());
+  write(dir / "linear.json",
+        R"({"mass_kg": 2.59, "isolators": 4, "isolator": {"model": "masing", "k_inf": 50000, "elements": []}})");
+  const auto r =
+      run_wri("random " + (dir / "linear.json").string() + " --psd " + kPsd + " --out " + (dir / "o").string());
   EXPECT_EQ(r.code, 4) << r.err;
   EXPECT_NE(r.err.find("without bound"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "o"));

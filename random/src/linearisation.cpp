@@ -165,7 +165,8 @@ bool LinearisationOptions::is_valid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (scan_points_per_decade < 2 || scan_points_per_decade > 1000) return fail("scan_points_per_decade must be 2 .. 1000");
+  if (scan_points_per_decade < 2 || scan_points_per_decade > 1000)
+    return fail("scan_points_per_decade must be 2 .. 1000");
   if (!(scan_low > 0.0 && scan_low <= 1.0)) return fail("scan_low must be in (0, 1]");
   if (!(scan_high >= 1.0 && std::isfinite(scan_high))) return fail("scan_high must be finite and >= 1");
   if (!(root_rtol > 0.0 && root_rtol < 0.1)) return fail("root_rtol must be in (0, 0.1)");

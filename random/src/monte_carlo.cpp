@@ -84,7 +84,8 @@ bool MonteCarloOptions::is_valid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (realisations < 2 || realisations > 100000) return fail("realisations must be 2 .. 100000 (a confidence interval needs two)");
+  if (realisations < 2 || realisations > 100000)
+    return fail("realisations must be 2 .. 100000 (a confidence interval needs two)");
   if (!(sample_rate_hz == 0.0 || (sample_rate_hz > 0.0 && std::isfinite(sample_rate_hz))))
     return fail("sample_rate_hz must be 0 (automatic) or finite and > 0");
   if (!(record_seconds > 0.0 && record_seconds <= 1e5)) return fail("record_seconds must be in (0, 1e5]");

@@ -31,7 +31,8 @@ Section random_vibration_section(const Cases& cases, bool quick, std::vector<Che
       const Psd psd = shape.scaled(scale);
       const LinearisationResult lin = solve_linearised(*sys, psd);
       if (!lin.ok()) {
-        s.body += fmt::format("| {} | {} | {:.4g} | {} | | | | | | |\n", name, level, psd.grms(), to_string(lin.status));
+        s.body +=
+            fmt::format("| {} | {} | {:.4g} | {} | | | | | | |\n", name, level, psd.grms(), to_string(lin.status));
         checks.push_back(make_check(fmt::format("random.{}.{}.linearisation", name, level), 1.0, 0.0, false,
                                     "the linearisation found no solution: " + lin.message));
         continue;
@@ -54,8 +55,8 @@ Section random_vibration_section(const Cases& cases, bool quick, std::vector<Che
       const double cz =
           0.5 * (mc.rms_deflection_m.ci95_high - mc.rms_deflection_m.ci95_low) / mc.rms_deflection_m.value;
       const bool gaussian = std::abs(mc.kurtosis - 3.0) <= 0.5;
-      s.body += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} ± {:.1f} % | {:+.1f} % | {:.4g} | {:.4g} ± {:.1f} % | "
-                            "{:+.1f} % | {:.2f}{} |\n",
+      s.body += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} ± {:.1f} % | {:+.1f} % | {:.4g} | "
+                            "{:.4g} ± {:.1f} % | {:+.1f} % | {:.2f}{} |\n",
                             name, level, psd.grms(), lin.solution.response_grms, mc.response_grms.value, 100 * ca,
                             100 * ea, 1e3 * lin.solution.rms_deflection_m, 1e3 * mc.rms_deflection_m.value, 100 * cz,
                             100 * ez, mc.kurtosis, gaussian ? "" : " (not Gaussian)");

@@ -36,7 +36,8 @@ struct EquivalentStiffness {
 
 /// Caughey's averages over a ~ Rayleigh(sigma), by Gauss-Legendre panels in ln(a^2 / 2 sigma^2)
 /// (the integrand u k(sigma sqrt(2u)) e^-u du), `panels` panels of 8 nodes over u in
-/// [1e-7, 60] (the probability outside is below 1e-14). `validity_limit_m` marks amplitudes beyond which the model means nothing: there
+/// [1e-7, 60] (the probability outside is below 1e-14). `validity_limit_m` marks amplitudes
+/// beyond which the model means nothing: there
 /// the value at the limit is held, and their probability is returned. Below `small_amplitude_m`
 /// the value at that amplitude is held: exact for the Masing family below its smallest slip
 /// displacement (stuck, linear), and it spares smooth laws, whose tables end above tiny
