@@ -254,6 +254,8 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
   bool refine_failed = false;
   for (std::size_t i = 0; i + 1 < scan.size(); ++i) {
     Evaluation a = scan[i], b = scan[i + 1];
+    // slope over the scan cell: the refined bracket is too narrow for a difference quotient
+    const double cell_slope = std::isfinite(a.g) && std::isfinite(b.g) ? (b.g - a.g) / (b.sigma - a.sigma) : 0.0;
     if (a.g == 0.0) {
       b = a;
     } else if (b.g == 0.0 || (a.g > 0.0) == (b.g > 0.0)) {
@@ -304,7 +306,7 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
     st.response_grms = best.r.response_grms;
     st.rms_velocity_m_per_s = best.r.rms_velocity_m_per_s;
     st.outside_probability = best.k.outside_probability;
-    st.slope = b.sigma > a.sigma ? (b.g - a.g) / (b.sigma - a.sigma) : 0.0;
+    st.slope = cell_slope;
     if (!roots.empty() && std::abs(roots.back().rms_deflection_m - st.rms_deflection_m) <=
                               10 * o.root_rtol * st.rms_deflection_m)
       continue;  // a root on a scan point is found from both sides
