@@ -213,9 +213,8 @@ int run(const Options& o) {
   stage_text("summary.json", j.dump(2) + "\n");
   if (o.plot) {
     Plot p;
-    p.title = fmt::format("{}: input {:.3g} Grms; response {:.3g} Grms linearised{}",
-                          sys.name.empty() ? o.system : sys.name, lin.input_grms, s.response_grms,
-                          mc.ok() ? fmt::format(", {:.3g} Grms Monte Carlo", mc.response_grms.value) : "");
+    p.title = fmt::format("acceleration: input {:.3g} Grms, response {:.3g} Grms linearised{}", lin.input_grms,
+                          s.response_grms, mc.ok() ? fmt::format(", {:.3g} Monte Carlo", mc.response_grms.value) : "");
     p.xlabel = "frequency [Hz]";
     p.ylabel = "acceleration PSD [g^2/Hz]";
     p.logx = p.logy = true;
@@ -223,8 +222,8 @@ int run(const Options& o) {
     p.series.push_back(make_series("response, equivalent linearisation", lin.frequency_hz, lin.response_g2_per_Hz,
                                    false, false, 1, 1));
     Plot d;
-    d.title = fmt::format("relative displacement: RMS {:.4g} mm (linearised){}", 1e3 * s.rms_deflection_m,
-                          mc.ok() ? fmt::format(", {:.4g} mm (Monte Carlo), kurtosis {:.2f}",
+    d.title = fmt::format("deflection: RMS {:.4g} mm linearised{}", 1e3 * s.rms_deflection_m,
+                          mc.ok() ? fmt::format(", {:.4g} mm Monte Carlo (kurtosis {:.2f})",
                                                 1e3 * mc.rms_deflection_m.value, mc.kurtosis) : "");
     d.xlabel = "frequency [Hz]";
     d.ylabel = "deflection PSD [m^2/Hz]";
