@@ -338,8 +338,9 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
     return res;
   }
   for (const EquivalentState& st : roots) {
-    const bool table = !std::isfinite(limit);
-    if (!table && st.outside_probability > o.max_outside_probability) {
+    // (a model valid at every amplitude has nothing to exceed; a measured table's probability of
+    // amplitudes above its data is reported in outside_probability, not refused)
+    if (std::isfinite(limit) && st.outside_probability > o.max_outside_probability) {
       res.status = LinearisationStatus::OutsideValidity;
       res.message = fmt::format("at sigma_z = {:.4g} m amplitudes exceed the model's validity limit {:.4g} m with "
                                 "probability {:.2g}", st.rms_deflection_m, limit, st.outside_probability);
