@@ -1,5 +1,5 @@
 # Random vibration: base-acceleration PSDs, equivalent linearisation and the Monte Carlo reference.
-# Depends on wri::core only (its own time stepper and FFT live in src/, see docs/random.md).
+# Depends on wri::core only (its own time stepper lives in src/, see docs/random.md); FFTs by FFTW.
 file(GLOB WRI_RANDOM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 wri_add_module(NAME random SOURCES ${WRI_RANDOM_SOURCES}
-               PUBLIC_DEPENDS wri::core PRIVATE_DEPENDS fmt::fmt)
+               PUBLIC_DEPENDS wri::core PRIVATE_DEPENDS fmt::fmt PkgConfig::FFTW3)

@@ -1,36 +1,31 @@
 #include "fft.hpp"
 
-#include <cmath>
+#include <fftw3.h>
+
+#include <mutex>
 #include <stdexcept>
-#include <utility>
+#include <string>
 
 namespace wri::random::detail {
 
+// FFTW's planner is not thread-safe; execution of a plan is. Plans are made with FFTW_ESTIMATE
+// (no measurement runs, so planning is cheap and leaves the data untouched) on the caller's own
+// buffer and destroyed after the one transform.
 void fft(std::vector<std::complex<double>>& x, int sign) {
   const std::size_t n = x.size();
   if (!is_power_of_two(n)) throw std::invalid_argument("fft: the length must be a power of two >= 2");
-  for (std::size_t i = 1, j = 0; i < n; ++i) {  // bit reversal
-    std::size_t bit = n >> 1;
-    for (; j & bit; bit >>= 1) j ^= bit;
-    j ^= bit;
-    if (i < j) std::swap(x[i], x[j]);
+  static std::mutex planner;
+  auto* data = reinterpret_cast<fftw_complex*>(x.data());  // std::complex<double> is layout-compatible
+  fftw_plan plan = nullptr;
+  {
+    const std::lock_guard<std::mutex> lock(planner);
+    plan = fftw_plan_dft_1d(static_cast<int>(n), data, data, sign < 0 ? FFTW_FORWARD : FFTW_BACKWARD,
+                            FFTW_ESTIMATE);
   }
-  // one table of exp(sign 2 pi j k / n), each entry from its angle (no accumulated rounding)
-  const double pi = 3.14159265358979323846;
-  std::vector<std::complex<double>> tw(n / 2);
-  for (std::size_t k = 0; k < n / 2; ++k) {
-    const double a = sign * 2.0 * pi * static_cast<double>(k) / static_cast<double>(n);
-    tw[k] = {std::cos(a), std::sin(a)};
-  }
-  for (std::size_t len = 2; len <= n; len <<= 1) {
-    const std::size_t stride = n / len;
-    for (std::size_t i = 0; i < n; i += len)
-      for (std::size_t k = 0; k < len / 2; ++k) {
-        const std::complex<double> u = x[i + k], v = x[i + k + len / 2] * tw[k * stride];
-        x[i + k] = u + v;
-        x[i + k + len / 2] = u - v;
-      }
-  }
+  if (!plan) throw std::runtime_error("fft: FFTW could not make a plan for length " + std::to_string(n));
+  fftw_execute(plan);
+  const std::lock_guard<std::mutex> lock(planner);
+  fftw_destroy_plan(plan);
 }
 
 }  // namespace wri::random::detail

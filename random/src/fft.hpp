@@ -1,5 +1,5 @@
 #pragma once
-// Internal: an in-place iterative radix-2 complex FFT (the random module depends on core only).
+// Internal: an in-place complex FFT of a power-of-two length, by FFTW.
 
 #include <complex>
 #include <cstddef>

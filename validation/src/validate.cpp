@@ -16,6 +16,7 @@
 #include "wri/iterative/sweep.hpp"
 #include "wri/ruzicka/dimensionless.hpp"
 #include "wri/ruzicka/solver.hpp"
+#include "wri/validation/random_validation.hpp"
 #include "wri/validation/report.hpp"
 
 namespace wri::validation {
@@ -238,6 +239,8 @@ class Run {
     acceleration_section();
     progress("secant versus first-harmonic in Table 3.3");
     secant_section();
+    progress("random vibration: equivalent linearisation against Monte Carlo");
+    m_sections_back.push_back(random_vibration_section(m_cases, m_s.quick, m_report.checks));
     // Order: oracles first, then the figures, then the matrix (sections were built in run order).
     m_report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return std::move(m_report);

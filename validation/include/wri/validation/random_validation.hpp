@@ -2,8 +2,8 @@
 /// \file random_validation.hpp
 /// The random-vibration section of the validation report: equivalent linearisation against Monte
 /// Carlo on thesis-bilinear, typeB-masing23 and bouc-wen-benchmark (base-excited here) at three
-/// levels of one PSD shape (low: nearly stuck, middle, high: mostly slipping). Not yet called by
-/// run_validation; a caller appends the section and the checks.
+/// levels of one PSD shape (low: nearly stuck, middle, high: mostly slipping). run_validation
+/// appends it as the report's last section.
 
 #include <vector>
 
