@@ -136,36 +136,6 @@ IterPeak iterative_peak(const iterative::IterativeSolver& solver, const Excitati
   return p;
 }
 
-// Peak of a function of frequency: the grid's best point, then golden-section search between its
-// neighbours (evaluations that fail return NaN and are treated as -infinity).
-template <class Eval>
-PeakEstimate golden_peak(Eval&& eval, const std::vector<double>& grid, int iterations = 24) {
-  std::vector<double> v(grid.size());
-  std::size_t best = grid.size();
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    v[i] = eval(grid[i]);
-    if (std::isfinite(v[i]) && (best == grid.size() || v[i] > v[best])) best = i;
-  }
-  PeakEstimate p;
-  if (best == grid.size()) return p;
-  p = {true, grid[best], v[best]};
-  double a = grid[best > 0 ? best - 1 : 0], b = grid[std::min(best + 1, grid.size() - 1)];
-  const auto val = [&](double x) {
-    const double y = eval(x);
-    return std::isfinite(y) ? y : -std::numeric_limits<double>::infinity();
-  };
-  const double gr = (std::sqrt(5.0) - 1) / 2;
-  double c = b - gr * (b - a), d = a + gr * (b - a);
-  double fc = val(c), fd = val(d);
-  for (int k = 0; k < iterations; ++k) {
-    if (fc > fd) b = d, d = c, fd = fc, c = b - gr * (b - a), fc = val(c);
-    else a = c, c = d, fc = fd, d = a + gr * (b - a), fd = val(d);
-  }
-  const double x = fc > fd ? c : d, y = std::max(fc, fd);
-  if (y > p.value) p = {true, x, y};
-  return p;
-}
-
 // Peak of a function already evaluated on a grid (v[i] at grid[i], NaN where it failed): the
 // best grid point, then golden-section search between its neighbours with further evaluations.
 template <class Eval>
@@ -192,6 +162,15 @@ PeakEstimate golden_peak_from(Eval&& eval, const std::vector<double>& grid, cons
   const double x = fc > fd ? c : d, y = std::max(fc, fd);
   if (y > p.value) p = {true, x, y};
   return p;
+}
+
+// Peak of a function of frequency: the grid's best point, then golden-section search between its
+// neighbours (evaluations that fail return NaN and are treated as -infinity).
+template <class Eval>
+PeakEstimate golden_peak(Eval&& eval, const std::vector<double>& grid, int iterations = 24) {
+  std::vector<double> v(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) v[i] = eval(grid[i]);
+  return golden_peak_from(eval, grid, v, iterations);
 }
 
 std::string check_table(const std::vector<Check>& checks) {
