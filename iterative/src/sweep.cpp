@@ -274,7 +274,8 @@ LevelSummary SummaryBuilder::finish(const IterativeSolver& solver, int branches)
         // back after a success; the scan stops where the branch ends (a fold).
         for (int solves = 0; solves < 4 * kScanSteps && (end - lf_at) / h0 > 1e-12; ++solves) {
           const double lf = std::abs(end - lf_at) < std::abs(h) ? end : lf_at + h;
-          const Solution* y = follow(solver.solve(sum.excitation, std::exp(lf)), ref);
+          const PointResult r = solver.solve(sum.excitation, std::exp(lf));  // y points into r
+          const Solution* y = follow(r, ref);
           if (!y) {
             if (std::abs(h) < std::abs(h0) / 64) break;
             h /= 2;
@@ -298,7 +299,8 @@ LevelSummary SummaryBuilder::finish(const IterativeSolver& solver, int branches)
         int near = 0;
         for (int k = 1; k < tried; ++k)
           if (std::abs(tried_lf[k] - lf) < std::abs(tried_lf[near] - lf)) near = k;
-        const Solution* y = follow(solver.solve(sum.excitation, std::exp(lf)), tried_lz[near]);
+        const PointResult r = solver.solve(sum.excitation, std::exp(lf));  // y points into r
+        const Solution* y = follow(r, tried_lz[near]);
         if (!y) return kInf;
         const double t = response_of(*y);
         record(lf, *y);
