@@ -180,20 +180,7 @@ int run(const PredictCli& o) {
     converged += append_iterative_rows(sw, spec.kind, level, rows);  // the rows of wri sweep
     for (std::size_t k = first_row; k < rows.size(); ++k)
       row_measured.push_back(ml ? measured_at(*ml, rows[k].frequency_hz) : kNaN);
-    LevelReport rep;
-    rep.kind = spec.kind;
-    rep.level = level;
-    rep.frequencies = sum.frequencies;
-    rep.solved = sum.solved_points;
-    if (sum.has_peak) {
-      rep.peak_hz = sum.peak_frequency_hz, rep.peak_value = sum.peak_response, rep.peak_z_m = sum.peak_z_m;
-      rep.peak_refined = sum.peak_refined, rep.peak_at_grid_end = sum.peak_at_grid_end;
-    }
-    rep.peak_unbounded = sum.peak_unbounded;
-    if (sum.peak_unbounded) rep.unbounded_near_hz = sum.unbounded_near_hz;
-    if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
-    rep.isolation_at_start = sum.isolation_at_start;
-    if (sum.isolation_unknown) rep.isolation_unknown_above_hz = sum.isolation_unknown_above_hz;
+    LevelReport rep = level_report(sum, spec.kind, level);
     if (!sum.multiple_solution_bands.empty()) rep.notes.push_back("several solutions (a fold) in the band");
     if (!sum.outside_table_bands.empty()) rep.notes.push_back("amplitudes outside the table's data (end values held)");
     // Outside the amplitudes the model was calibrated on, a prediction is an extrapolation.

@@ -182,26 +182,10 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
       const int branches = robust ? labeller.count() : (grid.empty() ? 0 : 1);
       const iterative::LevelSummary sum = builder->finish(solver, branches);
       out.points += grid.size();
-        LevelReport rep;
-        rep.kind = spec.kind;
-        rep.level = level;
-        rep.frequencies = sum.frequencies;
-        rep.solved = sum.solved_points;
-        if (sum.has_peak) {
-          rep.peak_hz = sum.peak_frequency_hz;
-          rep.peak_value = sum.peak_response;
-          rep.peak_z_m = sum.peak_z_m;
-          rep.peak_refined = sum.peak_refined;
-          rep.peak_at_grid_end = sum.peak_at_grid_end;
-        }
-        rep.peak_unbounded = sum.peak_unbounded;
-        if (sum.peak_unbounded) rep.unbounded_near_hz = sum.unbounded_near_hz;
-        if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
-        rep.isolation_at_start = sum.isolation_at_start;
+        LevelReport rep = level_report(sum, spec.kind, level);
         // robust: refined to |T| = 1; fixed point: interpolated in ln |T|, ln f between grid points,
         // which a coarse grid can get wrong (a resonance between them), so it is said to be so
         rep.onset_refined = robust;
-        if (sum.isolation_unknown) rep.isolation_unknown_above_hz = sum.isolation_unknown_above_hz;
         if (!sum.multiple_solution_bands.empty())
           rep.notes.push_back("several solutions (a fold; its middle branch is unstable) at " +
                               band_list(sum.multiple_solution_bands));

@@ -514,6 +514,27 @@ int label_branches(const std::vector<std::vector<BranchKey>>& points, std::vecto
   return labeller.count();
 }
 
+LevelReport level_report(const iterative::LevelSummary& sum, ExcitationKind kind, double level) {
+  LevelReport rep;
+  rep.kind = kind;
+  rep.level = level;
+  rep.frequencies = sum.frequencies;
+  rep.solved = sum.solved_points;
+  if (sum.has_peak) {
+    rep.peak_hz = sum.peak_frequency_hz;
+    rep.peak_value = sum.peak_response;
+    rep.peak_z_m = sum.peak_z_m;
+    rep.peak_refined = sum.peak_refined;
+    rep.peak_at_grid_end = sum.peak_at_grid_end;
+  }
+  rep.peak_unbounded = sum.peak_unbounded;
+  if (sum.peak_unbounded) rep.unbounded_near_hz = sum.unbounded_near_hz;
+  if (sum.has_isolation_onset) rep.isolation_onset_hz = sum.isolation_onset_hz;
+  rep.isolation_at_start = sum.isolation_at_start;
+  if (sum.isolation_unknown) rep.isolation_unknown_above_hz = sum.isolation_unknown_above_hz;
+  return rep;
+}
+
 std::string format_reports(const std::vector<LevelReport>& reports) {
   std::string out, solver;
   for (const LevelReport& r : reports) {

@@ -197,6 +197,10 @@ struct LevelReport {
   std::string solver;  ///< set by --solver all: format_reports then heads each solver's block
 };
 
+/// The numbers of an iterative level summary as a report (peak, unboundedness, isolation onset or
+/// why it is not known); the caller adds onset_refined and its own notes.
+LevelReport level_report(const iterative::LevelSummary& sum, ExcitationKind kind, double level);
+
 /// The reports as text, one block per level.
 std::string format_reports(const std::vector<LevelReport>& reports);
 
