@@ -5,15 +5,18 @@
 // thread runs them or on what ran before: each continuation curve, and each block of kBlock
 // crossings, gets a HarmonicBalance of its own (the smooth laws warm-start their periodic state
 // from the previous evaluation of the same object, so sharing an object across tasks would make
-// the last digits depend on the schedule). The block boundaries are fixed by the crossing list,
-// not by the thread count, so every run computes exactly the same sequence of solves.
+// the last digits depend on the schedule). The block boundaries are fixed by the crossing list of
+// each window of kWindow grid frequencies, not by the thread count, so every run computes exactly
+// the same sequence of solves.
 #include "sweep_hbm.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
 #include <numeric>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -45,6 +48,8 @@ constexpr double kSameSolution = 1e-6;
 constexpr double kJumped = 0.2;
 /// Crossings refined per task; each block builds its own solver (see the file comment).
 constexpr std::size_t kBlock = 16;
+/// Grid frequencies whose crossings are solved and written at a time (per level).
+constexpr std::size_t kWindow = 2048;
 
 double norm(const std::vector<double>& a) {
   double s = 0.0;
@@ -95,22 +100,50 @@ std::string band_text(double a, double b) {
   return a == b ? fmt::format("{:.5g} Hz", a) : fmt::format("{:.5g}–{:.5g} Hz", std::min(a, b), std::max(a, b));
 }
 
-/// Runs of grid indices (in ascending frequency order `order`) where flag(i) holds, as text.
-template <class Flag>
-std::string bands(const std::vector<double>& grid, const std::vector<std::size_t>& order, const Flag& flag) {
-  std::string s;
-  for (std::size_t k = 0; k < order.size();) {
-    if (!flag(order[k])) {
-      ++k;
-      continue;
-    }
-    std::size_t e = k;
-    while (e + 1 < order.size() && flag(order[e + 1])) ++e;
-    s += (s.empty() ? "" : ", ") + band_text(grid[order[k]], grid[order[e]]);
-    k = e + 1;
+/// Runs of consecutive grid points where a flag holds, fed in grid order; text() lists them in
+/// ascending frequency ("a–b Hz, c Hz").
+class BandScan {
+ public:
+  void add(double f, bool flag) {
+    if (flag && m_open) m_runs.back().second = f;
+    else if (flag) m_runs.emplace_back(f, f);
+    m_open = flag;
   }
-  return s;
-}
+  std::string text(bool ascending) const {
+    std::string s;
+    const auto one = [&](const std::pair<double, double>& r) { s += (s.empty() ? "" : ", ") + band_text(r.first, r.second); };
+    if (ascending) std::for_each(m_runs.begin(), m_runs.end(), one);
+    else std::for_each(m_runs.rbegin(), m_runs.rend(), one);
+    return s;
+  }
+
+ private:
+  bool m_open = false;
+  std::vector<std::pair<double, double>> m_runs;
+};
+
+/// What the isolation onset needs from a level's grid, fed in grid order with each point's
+/// position k in ascending frequency: the last position with |T| >= 1 (last_hit), whether the
+/// position after it has a converged solution (next_solved), and the first position with one.
+struct OnsetScan {
+  OnsetScan(bool ascending_grid, std::size_t n) : ascending(ascending_grid), size(n) {}
+  void add(std::size_t k, bool hit, bool solved) {
+    const long pk = static_cast<long>(k);
+    if (ascending) {
+      if (last_hit >= 0 && pk == last_hit + 1) next_solved = solved;
+      if (hit) last_hit = pk, next_solved = false;
+    } else if (hit && last_hit < 0) {  // read from the high end: the first hit is the last one
+      last_hit = pk;
+      next_solved = k + 1 < size && previous_solved;  // the point read before is position k + 1
+    }
+    if (solved && (first_solved < 0 || pk < first_solved)) first_solved = pk;
+    previous_solved = solved;
+  }
+  bool ascending;
+  std::size_t size;
+  long last_hit = -1, first_solved = -1;
+  bool next_solved = false, previous_solved = false;
+};
 
 /// Coefficients interpolated linearly in frequency along `cv` at f, from the curve segment of
 /// points[k-1..k+1] that holds f (k is the point the search starts from).
@@ -271,70 +304,16 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
     });
   }
 
-  // --- 2. crossings of the grid frequencies, in curve order ---
-  std::vector<std::size_t> order(grid.size());  // grid indices by ascending frequency
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return grid[a] < grid[b]; });
-  std::vector<Crossing> crossings;
-  std::vector<std::vector<std::size_t>> at(n_levels * grid.size());  // crossings per (level, grid index)
-  const auto add = [&](std::size_t ci, std::size_t gi, std::vector<double> guess) {
-    const CurveTask& t = curves[ci];
-    for (std::size_t k : at[t.level * grid.size() + gi]) {
-      const Crossing& c = crossings[k];
-      if (distance(c.guess, guess) <= (c.curve == ci ? kSamePoint : kSameGuess)) return;  // already there
-    }
-    at[t.level * grid.size() + gi].push_back(crossings.size());
-    crossings.push_back({t.level, gi, ci, std::move(guess), {}});
-  };
-  for (std::size_t ci = 0; ci < curves.size(); ++ci) {
-    const std::vector<hbm::Point>& pts = curves[ci].curve.points;
-    if (pts.size() == 1 && pts[0].converged()) {
-      for (std::size_t gi = 0; gi < grid.size(); ++gi)
-        if (grid[gi] == pts[0].frequency_hz) add(ci, gi, pts[0].coefficients);
-      continue;
-    }
-    for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
-      const hbm::Point &a = pts[k], &b = pts[k + 1];
-      if (!a.converged() || !b.converged()) continue;
-      // The curve's end points are the band's ends up to rounding in w / w_0: widen by kEndSlack so
-      // the first and last grid frequencies are inside (t is clamped to [0, 1]).
-      double lo = std::min(a.frequency_hz, b.frequency_hz), hi = std::max(a.frequency_hz, b.frequency_hz);
-      if (k == 0 || k + 2 == pts.size()) lo *= 1.0 - kEndSlack, hi *= 1.0 + kEndSlack;
-      auto it = std::lower_bound(order.begin(), order.end(), lo, [&](std::size_t g, double f) { return grid[g] < f; });
-      // Grid frequencies in [lo, hi], in the direction the curve runs between the two points.
-      std::vector<std::size_t> inside;
-      for (; it != order.end() && grid[*it] <= hi; ++it) inside.push_back(*it);
-      if (b.frequency_hz < a.frequency_hz) std::reverse(inside.begin(), inside.end());
-      for (std::size_t gi : inside) {
-        const double t = a.frequency_hz != b.frequency_hz
-                             ? std::clamp((grid[gi] - a.frequency_hz) / (b.frequency_hz - a.frequency_hz), 0.0, 1.0)
-                             : 0.0;
-        std::vector<double> guess(a.coefficients.size());
-        for (std::size_t j = 0; j < guess.size(); ++j)
-          guess[j] = (1.0 - t) * a.coefficients[j] + t * b.coefficients[j];
-        add(ci, gi, std::move(guess));
-      }
-    }
-  }
-
-  // --- 3. Newton at each crossing's grid frequency, blocks of kBlock crossings per task ---
-  {
-    const std::size_t blocks = (crossings.size() + kBlock - 1) / kBlock;
-    SharedProgress progress(crossings.size());
-    parallel_for(blocks, threads, [&](std::size_t b) {
-      hbm::HarmonicBalance hb(system, options);
-      const std::size_t end = std::min(crossings.size(), (b + 1) * kBlock);
-      for (std::size_t k = b * kBlock; k < end; ++k) {
-        Crossing& c = crossings[k];
-        c.result = hb.solve(to_excitation(spec.kind, spec.levels[c.level]), grid[c.grid_index], c.guess);
-        if (c.result.converged()) hb.stability(c.result);
-        std::vector<double>().swap(c.result.amplitudes);  // not used below: a quarter of a crossing's memory
-      }
-      progress.add(end - b * kBlock);
-    });
-  }
-
-  // --- 4. rows: per level, per grid frequency, every distinct solution, labelled ---
+  // --- 2.-4. per level, window by window of the grid: the crossings of the window's frequencies,
+  // Newton at each (blocks of kBlock crossings per task), then the window's rows, labelled, into
+  // the sink. Only one window's crossings are held at a time, so the memory does not grow with
+  // the grid; a grid frequency's crossings are listed in curve order (as if the whole grid were
+  // one window), so the rows do not depend on the window size either.
+  const std::size_t n_grid = grid.size();
+  const bool ascending = grid.front() <= grid.back();  // the grid is monotone (parse_frequency_grid)
+  // position of grid index gi in ascending frequency order, and back
+  const auto pos = [&](std::size_t gi) { return ascending ? gi : n_grid - 1 - gi; };
+  const auto at_pos = [&](std::size_t k) { return ascending ? k : n_grid - 1 - k; };
   SolverOutput out;
   const auto emit = [&](SweepRow r, std::size_t gi) {
     if (sink) sink->add(std::move(r), gi);
@@ -343,111 +322,195 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
   out.subtitle = fmt::format("harmonic balance, H = {}{}, N = {}", settings.harmonics,
                              settings.odd_only ? " (odd)" : "", samples);
   const double m = system.mass_kg, c_visc = system.viscous_Ns_per_m;
+  SharedProgress progress(n_levels * n_grid);
+  std::vector<Crossing> crossings;
+  std::vector<std::vector<std::size_t>> at;  // crossings per grid index of the window
+  std::vector<std::vector<Candidate>> cands;
+  std::vector<BranchKey> keys;
+  std::vector<int> labels;
   for (std::size_t l = 0; l < n_levels; ++l) {
     const double level = spec.levels[l];
-    std::vector<std::vector<Candidate>> cands(grid.size());
-    for (std::size_t gi = 0; gi < grid.size(); ++gi) {
-      std::vector<Candidate>& mine = cands[gi];
-      const std::vector<std::size_t>& list = at[l * grid.size() + gi];
-      for (std::size_t k : list) {  // converged first: a failed crossing another one found is dropped
-        const Crossing& c = crossings[k];
-        if (!c.result.converged()) continue;
-        bool duplicate = false;
-        for (const Candidate& d : mine)
-          duplicate = duplicate || distance(d.crossing->result.coefficients, c.result.coefficients) <= kSameSolution;
-        if (duplicate && distance(c.guess, c.result.coefficients) <= kJumped) continue;  // found twice
-        if (duplicate) {
-          mine.push_back({&c, false, "left_branch", first_harmonic(c.guess)});  // Newton jumped to another row
-          continue;
-        }
-        mine.push_back({&c, true, "", c.result.first_harmonic_amplitude()});
-      }
-      for (std::size_t k : list) {
-        const Crossing& c = crossings[k];
-        if (c.result.converged()) continue;
-        bool found = false;
-        for (const Candidate& d : mine)
-          found = found || (d.converged && distance(d.crossing->result.coefficients, c.guess) <= kSameGuess);
-        if (!found) mine.push_back({&c, false, std::string(hbm::to_string(c.result.status)), first_harmonic(c.guess)});
-      }
-      std::stable_sort(mine.begin(), mine.end(), [](const Candidate& a, const Candidate& b) { return a.z_m < b.z_m; });
-    }
-    std::vector<std::vector<BranchKey>> keys(grid.size());
-    for (std::size_t gi = 0; gi < grid.size(); ++gi)
-      for (const Candidate& d : cands[gi])
-        keys[gi].push_back({d.z_m, d.converged && d.crossing->result.stability == hbm::Stability::Stable});
-    std::vector<std::vector<int>> labels;
-    label_branches(keys, labels);
-
+    LevelReport rep;
+    rep.kind = spec.kind;
+    rep.level = level;
+    rep.frequencies = n_grid;
+    BranchLabeller labeller;
+    BandScan several_scan, failed_scan;
+    OnsetScan onset_scan(ascending, n_grid);
+    double best_accel = 0.0, best_accel_hz = 0.0;
     // why a grid frequency has no crossing: how the curves of this level ended
     std::string unreached;
     for (const CurveTask& t : curves)
       if (t.level == l && t.curve.status != hbm::CurveStatus::Completed)
         unreached += fmt::format(";{}{}", f_lo == f_hi ? "" : (t.up ? "up_" : "down_"), hbm::to_string(t.curve.status));
 
-    LevelReport rep;
-    rep.kind = spec.kind;
-    rep.level = level;
-    rep.frequencies = grid.size();
-    std::vector<int> converged_at(grid.size(), 0), failed_at(grid.size(), 0);
-    double best_accel = 0.0, best_accel_hz = 0.0;
-    for (std::size_t gi = 0; gi < grid.size(); ++gi) {
-      ++out.points;
-      const double f = grid[gi], w = 2.0 * kPi * f;
-      if (cands[gi].empty()) {
-        SweepRow r{"hbm", spec.kind, level, f, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
-                   "not_reached" + (unreached.empty() ? std::string(";curve_ended") : unreached)};
-        r.harmonics = settings.harmonics;
-        emit(std::move(r), gi);
-        ++failed_at[gi];
-        continue;
-      }
-      for (std::size_t j = 0; j < cands[gi].size(); ++j) {
-        const Candidate& d = cands[gi][j];
-        SweepRow r;
-        r.solver = "hbm";
-        r.excitation = spec.kind;
-        r.level = level;
-        r.frequency_hz = f;
-        r.branch = labels[gi][j];
-        r.harmonics = settings.harmonics;
-        if (!d.converged) {
-          r.z_amplitude_m = r.transmissibility = r.phase_deg = r.storage_N_per_m = r.loss_factor = kNaN;
-          r.iterations = d.crossing->result.iterations;
-          r.status = d.failure;
-          ++failed_at[gi];
-          emit(std::move(r), gi);
+    for (std::size_t g0 = 0; g0 < n_grid; g0 += kWindow) {
+      const std::size_t g1 = std::min(n_grid, g0 + kWindow);
+      const double w_lo = std::min(grid[g0], grid[g1 - 1]), w_hi = std::max(grid[g0], grid[g1 - 1]);
+      crossings.clear();
+      at.resize(g1 - g0);
+      for (auto& a : at) a.clear();
+      const auto add = [&](std::size_t ci, std::size_t gi, std::vector<double> guess) {
+        std::vector<std::size_t>& here = at[gi - g0];
+        for (std::size_t k : here) {
+          const Crossing& c = crossings[k];
+          if (distance(c.guess, guess) <= (c.curve == ci ? kSamePoint : kSameGuess)) return;  // already there
+        }
+        here.push_back(crossings.size());
+        crossings.push_back({l, gi, ci, std::move(guess), {}});
+      };
+      for (std::size_t ci = 0; ci < curves.size(); ++ci) {
+        if (curves[ci].level != l) continue;
+        const std::vector<hbm::Point>& pts = curves[ci].curve.points;
+        if (pts.size() == 1 && pts[0].converged()) {
+          for (std::size_t gi = g0; gi < g1; ++gi)
+            if (grid[gi] == pts[0].frequency_hz) add(ci, gi, pts[0].coefficients);
           continue;
         }
-        const hbm::Point& p = d.crossing->result;
-        // First-harmonic balance solved for the isolator force: n F_1 = R - (-m w^2 + j c w) Z_1,
-        // Z_1 = a_1 - j b_1 (solver.hpp), and the equivalent complex stiffness n k* = n F_1 / Z_1.
-        const std::complex<double> z1(p.coefficients[1], -p.coefficients[2]);
-        const double rhs = spec.kind == ExcitationKind::BaseDisplacement ? m * w * w * level
-                           : spec.kind == ExcitationKind::BaseAcceleration ? m * level
-                                                                           : level;
-        const std::complex<double> k_eq = (rhs - std::complex<double>(-m * w * w, c_visc * w) * z1) / z1;
-        r.z_amplitude_m = std::abs(z1);
-        r.transmissibility = p.transmissibility();
-        r.phase_deg = std::arg(p.response) * 180.0 / kPi;
-        r.storage_N_per_m = k_eq.real();
-        r.loss_factor = k_eq.imag() / k_eq.real();
-        r.converged = true;
-        r.iterations = p.iterations;
-        r.stable = p.stability == hbm::Stability::Stable;
-        r.peak_accel_ratio = p.peak_acceleration_ratio;
-        r.status = p.stability == hbm::Stability::Unknown ? "converged;stability_unknown" : "converged";
-        ++out.converged;
-        ++converged_at[gi];
-        if (r.stable) {
-          if (!rep.peak_value || r.transmissibility > *rep.peak_value)
-            rep.peak_hz = f, rep.peak_value = r.transmissibility, rep.peak_z_m = r.z_amplitude_m;
-          if (r.peak_accel_ratio > best_accel) best_accel = r.peak_accel_ratio, best_accel_hz = f;
+        for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+          const hbm::Point &a = pts[k], &b = pts[k + 1];
+          if (!a.converged() || !b.converged()) continue;
+          // The curve's end points are the band's ends up to rounding in w / w_0: widen by kEndSlack
+          // so the first and last grid frequencies are inside (t is clamped to [0, 1]).
+          double lo = std::min(a.frequency_hz, b.frequency_hz), hi = std::max(a.frequency_hz, b.frequency_hz);
+          if (k == 0 || k + 2 == pts.size()) lo *= 1.0 - kEndSlack, hi *= 1.0 + kEndSlack;
+          if (hi < w_lo || lo > w_hi) continue;
+          // the window's grid indices with frequencies in [lo, hi]: a run [ga, gb) of the monotone grid
+          const auto first = grid.begin() + static_cast<std::ptrdiff_t>(g0);
+          const auto last = grid.begin() + static_cast<std::ptrdiff_t>(g1);
+          std::size_t ga = 0, gb = 0;
+          if (ascending) {
+            ga = static_cast<std::size_t>(std::lower_bound(first, last, lo) - grid.begin());
+            gb = static_cast<std::size_t>(std::upper_bound(first, last, hi) - grid.begin());
+          } else {
+            ga = static_cast<std::size_t>(std::lower_bound(first, last, hi, std::greater<double>()) - grid.begin());
+            gb = static_cast<std::size_t>(std::upper_bound(first, last, lo, std::greater<double>()) - grid.begin());
+          }
+          if (ga >= gb) continue;
+          // in the direction the curve runs between the two points
+          const bool rising = b.frequency_hz >= a.frequency_hz;
+          for (std::size_t s = 0; s < gb - ga; ++s) {
+            const std::size_t gi = rising == ascending ? ga + s : gb - 1 - s;
+            const double t =
+                a.frequency_hz != b.frequency_hz
+                    ? std::clamp((grid[gi] - a.frequency_hz) / (b.frequency_hz - a.frequency_hz), 0.0, 1.0)
+                    : 0.0;
+            std::vector<double> guess(a.coefficients.size());
+            for (std::size_t j = 0; j < guess.size(); ++j)
+              guess[j] = (1.0 - t) * a.coefficients[j] + t * b.coefficients[j];
+            add(ci, gi, std::move(guess));
+          }
         }
-        emit(std::move(r), gi);
+      }
+
+      const std::size_t blocks = (crossings.size() + kBlock - 1) / kBlock;
+      parallel_for(blocks, threads, [&](std::size_t bk) {
+        hbm::HarmonicBalance hb(system, options);
+        const std::size_t end = std::min(crossings.size(), (bk + 1) * kBlock);
+        for (std::size_t k = bk * kBlock; k < end; ++k) {
+          Crossing& c = crossings[k];
+          c.result = hb.solve(to_excitation(spec.kind, spec.levels[c.level]), grid[c.grid_index], c.guess);
+          if (c.result.converged()) hb.stability(c.result);
+          std::vector<double>().swap(c.result.amplitudes);  // not used below
+        }
+      });
+      progress.add(g1 - g0);
+
+      // rows: per grid frequency, every distinct solution, labelled
+      cands.resize(g1 - g0);
+      for (std::size_t gi = g0; gi < g1; ++gi) {
+        std::vector<Candidate>& mine = cands[gi - g0];
+        mine.clear();
+        const std::vector<std::size_t>& list = at[gi - g0];
+        for (std::size_t k : list) {  // converged first: a failed crossing another one found is dropped
+          const Crossing& c = crossings[k];
+          if (!c.result.converged()) continue;
+          bool duplicate = false;
+          for (const Candidate& d : mine)
+            duplicate = duplicate || distance(d.crossing->result.coefficients, c.result.coefficients) <= kSameSolution;
+          if (duplicate && distance(c.guess, c.result.coefficients) <= kJumped) continue;  // found twice
+          if (duplicate) {
+            mine.push_back({&c, false, "left_branch", first_harmonic(c.guess)});  // Newton jumped to another row
+            continue;
+          }
+          mine.push_back({&c, true, "", c.result.first_harmonic_amplitude()});
+        }
+        for (std::size_t k : list) {
+          const Crossing& c = crossings[k];
+          if (c.result.converged()) continue;
+          bool found = false;
+          for (const Candidate& d : mine)
+            found = found || (d.converged && distance(d.crossing->result.coefficients, c.guess) <= kSameGuess);
+          if (!found) mine.push_back({&c, false, std::string(hbm::to_string(c.result.status)), first_harmonic(c.guess)});
+        }
+        std::stable_sort(mine.begin(), mine.end(), [](const Candidate& a, const Candidate& b) { return a.z_m < b.z_m; });
+        keys.clear();
+        for (const Candidate& d : mine)
+          keys.push_back({d.z_m, d.converged && d.crossing->result.stability == hbm::Stability::Stable});
+        labeller.label(keys, labels);
+
+        ++out.points;
+        const double f = grid[gi], w = 2.0 * kPi * f;
+        int converged_here = 0, failed_here = 0;
+        double max_t = -1.0;
+        if (mine.empty()) {
+          SweepRow r{"hbm", spec.kind, level, f, -1, kNaN, kNaN, kNaN, kNaN, kNaN, false, 0, false,
+                     "not_reached" + (unreached.empty() ? std::string(";curve_ended") : unreached)};
+          r.harmonics = settings.harmonics;
+          emit(std::move(r), gi);
+          ++failed_here;
+        }
+        for (std::size_t j = 0; j < mine.size(); ++j) {
+          const Candidate& d = mine[j];
+          SweepRow r;
+          r.solver = "hbm";
+          r.excitation = spec.kind;
+          r.level = level;
+          r.frequency_hz = f;
+          r.branch = labels[j];
+          r.harmonics = settings.harmonics;
+          if (!d.converged) {
+            r.z_amplitude_m = r.transmissibility = r.phase_deg = r.storage_N_per_m = r.loss_factor = kNaN;
+            r.iterations = d.crossing->result.iterations;
+            r.status = d.failure;
+            ++failed_here;
+            emit(std::move(r), gi);
+            continue;
+          }
+          const hbm::Point& p = d.crossing->result;
+          // First-harmonic balance solved for the isolator force: n F_1 = R - (-m w^2 + j c w) Z_1,
+          // Z_1 = a_1 - j b_1 (solver.hpp), and the equivalent complex stiffness n k* = n F_1 / Z_1.
+          const std::complex<double> z1(p.coefficients[1], -p.coefficients[2]);
+          const double rhs = spec.kind == ExcitationKind::BaseDisplacement ? m * w * w * level
+                             : spec.kind == ExcitationKind::BaseAcceleration ? m * level
+                                                                             : level;
+          const std::complex<double> k_eq = (rhs - std::complex<double>(-m * w * w, c_visc * w) * z1) / z1;
+          r.z_amplitude_m = std::abs(z1);
+          r.transmissibility = p.transmissibility();
+          r.phase_deg = std::arg(p.response) * 180.0 / kPi;
+          r.storage_N_per_m = k_eq.real();
+          r.loss_factor = k_eq.imag() / k_eq.real();
+          r.converged = true;
+          r.iterations = p.iterations;
+          r.stable = p.stability == hbm::Stability::Stable;
+          r.peak_accel_ratio = p.peak_acceleration_ratio;
+          r.status = p.stability == hbm::Stability::Unknown ? "converged;stability_unknown" : "converged";
+          ++out.converged;
+          ++converged_here;
+          max_t = std::max(max_t, r.transmissibility);
+          if (r.stable) {
+            if (!rep.peak_value || r.transmissibility > *rep.peak_value)
+              rep.peak_hz = f, rep.peak_value = r.transmissibility, rep.peak_z_m = r.z_amplitude_m;
+            if (r.peak_accel_ratio > best_accel) best_accel = r.peak_accel_ratio, best_accel_hz = f;
+          }
+          emit(std::move(r), gi);
+        }
+        rep.solved += converged_here > 0;
+        several_scan.add(f, converged_here > 1);
+        failed_scan.add(f, failed_here > 0);
+        onset_scan.add(pos(gi), max_t >= 1.0, converged_here > 0);
       }
     }
-    for (std::size_t gi = 0; gi < grid.size(); ++gi) rep.solved += converged_at[gi] > 0;
     const hbm::Excitation level_e = to_excitation(spec.kind, level);
     hbm::HarmonicBalance hb_report(system, options);  // the solves of the refinements below
     // Resonance between grid points: each curve's own peak, refined (curve_peak), when stable and
@@ -481,31 +544,22 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
     // must be followed by a solved one (else whether and where |T| falls below 1 is not known);
     // then refined to |T| = 1 along the curves between the two.
     if (spec.kind != ExcitationKind::Force) {
-      const auto max_t = [&](std::size_t gi) {
-        double t = -1.0;
-        for (const Candidate& d : cands[gi])
-          if (d.converged) t = std::max(t, d.crossing->result.transmissibility());
-        return t;
-      };
-      std::size_t last = order.size();  // position in `order` of the last |T| >= 1
-      for (std::size_t k = 0; k < order.size(); ++k)
-        if (max_t(order[k]) >= 1.0) last = k;
-      if (last == order.size()) {
-        std::size_t first = 0;
-        while (first < order.size() && converged_at[order[first]] == 0) ++first;
-        if (first < order.size()) {
-          rep.isolation_onset_hz = grid[order[first]];
-          rep.isolation_at_start = first == 0;
+      const std::size_t n_pos = n_grid;
+      if (onset_scan.last_hit < 0) {
+        if (onset_scan.first_solved >= 0) {
+          rep.isolation_onset_hz = grid[at_pos(static_cast<std::size_t>(onset_scan.first_solved))];
+          rep.isolation_at_start = onset_scan.first_solved == 0;
         }
-      } else if (last + 1 < order.size() && converged_at[order[last + 1]] > 0) {
-        const double f0 = grid[order[last]], f1 = grid[order[last + 1]];
+      } else if (static_cast<std::size_t>(onset_scan.last_hit) + 1 < n_pos && onset_scan.next_solved) {
+        const auto k = static_cast<std::size_t>(onset_scan.last_hit);
+        const double f0 = grid[at_pos(k)], f1 = grid[at_pos(k + 1)];
         double onset = kNaN;
         for (const CurveTask& t : curves)
           if (t.level == l && std::isnan(onset)) onset = curve_onset(hb_report, level_e, t.curve, f0, f1);
         rep.onset_refined = std::isfinite(onset);
         rep.isolation_onset_hz = std::isfinite(onset) ? onset : f1;
-      } else if (last + 1 < order.size()) {
-        rep.isolation_unknown_above_hz = grid[order[last]];
+      } else if (static_cast<std::size_t>(onset_scan.last_hit) + 1 < n_pos) {
+        rep.isolation_unknown_above_hz = grid[at_pos(static_cast<std::size_t>(onset_scan.last_hit))];
       }
     }
     for (const CurveTask& t : curves) {
@@ -533,9 +587,9 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
                                       rep.peak_unbounded ? "stable solutions; unbounded: a lower bound"
                                                          : "stable solutions: the grid rows and the refined "
                                                            "resonance"));
-    const std::string several = bands(grid, order, [&](std::size_t gi) { return converged_at[gi] > 1; });
+    const std::string several = several_scan.text(ascending);
     if (!several.empty()) rep.notes.push_back("several solutions (a fold) at " + several);
-    const std::string failed = bands(grid, order, [&](std::size_t gi) { return failed_at[gi] > 0; });
+    const std::string failed = failed_scan.text(ascending);
     if (!failed.empty()) rep.notes.push_back("NOT converged or not reached at " + failed);
     out.reports.push_back(std::move(rep));
   }

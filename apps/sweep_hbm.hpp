@@ -37,7 +37,8 @@ void check_hbm_settings(const HbmSettings& settings);
 void parse_direction(const std::string& text, HbmSettings& settings);
 
 /// The sweep by harmonic balance on `threads` threads (results independent of the count). With
-/// `sink`, the rows are written into it as each level is finished instead of returned.
+/// `sink`, the rows are written into it a window of grid frequencies at a time instead of returned
+/// (the memory is then independent of the grid size).
 /// Throws std::invalid_argument when the model has no time-domain law (a measured table), and
 /// CLI::ValidationError naming --odd-only when the steady state is not odd-symmetric.
 SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,

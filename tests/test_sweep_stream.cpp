@@ -1,6 +1,7 @@
 // `wri sweep` on a huge grid: rows are streamed (memory bounded whatever the grid size), the size
 // of the run is said up front, progress stays off when stderr is not a terminal, and the streamed
-// CSV equals the one of the same rows in one piece (threads, solvers, a summary fed point by point).
+// CSV equals the one of the same rows in one piece (threads, solvers, a summary fed point by point);
+// harmonic balance holds one window of grid crossings at a time.
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
@@ -64,6 +65,29 @@ class SweepStream : public ::testing::Test {
   fs::path m_dir;
 };
 
+TEST_F(SweepStream, HarmonicBalanceOnAHugeGridHoldsOneWindowAtATime) {
+  // First in this file: getrusage(RUSAGE_CHILDREN) is the largest child so far.
+  // The grid crossings of the continuation curves are solved and written a window of frequencies
+  // at a time: holding every crossing of this grid (both directions) took ~150 MB.
+  constexpr long kHbmPeak_kB = 60 * 1024;
+  const std::string n = kSanitized ? "12000" : "150000";  // the bound is only checked in a plain build
+  const wri::test::CliRun r = wri::test::run_wri("sweep " + file("bilinear.json") +
+                                                 " --solver hbm --direction both --base-amplitude 0.075e-3 --freq 2:120:" +
+                                                 n + ":log --out " + file("big.csv") + " --summary --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  rusage usage{};
+  ASSERT_EQ(::getrusage(RUSAGE_CHILDREN, &usage), 0);
+  if (!kSanitized) {
+    EXPECT_LT(usage.ru_maxrss, kHbmPeak_kB) << "peak RSS of wri sweep --solver hbm over " << n;
+  }
+  EXPECT_NE(r.out.find("of " + n + " frequencies solved"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("resonance 20.7"), std::string::npos) << r.out;
+  const std::string csv = slurp(m_dir / "big.csv");
+  std::size_t lines = 0;
+  for (char c : csv) lines += c == '\n';
+  EXPECT_GE(lines, std::stoul(n) + 1);
+}
+
 TEST_F(SweepStream, HugeGridIsStreamedWithBoundedMemory) {
   const wri::test::CliRun r = wri::test::run_wri("sweep " + file("bilinear.json") +
                                                  " --base-amplitude 0.1e-3 --freq 5:200:" + kFrequencies +
@@ -71,8 +95,9 @@ TEST_F(SweepStream, HugeGridIsStreamedWithBoundedMemory) {
   ASSERT_EQ(r.code, 0) << r.err;
   rusage usage{};
   ASSERT_EQ(::getrusage(RUSAGE_CHILDREN, &usage), 0);
-  if (!kSanitized)
+  if (!kSanitized) {
     EXPECT_LT(usage.ru_maxrss, kStreamedPeak_kB) << "peak RSS of wri sweep over " << kFrequencies << " frequencies";
+  }
   // said up front: the rows and the approximate size
   EXPECT_NE(r.err.find(std::string(kFrequencies) + " frequencies x 1 level"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("MB"), std::string::npos) << r.err;
@@ -112,9 +137,11 @@ TEST_F(SweepStream, ProgressOnATerminalUnlessQuiet) {
 TEST_F(SweepStream, StreamedRowsEqualAcrossThreadsAndBlocks) {
   // More rows than one flush and frequencies than one block, with folds (several solutions): the
   // streamed CSV and summary are the same on 1 and 3 threads, for every solver that applies.
-  for (const char* solver : {"iterative", "ruzicka"}) {
+  for (const char* solver : {"iterative", "ruzicka", "hbm"}) {
+    const bool hbm = std::string(solver) == "hbm";  // several windows of crossings, both directions
     const std::string args = "sweep " + file("bilinear.json") + " --solver " + solver +
-                             " --base-amplitude 0.02e-3,0.5e-3,1e-3 --freq 2:120:20000:log --summary --out -";
+                             " --base-amplitude 0.02e-3,0.5e-3,1e-3 --freq " +
+                             (hbm ? "120:2:5000:log --direction both" : "2:120:20000:log") + " --summary --out -";
     const wri::test::CliRun one = wri::test::run_wri(args);
     const wri::test::CliRun three = wri::test::run_wri(args + " --threads 3");
     ASSERT_EQ(one.code, 0) << one.err;
