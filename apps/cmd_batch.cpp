@@ -232,26 +232,22 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
   return c;
 }
 
-/// The rows `wri sweep --solver iterative` (or `--solver hbm`) writes for this case; `converged`
-/// counts solutions.
-std::vector<SweepRow> run_case(const Origin& o, const Case& c, std::size_t& converged) {
+/// `wri sweep --solver iterative` (or `--solver hbm`) on this case, its rows streamed into `csv`;
+/// returns the number of converged solutions.
+std::size_t run_case(const Origin& o, const Case& c, CsvStream& csv) {
   if (c.hbm) {
     try {
-      SolverOutput out = run_hbm(c.system, c.excitation, c.frequencies, c.hbm_settings, 1);
-      converged = out.converged;
-      return std::move(out.rows);
+      return run_hbm(c.system, c.excitation, c.frequencies, c.hbm_settings, 1, &csv).converged;
     } catch (const CLI::Error& e) {  // odd_only where the steady state is not odd-symmetric
       o.fail("odd_only", e.what());
     }
   }
-  const iterative::IterativeSolver solver(c.system, c.definition, c.options);
-  std::vector<SweepRow> rows;
-  converged = 0;
-  for (double level : c.excitation.levels)
-    converged += append_iterative_rows(
-        iterative::sweep(solver, to_iterative(c.excitation.kind, level), c.frequencies, c.sweep), c.excitation.kind, level,
-        rows);
-  return rows;
+  IterativeSettings s;
+  s.definition = c.definition;
+  s.method = c.sweep.method;
+  s.start = c.sweep.start;
+  s.options = c.options;
+  return run_iterative(c.system, c.excitation, c.frequencies, s, csv).converged;
 }
 
 struct BatchCli {
@@ -348,17 +344,16 @@ int run(const BatchCli& o) {
       }
       const Case c = parse_case(origin, j, base_dir);
       const auto t = std::chrono::steady_clock::now();
-      std::size_t converged = 0;
-      const std::vector<SweepRow> rows = run_case(origin, c, converged);
+      // Streamed into the file as they are solved, moved onto its name only when the case is done.
       const std::string path = (fs::path(o.out) / (c.id + ".csv")).string();
-      io::write_file_atomically(path, to_csv(rows, c.hbm));
+      CsvStream csv(path, c.hbm, 1, false, c.frequencies.size());
+      const std::size_t converged = run_case(origin, c, csv);
+      csv.commit();
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-      const std::size_t missing =
-          std::count_if(rows.begin(), rows.end(), [](const SweepRow& r) { return !r.converged; });
       if (converged == 0) ++unconverged;
       else ++done;
       fmt::print(stderr, "wri batch: {} {}: {} ({} rows, {} with converged=false, {:.2f} s)\n", counter, c.id,
-                 converged == 0 ? "NOT CONVERGED at any point" : "done", rows.size(), missing, seconds);
+                 converged == 0 ? "NOT CONVERGED at any point" : "done", csv.rows(), csv.unconverged_rows(), seconds);
     } catch (const InputError& e) {
       ++failed;
       fmt::print(stderr, "wri batch: {} error: {}\n", counter, e.what());

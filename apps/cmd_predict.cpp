@@ -160,14 +160,51 @@ int run(const PredictCli& o) {
   std::vector<double> all_frequencies = grid;
   if (grid.empty())
     for (const auto& lv : measured.levels) all_frequencies.insert(all_frequencies.end(), lv.frequency_hz.begin(), lv.frequency_hz.end());
+  const std::optional<CalibratedRange> range = calibrated_range(o.model_path);
+  std::vector<LevelReport> reports;
+  std::vector<std::string> warnings;
+  // Outside the amplitudes the model was calibrated on, a prediction is an extrapolation.
+  const auto check_range = [&](LevelReport& rep) {
+    if (!range || !rep.peak_z_m) return;
+    const double z = *rep.peak_z_m;
+    if (!(rep.peak_unbounded || z > kRangeSlack * range->hi_m || z < range->lo_m / kRangeSlack)) return;
+    const std::string line = fmt::format(
+        "outside the calibrated amplitude range: the resonance's Z = {}{:.4g} mm, the model was calibrated on "
+        "Z = {:.4g}–{:.4g} mm ({}): an extrapolation, not a prediction the data support",
+        rep.peak_unbounded ? "more than " : "", z * 1e3, range->lo_m * 1e3, range->hi_m * 1e3, range->source);
+    rep.notes.push_back(line);
+    warnings.push_back(describe_level(rep.kind, rep.level) + ": " + line);
+  };
+  const auto finish = [&](std::size_t converged) {
+    for (const std::string& w : warnings) fmt::print(stderr, "wri predict: warning: {}\n", w);
+    if (o.summary) std::fputs(format_reports(reports).c_str(), (o.out.empty() || o.out == "-") ? stderr : stdout);
+    if (converged == 0) {
+      fmt::print(stderr, "wri predict: error: no point converged; see the status column\n");
+      return kNotConverged;
+    }
+    return kOk;
+  };
+  if (o.measured.empty()) {
+    // wri sweep --solver iterative --definition first-harmonic on the model: the same rows and
+    // reports by construction, streamed into the CSV (a grid of any size holds a few blocks).
+    IterativeSettings settings;
+    settings.definition = Definition::FirstHarmonic;
+    CsvStream csv(o.out, false, 1, !o.plot.empty(), grid.size());
+    SolverOutput res = run_iterative(system, spec, grid, settings, csv);
+    csv.commit();
+    if (!o.plot.empty())
+      write_plot(o.plot, fmt::format("{} on {}: iterative", o.model_path, o.system_path), spec.kind, csv.plot_rows());
+    reports = std::move(res.reports);
+    for (LevelReport& rep : reports) check_range(rep);
+    return finish(res.converged);
+  }
+
+  // With measured data: the rows side by side with the measured values (a grid of the measured size).
   const iterative::IterativeSolver solver(system, Definition::FirstHarmonic,
                                           iterative_options(system, spec, all_frequencies, {}));
   std::vector<SweepRow> rows;
   std::vector<double> row_measured;
-  std::vector<LevelReport> reports;
-  std::vector<std::string> warnings;
   std::size_t converged = 0;
-  const std::optional<CalibratedRange> range = calibrated_range(o.model_path);
   for (double level : spec.levels) {
     const iterative::frf::FrfLevel* ml = measured_level(level);
     const std::vector<double>& g = !grid.empty() ? grid : (ml ? ml->frequency_hz : grid);
@@ -183,17 +220,7 @@ int run(const PredictCli& o) {
     LevelReport rep = level_report(sum, spec.kind, level);
     if (!sum.multiple_solution_bands.empty()) rep.notes.push_back("several solutions (a fold) in the band");
     if (!sum.outside_table_bands.empty()) rep.notes.push_back("amplitudes outside the table's data (end values held)");
-    // Outside the amplitudes the model was calibrated on, a prediction is an extrapolation.
-    if (range && sum.has_peak &&
-        (sum.peak_unbounded || sum.peak_z_m > kRangeSlack * range->hi_m || sum.peak_z_m < range->lo_m / kRangeSlack)) {
-      const std::string line = fmt::format(
-          "outside the calibrated amplitude range: the resonance's Z = {}{:.4g} mm, the model was calibrated on "
-          "Z = {:.4g}–{:.4g} mm ({}): an extrapolation, not a prediction the data support",
-          sum.peak_unbounded ? "more than " : "", sum.peak_z_m * 1e3, range->lo_m * 1e3, range->hi_m * 1e3,
-          range->source);
-      rep.notes.push_back(line);
-      warnings.push_back(describe_level(spec.kind, level) + ": " + line);
-    }
+    check_range(rep);
     reports.push_back(std::move(rep));
   }
 
@@ -202,9 +229,7 @@ int run(const PredictCli& o) {
     const double w = 2.0 * kPi * r.frequency_hz;
     return accel_response ? w * w * r.transmissibility : r.transmissibility;
   };
-  if (o.measured.empty()) {
-    write_csv(o.out, rows);
-  } else {
+  {
     std::string csv = to_csv(rows);
     std::istringstream in(csv);
     std::string line, text;
@@ -220,36 +245,26 @@ int run(const PredictCli& o) {
     write_output(o.out, text);
   }
   if (!o.plot.empty()) {
-    if (o.measured.empty()) {
-      write_plot(o.plot, fmt::format("{} on {}: iterative", o.model_path, o.system_path), spec.kind, rows);
-    } else {
-      Plot p;
-      p.title = fmt::format("{} on {}: predicted (lines) and measured (points)", o.model_path, o.system_path);
-      p.xlabel = "frequency [Hz]";
-      p.ylabel = accel_response ? "|A/F| [m/s^2/N]" : "|T| = |X/Y|";
-      p.logx = p.logy = true;
-      for (std::size_t l = 0; l < spec.levels.size(); ++l) {
-        const double level = spec.levels[l];
-        Series pred = make_series(describe_level(spec.kind, level) + " predicted", {}, {}, false, false, 1,
-                                  static_cast<int>(l));
-        for (const SweepRow& r : rows)
-          if (r.level == level && r.converged && r.stable && r.branch == 0)
-            pred.x.push_back(r.frequency_hz), pred.y.push_back(model_value(r));
-        p.series.push_back(std::move(pred));
-        if (const auto* ml = measured_level(level))
-          p.series.push_back(make_series(describe_level(spec.kind, level) + " measured", ml->frequency_hz, ml->value,
-                                         false, true, 1, static_cast<int>(l)));
-      }
-      write_svg(o.plot, {p});
+    Plot p;
+    p.title = fmt::format("{} on {}: predicted (lines) and measured (points)", o.model_path, o.system_path);
+    p.xlabel = "frequency [Hz]";
+    p.ylabel = accel_response ? "|A/F| [m/s^2/N]" : "|T| = |X/Y|";
+    p.logx = p.logy = true;
+    for (std::size_t l = 0; l < spec.levels.size(); ++l) {
+      const double level = spec.levels[l];
+      Series pred = make_series(describe_level(spec.kind, level) + " predicted", {}, {}, false, false, 1,
+                                static_cast<int>(l));
+      for (const SweepRow& r : rows)
+        if (r.level == level && r.converged && r.stable && r.branch == 0)
+          pred.x.push_back(r.frequency_hz), pred.y.push_back(model_value(r));
+      p.series.push_back(std::move(pred));
+      if (const auto* ml = measured_level(level))
+        p.series.push_back(make_series(describe_level(spec.kind, level) + " measured", ml->frequency_hz, ml->value,
+                                       false, true, 1, static_cast<int>(l)));
     }
+    write_svg(o.plot, {p});
   }
-  for (const std::string& w : warnings) fmt::print(stderr, "wri predict: warning: {}\n", w);
-  if (o.summary) std::fputs(format_reports(reports).c_str(), (o.out.empty() || o.out == "-") ? stderr : stdout);
-  if (converged == 0) {
-    fmt::print(stderr, "wri predict: error: no point converged; see the status column\n");
-    return kNotConverged;
-  }
-  return kOk;
+  return finish(converged);
 }
 
 const Registration registration{Command{

@@ -69,163 +69,8 @@ ExcitationSpec excitation_of(const SweepCli& o) {
 }
 
 
-// ------------------------------------------------------------------------------------------
-// --solver iterative
-
-std::string band_list(const std::vector<iterative::FrequencyBand>& bands) {
-  std::string s;
-  for (const auto& b : bands)
-    s += fmt::format("{}{}", s.empty() ? "" : ", ",
-                     b.from_hz == b.to_hz ? fmt::format("{:.5g} Hz", b.from_hz)
-                                          : fmt::format("{:.5g}–{:.5g} Hz", b.from_hz, b.to_hz));
-  return s;
-}
-
-/// Frequencies per task when a robust sweep is split across threads. Robust solves are independent
-/// per frequency, so the block size changes nothing in the results.
-constexpr std::size_t kIterativeBlock = 256;
-
-SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                           const SweepCli& o, CsvStream& sink) {
-  Definition definition = Definition::FirstHarmonic;
-  if (o.definition == "auto") {
-    if (auto native = system.isolator->native_definition()) definition = *native;
-  } else if (!parse_definition(o.definition, definition)) {
-    throw CLI::ValidationError("--definition", fmt::format("'{}' is not auto, first-harmonic or secant", o.definition));
-  }
-  iterative::SweepOptions so;
-  if (o.method == "robust") so.method = iterative::Method::Robust;
-  else if (o.method == "fixed-point" || o.method == "fixed_point") so.method = iterative::Method::FixedPoint;
-  else throw CLI::ValidationError("--method", fmt::format("'{}' is not robust or fixed-point", o.method));
-  if (o.start == "previous") so.start = iterative::FixedPointStart::Previous;
-  else if (o.start == "linear") so.start = iterative::FixedPointStart::SmallAmplitude;
-  else throw CLI::ValidationError("--start", fmt::format("'{}' is not previous or linear", o.start));
-
-  iterative::Options opt;
-  opt.relaxation = o.relaxation;
-  opt.step_tolerance = o.step_tolerance;
-  opt.max_iterations = o.max_iterations;
-  opt.residual_tolerance = o.residual_tolerance;
-  opt.z_min_m = o.z_min;
-  opt.z_max_m = o.z_max;
-  opt.nodes_per_decade = o.nodes_per_decade;
-  opt = iterative_options(system, spec, grid, opt);  // z_max extended for large base motions (sweep_common.hpp)
-  std::string why;
-  if (!opt.is_valid(&why)) throw CLI::ValidationError("options", why);
-  const iterative::IterativeSolver solver(system, definition, opt);
-
-  SolverOutput out;
-  out.subtitle = fmt::format("iterative, {}, {} k(Z)", iterative::to_string(so.method), to_string(definition));
-  // The grid is solved in blocks of frequencies, level after level; a window of blocks is solved on
-  // the threads (robust solves are independent per frequency), then its points are labelled,
-  // summarised and written in grid order, so only the window is ever held. The fixed point starts
-  // each frequency from the previous one's Z: it runs one point after the other.
-  const bool robust = so.method == iterative::Method::Robust;
-  const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kIterativeBlock - 1) / kIterativeBlock;
-  const std::size_t tasks = levels * blocks;
-  const std::size_t window = robust ? 4 * static_cast<std::size_t>(std::max(1, o.threads)) : 1;
-  std::vector<std::vector<iterative::PointResult>> chunk(window);
-  std::optional<iterative::SummaryBuilder> builder;
-  BranchLabeller labeller;
-  std::vector<BranchKey> keys;
-  std::vector<int> labels;
-  std::vector<SweepRow> rows;
-  double previous_z = 0.0;  // fixed point: the last converged Z of this level
-  Progress progress(levels * grid.size());
-  std::size_t done = 0;
-  for (std::size_t t0 = 0; t0 < tasks; t0 += window) {
-    const std::size_t t1 = std::min(tasks, t0 + window);
-    if (robust)
-      parallel_for(t1 - t0, o.threads, [&](std::size_t k) {
-        const std::size_t task = t0 + k, l = task / blocks;
-        const std::size_t begin = (task % blocks) * kIterativeBlock;
-        const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
-        const iterative::Excitation e = to_iterative(spec.kind, spec.levels[l]);
-        chunk[k].resize(end - begin);
-        for (std::size_t i = begin; i < end; ++i) chunk[k][i - begin] = solver.solve(e, grid[i]);
-      });
-    for (std::size_t task = t0; task < t1; ++task) {
-      const std::size_t l = task / blocks;
-      const std::size_t begin = (task % blocks) * kIterativeBlock;
-      const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
-      const double level = spec.levels[l];
-      const iterative::Excitation e = to_iterative(spec.kind, level);
-      if (begin == 0) {
-        builder.emplace(e, so.method);
-        labeller = BranchLabeller();
-        previous_z = 0.0;
-      }
-      std::vector<iterative::PointResult>& pts = chunk[task - t0];
-      if (!robust) pts.resize(end - begin);
-      for (std::size_t i = begin; i < end; ++i) {
-        iterative::PointResult& p = pts[i - begin];
-        if (robust) {
-          // Branches as iterative::sweep() labels them (label_branches, sweep_common.hpp).
-          keys.clear();
-          for (const iterative::Solution& x : p) keys.push_back({x.z_m, x.stable});
-          labeller.label(keys, labels);
-          int j = 0;
-          for (iterative::Solution& x : p) x.branch = labels[static_cast<std::size_t>(j++)];
-        } else {
-          p = solver.solve_fixed_point(e, grid[i], so.start == iterative::FixedPointStart::Previous ? previous_z : 0.0);
-          if (p.count > 0 && p.solutions[0].converged()) previous_z = p.solutions[0].z_m;
-          for (iterative::Solution& x : p) x.branch = 0;  // one solution per frequency: branch 0
-        }
-        builder->add(p);
-        rows.clear();
-        out.converged += append_iterative_point_rows(p, spec.kind, level, rows);
-        for (SweepRow& r : rows) sink.add(std::move(r), i);
-      }
-      progress.update(done += end - begin);
-      if (end < grid.size()) continue;
-      // --- the level is complete: its report ---
-      const int branches = robust ? labeller.count() : (grid.empty() ? 0 : 1);
-      const iterative::LevelSummary sum = builder->finish(solver, branches);
-      out.points += grid.size();
-        LevelReport rep = level_report(sum, spec.kind, level);
-        // robust: refined to |T| = 1; fixed point: interpolated in ln |T|, ln f between grid points,
-        // which a coarse grid can get wrong (a resonance between them), so it is said to be so
-        rep.onset_refined = robust;
-        if (!sum.multiple_solution_bands.empty())
-          rep.notes.push_back("several solutions (a fold; its middle branch is unstable) at " +
-                              band_list(sum.multiple_solution_bands));
-        if (!sum.unconverged_bands.empty())
-          rep.notes.push_back("NOT converged at " + band_list(sum.unconverged_bands) +
-                              (so.method == iterative::Method::FixedPoint
-                                   ? " (the plain iteration oscillates or diverges there; try --method robust)"
-                                   : ""));
-        if (!sum.above_range_bands.empty())
-          rep.notes.push_back(fmt::format("response above the amplitude grid (z_max = {:.4g} m{}) at {}",
-                                          solver.z_max(),
-                                          solver.z_max() >= system.isolator->validity_limit()
-                                              ? ", the model's validity limit: no meaningful solution above it"
-                                              : "",
-                                          band_list(sum.above_range_bands)));
-        if (!sum.outside_table_bands.empty())
-          rep.notes.push_back("amplitudes outside the table's data (end values held) at " +
-                              band_list(sum.outside_table_bands));
-        if (!sum.slip.empty()) {
-          std::string line;
-          int branch = -1;
-          for (const iterative::SlipRun& run : sum.slip) {
-            if (run.branch != branch) {
-              if (!line.empty()) rep.notes.push_back(line);
-              line = branches > 1 ? fmt::format("branch {}: ", run.branch) : std::string();
-              branch = run.branch;
-            } else {
-              line += ", ";
-            }
-            std::string state(iterative::to_string(run.state));
-            std::replace(state.begin(), state.end(), '_', ' ');
-            line += fmt::format("{} {:.5g}–{:.5g} Hz", state, run.from_hz, run.to_hz);
-          }
-          if (!line.empty()) rep.notes.push_back(line);
-        }
-        out.reports.push_back(std::move(rep));
-    }
-  }
-  return out;
-}
+/// Frequencies per task when the closed form is split across threads (any size: the same results).
+constexpr std::size_t kRuzickaBlock = 256;
 
 // ------------------------------------------------------------------------------------------
 // --solver ruzicka: the closed form of thesis §3.3 on a bilinear system (ruzicka/solver.hpp).
@@ -242,7 +87,7 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
   // and thread-safe); the rows are written and the report is kept up in grid order.
   SolverOutput out;
   out.subtitle = "Ruzicka's closed form (equivalent viscous damper)";
-  const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kIterativeBlock - 1) / kIterativeBlock;
+  const std::size_t levels = spec.levels.size(), blocks = (grid.size() + kRuzickaBlock - 1) / kRuzickaBlock;
   const std::size_t tasks = levels * blocks, window = 4 * static_cast<std::size_t>(std::max(1, threads));
   std::vector<std::vector<ruzicka::Response>> chunk(window);
   const auto excitation = [&](std::size_t l) {
@@ -258,15 +103,15 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
   for (std::size_t t0 = 0; t0 < tasks; t0 += window) {
     const std::size_t t1 = std::min(tasks, t0 + window);
     parallel_for(t1 - t0, threads, [&](std::size_t k) {
-      const std::size_t task = t0 + k, begin = (task % blocks) * kIterativeBlock;
-      const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
+      const std::size_t task = t0 + k, begin = (task % blocks) * kRuzickaBlock;
+      const std::size_t end = std::min(grid.size(), begin + kRuzickaBlock);
       const ruzicka::Excitation e = excitation(task / blocks);
       chunk[k].resize(end - begin);
       for (std::size_t i = begin; i < end; ++i) chunk[k][i - begin] = solver.solve(e, grid[i]);
     });
     for (std::size_t task = t0; task < t1; ++task) {
-      const std::size_t l = task / blocks, begin = (task % blocks) * kIterativeBlock;
-      const std::size_t end = std::min(grid.size(), begin + kIterativeBlock);
+      const std::size_t l = task / blocks, begin = (task % blocks) * kRuzickaBlock;
+      const std::size_t end = std::min(grid.size(), begin + kRuzickaBlock);
       const double level = spec.levels[l];
       if (begin == 0) {
         rep = LevelReport();
@@ -337,6 +182,31 @@ SolverOutput run_ruzicka(const System& system, const ExcitationSpec& spec, const
 // ------------------------------------------------------------------------------------------
 
 /// HBM settings from the command line (validated: exit 2 naming the option).
+IterativeSettings iterative_settings(const SweepCli& o) {
+  IterativeSettings s;
+  if (o.definition != "auto") {
+    Definition d = Definition::FirstHarmonic;
+    if (!parse_definition(o.definition, d))
+      throw CLI::ValidationError("--definition", fmt::format("'{}' is not auto, first-harmonic or secant", o.definition));
+    s.definition = d;
+  }
+  if (o.method == "robust") s.method = iterative::Method::Robust;
+  else if (o.method == "fixed-point" || o.method == "fixed_point") s.method = iterative::Method::FixedPoint;
+  else throw CLI::ValidationError("--method", fmt::format("'{}' is not robust or fixed-point", o.method));
+  if (o.start == "previous") s.start = iterative::FixedPointStart::Previous;
+  else if (o.start == "linear") s.start = iterative::FixedPointStart::SmallAmplitude;
+  else throw CLI::ValidationError("--start", fmt::format("'{}' is not previous or linear", o.start));
+  s.options.relaxation = o.relaxation;
+  s.options.step_tolerance = o.step_tolerance;
+  s.options.max_iterations = o.max_iterations;
+  s.options.residual_tolerance = o.residual_tolerance;
+  s.options.z_min_m = o.z_min;
+  s.options.z_max_m = o.z_max;
+  s.options.nodes_per_decade = o.nodes_per_decade;
+  s.threads = o.threads;
+  return s;
+}
+
 HbmSettings hbm_settings(const SweepCli& o) {
   HbmSettings h;
   h.harmonics = o.harmonics;
@@ -351,7 +221,7 @@ HbmSettings hbm_settings(const SweepCli& o) {
 /// a solver that does not apply is named in a warning with its reason.
 SolverOutput run_all(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
                      const SweepCli& o, const HbmSettings& h, CsvStream& sink) {
-  SolverOutput all = run_iterative(system, spec, grid, o, sink);
+  SolverOutput all = run_iterative(system, spec, grid, iterative_settings(o), sink);
   for (LevelReport& r : all.reports) r.solver = "iterative";
   std::vector<std::string> names{"iterative"};
   const auto join = [&](SolverOutput part, const char* name) {
@@ -410,6 +280,10 @@ int run(const SweepCli& o) {
                                         : "the closed form is exact for the bilinear system"));
   const ExcitationSpec spec = excitation_of(o);
   const std::vector<double> grid = parse_frequency_grid(o.freq, "--freq");
+  if (o.definition != "auto" && all)
+    fmt::print(stderr, "wri sweep: note: --definition {} applies to the iterative rows only (harmonic balance integrates "
+                       "the force law over the period; the closed form is exact for the bilinear system)\n",
+               o.definition);
   const System system = io::read_solver_system(o.system_path);
   {
     std::vector<std::string> inputs{o.system_path};
@@ -427,7 +301,7 @@ int run(const SweepCli& o) {
   const SolverOutput res = all                     ? run_all(system, spec, grid, o, h, csv)
                            : hbm                   ? run_hbm(system, spec, grid, h, o.threads, &csv)
                            : o.solver == "ruzicka" ? run_ruzicka(system, spec, grid, o.threads, csv)
-                                                   : run_iterative(system, spec, grid, o, csv);
+                                                   : run_iterative(system, spec, grid, iterative_settings(o), csv);
   csv.commit();
   if (!o.plot.empty())
     write_plot(o.plot, fmt::format("{}: {}", system.name.empty() ? o.system_path : system.name, res.subtitle),

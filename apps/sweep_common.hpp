@@ -246,6 +246,20 @@ struct SolverOutput {
   std::vector<std::string> warnings;  ///< printed on stderr by the command (e.g. a solver skipped)
 };
 
+/// The iterative solver's settings as wri sweep takes them from its options.
+struct IterativeSettings {
+  std::optional<Definition> definition;  ///< none: the model's own (a table's), else first-harmonic
+  iterative::Method method = iterative::Method::Robust;
+  iterative::FixedPointStart start = iterative::FixedPointStart::Previous;
+  iterative::Options options;  ///< tolerances and the amplitude grid (0: from the model and the run)
+  int threads = 1;             ///< frequency blocks in parallel (robust; same output as 1)
+};
+
+/// The sweep by the iterative solver, rows streamed into `sink`, one report per level (the
+/// reports of wri sweep). Throws CLI::ValidationError when the options are not valid.
+SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                           const IterativeSettings& settings, CsvStream& sink);
+
 /// A progress bar on stderr while a long run is going and stderr is a terminal (never with
 /// set_quiet(true), --quiet).
 class Progress {

@@ -271,6 +271,30 @@ TEST_F(IoTest, CsvNonIncreasingAmplitude) {
   expect_input_error([&] { wri::io::read_characterisation(file); }, {file + ":4:1:"});
 }
 
+// Several test conditions and none chosen: the message lists each one readably (no "nan Hz", no
+// "frequency 0 Hz" where the file has no frequency column, no 1e-13 m of rounding as a preload).
+TEST_F(IoTest, SeveralConditionsAreListedReadably) {
+  const std::string nofreq = write("p.csv", "amplitude_m,k_dyn_N_per_m,loss_factor,preload_m\n"
+                                            "1e-5,6e4,0.05,1e-13\n1e-4,4e4,0.2,1e-13\n1e-5,7e4,0.04,0.002\n");
+  expect_input_error([&] { wri::io::read_characterisation(nofreq); },
+                     {nofreq + ": holds several test conditions", "(frequency not given, preload 0 m)",
+                      "(frequency not given, preload 0.002 m)", "\"frequency_hz\"/\"preload_m\""});
+  try {
+    wri::io::read_characterisation(nofreq);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.find("nan"), std::string::npos) << what;
+    EXPECT_EQ(what.find("0 Hz"), std::string::npos) << what;
+    EXPECT_EQ(what.find("e-13"), std::string::npos) << what;
+  }
+  const std::string two = write("f.csv", "amplitude_m,k_dyn_N_per_m,loss_factor,frequency_hz\n"
+                                         "1e-5,6e4,0.05,5\n1e-4,4e4,0.2,5\n1e-5,7e4,0.04,20\n");
+  expect_input_error([&] { wri::io::read_characterisation(two, 10.0); },
+                     {"(frequency 5 Hz, preload 0 m)", "(frequency 20 Hz, preload 0 m)"});
+  EXPECT_EQ(wri::io::read_characterisation(two, 20.0).points.size(), 1u);
+  EXPECT_EQ(wri::io::read_characterisation(nofreq, std::numeric_limits<double>::quiet_NaN(), 0.002).points.size(), 1u);
+}
+
 TEST_F(IoTest, CsvNegativeLossFactor) {
   const std::string file = write("eta.csv", "amplitude_m,k_dyn_N_per_m,loss_factor\n1e-5,6e4,0.05\n1e-4,4e4,-0.2\n");
   expect_input_error([&] { wri::io::read_characterisation(file); }, {file + ":3:3:"});

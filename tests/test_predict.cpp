@@ -137,6 +137,18 @@ TEST(PredictCli, PredictIsSweepWithTheModel) {
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_EQ(a.out, b.out);
+  // A grid of several blocks streamed into the file, and the summary: the same as wri sweep's.
+  const auto c = run_wri("predict " + w.path("iso.json") + " --system " + w.path("system.json") +
+                         " --base-amplitude 2e-5,5e-5 --freq 5:80:3000:log --summary --out " + w.path("p.csv"));
+  const auto d = run_wri("sweep " + w.path("combined.json") +
+                         " --base-amplitude 2e-5,5e-5 --freq 5:80:3000:log --summary --out " + w.path("s.csv"));
+  ASSERT_EQ(c.code, 0) << c.err;
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(c.out.find("resonance"), std::string::npos) << c.out;
+  EXPECT_EQ(c.out, d.out);
+  const std::string pc = slurp(w.path("p.csv")), sc = slurp(w.path("s.csv"));
+  EXPECT_GT(pc.size(), 3000u * 60);
+  EXPECT_TRUE(pc == sc) << "the CSVs of predict and sweep differ";
 }
 
 TEST(PredictCli, BadFilesExitThreeWithFileLineAndNoOutput) {

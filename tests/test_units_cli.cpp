@@ -377,6 +377,11 @@ TEST_F(Units, HbmOptionsBlameTheOptionGiven) {
       << r.err;
   EXPECT_NE(r.err.find("harmonic balance integrates the isolator's force law"), std::string::npos) << r.err;
   EXPECT_EQ(run_wri("sweep " + sys + " --base-amplitude 1e-4 --freq 5:60:10 --definition secant").code, kOk);
+  // --solver all: the iterative rows follow --definition, the others do not; said, not refused
+  r = run_wri("sweep " + sys + " --base-amplitude 1e-4 --freq 5:60:10 --definition secant --solver all --out " +
+              path("all.csv"));
+  EXPECT_EQ(r.code, kOk) << r.err;
+  EXPECT_NE(r.err.find("--definition secant applies to the iterative rows only"), std::string::npos) << r.err;
 }
 
 TEST_F(Units, BareIsolatorFileWhereASystemIsNeeded) {

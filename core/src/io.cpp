@@ -473,7 +473,7 @@ CharacterisationData read_characterisation(const std::string& path, double sel_f
       std::string list;
       for (const auto& g : groups)
         list += fmt::format("{}({}, preload {:.4g} m)", list.empty() ? "" : ", ",
-                            std::isnan(g.first) ? std::string("frequency not given")
+                            !freq || std::isnan(g.first) ? std::string("frequency not given")
                                                 : fmt::format("frequency {:.6g} Hz", g.first),
                             std::abs(g.second) < 1e-12 ? 0.0 : g.second);
       throw InputError(fmt::format(
