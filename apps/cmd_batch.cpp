@@ -22,7 +22,6 @@
 
 #include "command.hpp"
 #include "sweep_common.hpp"
-#include "sweep_hbm.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/iterative/iterative.hpp"
@@ -186,8 +185,8 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
     }
     try {
       check_hbm_settings(c.hbm_settings);
-    } catch (const CLI::Error& e) {  // names --harmonics or --samples
-      o.fail(std::string(e.what()).find("--samples") != std::string::npos ? "samples" : "harmonics", e.what());
+    } catch (const SettingError& e) {  // names harmonics or samples
+      o.fail(e.setting(), e.what());
     }
     return c;
   }
@@ -237,9 +236,9 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
 std::size_t run_case(const Origin& o, const Case& c, CsvStream& csv) {
   if (c.hbm) {
     try {
-      return run_hbm(c.system, c.excitation, c.frequencies, c.hbm_settings, 1, &csv).converged;
-    } catch (const CLI::Error& e) {  // odd_only where the steady state is not odd-symmetric
-      o.fail("odd_only", e.what());
+      return sweep_hbm(c.system, c.excitation, c.frequencies, c.hbm_settings, 1, &csv).converged;
+    } catch (const SettingError& e) {  // odd_only where the steady state is not odd-symmetric
+      o.fail(e.setting(), e.what());
     }
   }
   IterativeSettings s;
@@ -247,7 +246,7 @@ std::size_t run_case(const Origin& o, const Case& c, CsvStream& csv) {
   s.method = c.sweep.method;
   s.start = c.sweep.start;
   s.options = c.options;
-  return run_iterative(c.system, c.excitation, c.frequencies, s, csv).converged;
+  return sweep_iterative(c.system, c.excitation, c.frequencies, s, csv).converged;
 }
 
 struct BatchCli {

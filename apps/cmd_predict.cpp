@@ -189,8 +189,9 @@ int run(const PredictCli& o) {
     // reports by construction, streamed into the CSV (a grid of any size holds a few blocks).
     IterativeSettings settings;
     settings.definition = Definition::FirstHarmonic;
-    CsvStream csv(o.out, false, 1, !o.plot.empty(), grid.size());
-    SolverOutput res = run_iterative(system, spec, grid, settings, csv);
+    CsvStream csv(o.out, false, 1, !o.plot.empty(), grid.size(), output_stream(o.out));
+    ProgressBar bar;
+    SweepResult res = sweep_iterative(system, spec, grid, settings, csv, bar.callback());
     csv.commit();
     if (!o.plot.empty())
       write_plot(o.plot, fmt::format("{} on {}: iterative", o.model_path, o.system_path), spec.kind, csv.plot_rows());

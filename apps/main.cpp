@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 
 #include "command.hpp"
+#include "sweep_common.hpp"
 #include "plot.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
@@ -247,6 +248,9 @@ int main(int argc, char** argv) {
     } catch (const wri::InputError& e) {
       fmt::print(stderr, "wri {}: error: {}\n", sub->get_name(), e.what());
       return kBadInput;
+    } catch (const wri::study::SettingError& e) {  // a setting given on the command line: a usage error
+      fmt::print(stderr, "wri {}: error: {}: {}\n", sub->get_name(), wri::app::sweep::option_of(e.setting()), e.what());
+      return kUsage;
     } catch (const std::invalid_argument& e) {
       fmt::print(stderr, "wri {}: error: {}\n", sub->get_name(), e.what());
       return kBadInput;

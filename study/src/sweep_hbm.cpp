@@ -1,5 +1,6 @@
-// `wri sweep --solver hbm` (sweep_hbm.hpp): continuation curves, then Newton at every grid
-// frequency each curve crosses, rows labelled with branches as the iterative solver labels them.
+// The harmonic balance sweep (wri/study/sweep.hpp: sweep_hbm): continuation curves, then Newton at
+// every grid frequency each curve crosses, rows labelled with branches as the iterative solver
+// labels them.
 //
 // Determinism (--threads): the work is split into tasks whose results do not depend on which
 // thread runs them or on what ran before: each continuation curve, and each block of kBlock
@@ -8,8 +9,6 @@
 // the last digits depend on the schedule). The block boundaries are fixed by the crossing list of
 // each window of kWindow grid frequencies, not by the thread count, so every run computes exactly
 // the same sequence of solves.
-#include "sweep_hbm.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <complex>
@@ -20,13 +19,14 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
 #include "wri/hbm/continuation.hpp"
 #include "wri/hbm/solver.hpp"
+#include "wri/study/parallel.hpp"
+#include "wri/study/sweep.hpp"
 
-namespace wri::app::sweep {
+namespace wri::study {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -237,30 +237,24 @@ double curve_onset(hbm::HarmonicBalance& hb, const hbm::Excitation& e, const hbm
 
 void check_hbm_settings(const HbmSettings& s) {
   if (s.harmonics < 1 || s.harmonics > kMaxHarmonics)
-    throw CLI::ValidationError("--harmonics", fmt::format("H must be a whole number 1 .. {} (got {})", kMaxHarmonics,
+    throw SettingError("harmonics", fmt::format("H must be a whole number 1 .. {} (got {})", kMaxHarmonics,
                                                           s.harmonics));
   if (s.samples == 0) return;
   const long n = s.samples, nq = 2L * s.harmonics + 1;
   if (n < 0 || (n & (n - 1)) != 0)
-    throw CLI::ValidationError("--samples", fmt::format("N must be a power of two (the FFT size of the "
+    throw SettingError("samples", fmt::format("N must be a power of two (the FFT size of the "
                                                         "alternating frequency-time evaluation), got {}", n));
   if (n <= 2L * s.harmonics)
-    throw CLI::ValidationError("--samples", fmt::format("N must exceed 2 H = {} (or the harmonics alias), got {}",
+    throw SettingError("samples", fmt::format("N must exceed 2 H = {} (or the harmonics alias), got {}",
                                                         2 * s.harmonics, n));
   if (n > kMaxSamples || n * nq > kMaxSampleMatrix)
-    throw CLI::ValidationError("--samples", fmt::format("N = {} is too large: at most {} and N (2H + 1) <= {} "
+    throw SettingError("samples", fmt::format("N = {} is too large: at most {} and N (2H + 1) <= {} "
                                                         "(memory of the work matrices)", n, kMaxSamples, kMaxSampleMatrix));
 }
 
-void parse_direction(const std::string& text, HbmSettings& s) {
-  if (text == "up") s.up = true, s.down = false;
-  else if (text == "down") s.up = false, s.down = true;
-  else if (text == "both") s.up = s.down = true;
-  else throw CLI::ValidationError("--direction", fmt::format("'{}' is not up, down or both", text));
-}
 
-SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                     const HbmSettings& settings, int threads, CsvStream* sink) {
+SweepResult sweep_hbm(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                      const HbmSettings& settings, int threads, CsvStream* sink, const ProgressFn& progress_fn) {
   check_hbm_settings(settings);
   hbm::Options options;
   options.harmonics = settings.harmonics;
@@ -271,7 +265,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
     samples = hbm::HarmonicBalance(system, options).samples();  // fails here, before any work
   } catch (const std::invalid_argument& e) {
     if (settings.odd_only && std::string(e.what()).find("odd_only") != std::string::npos)
-      throw CLI::ValidationError("--odd-only", e.what());
+      throw SettingError("odd_only", e.what());
     throw;
   }
   hbm::ContinuationOptions copt;
@@ -287,7 +281,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
     if (settings.down && f_lo != f_hi) curves.push_back({l, false, {}});
   }
   {
-    SharedProgress progress(curves.size());
+    ProgressCounter progress(progress_fn, curves.size());
     parallel_for(curves.size(), threads, [&](std::size_t i) {
       CurveTask& t = curves[i];
       hbm::HarmonicBalance hb(system, options);
@@ -314,7 +308,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
   // position of grid index gi in ascending frequency order, and back
   const auto pos = [&](std::size_t gi) { return ascending ? gi : n_grid - 1 - gi; };
   const auto at_pos = [&](std::size_t k) { return ascending ? k : n_grid - 1 - k; };
-  SolverOutput out;
+  SweepResult out;
   const auto emit = [&](SweepRow r, std::size_t gi) {
     if (sink) sink->add(std::move(r), gi);
     else out.rows.push_back(std::move(r));
@@ -322,7 +316,7 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
   out.subtitle = fmt::format("harmonic balance, H = {}{}, N = {}", settings.harmonics,
                              settings.odd_only ? " (odd)" : "", samples);
   const double m = system.mass_kg, c_visc = system.viscous_Ns_per_m;
-  SharedProgress progress(n_levels * n_grid);
+  ProgressCounter progress(progress_fn, n_levels * n_grid);
   std::vector<Crossing> crossings;
   std::vector<std::vector<std::size_t>> at;  // crossings per grid index of the window
   std::vector<std::vector<Candidate>> cands;
@@ -596,4 +590,4 @@ SolverOutput run_hbm(const System& system, const ExcitationSpec& spec, const std
   return out;
 }
 
-}  // namespace wri::app::sweep
+}  // namespace wri::study

@@ -1,17 +1,17 @@
-// wri sweep --solver iterative (sweep_common.hpp: run_iterative): the amplitude-dependent method
-// over the grid, streamed window by window into the CSV, with the per-level report.
+// The iterative sweep (wri/study/sweep.hpp: sweep_iterative): the amplitude-dependent method over
+// the grid, streamed window by window into the CSV, with the per-level report.
 #include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
-#include "sweep_common.hpp"
 #include "wri/iterative/iterative.hpp"
+#include "wri/study/parallel.hpp"
+#include "wri/study/sweep.hpp"
 
-namespace wri::app::sweep {
+namespace wri::study {
 namespace {
 
 std::string band_list(const std::vector<iterative::FrequencyBand>& bands) {
@@ -29,21 +29,21 @@ constexpr std::size_t kIterativeBlock = 256;
 
 }  // namespace
 
-SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                           const IterativeSettings& o, CsvStream& sink) {
+SweepResult sweep_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
+                            const IterativeSettings& o, CsvStream& sink, const ProgressFn& progress_fn) {
   Definition definition = Definition::FirstHarmonic;
   if (o.definition) definition = *o.definition;
   else if (auto native = system.isolator->native_definition()) definition = *native;
   iterative::SweepOptions so;
   so.method = o.method;
   so.start = o.start;
-  // z_max extended for large base motions (sweep_common.hpp)
+  // z_max extended for large base motions (iterative_options)
   iterative::Options opt = iterative_options(system, spec, grid, o.options);
   std::string why;
-  if (!opt.is_valid(&why)) throw CLI::ValidationError("options", why);
+  if (!opt.is_valid(&why)) throw SettingError("options", why);
   const iterative::IterativeSolver solver(system, definition, opt);
 
-  SolverOutput out;
+  SweepResult out;
   out.subtitle = fmt::format("iterative, {}, {} k(Z)", iterative::to_string(so.method), to_string(definition));
   // The grid is solved in blocks of frequencies, level after level; a window of blocks is solved on
   // the threads (robust solves are independent per frequency), then its points are labelled,
@@ -60,7 +60,6 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
   std::vector<int> labels;
   std::vector<SweepRow> rows;
   double previous_z = 0.0;  // fixed point: the last converged Z of this level
-  Progress progress(levels * grid.size());
   std::size_t done = 0;
   for (std::size_t t0 = 0; t0 < tasks; t0 += window) {
     const std::size_t t1 = std::min(tasks, t0 + window);
@@ -89,7 +88,7 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
       for (std::size_t i = begin; i < end; ++i) {
         iterative::PointResult& p = pts[i - begin];
         if (robust) {
-          // Branches as iterative::sweep() labels them (label_branches, sweep_common.hpp).
+          // Branches as iterative::sweep() labels them (BranchLabeller).
           keys.clear();
           for (const iterative::Solution& x : p) keys.push_back({x.z_m, x.stable});
           labeller.label(keys, labels);
@@ -105,7 +104,8 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
         out.converged += append_iterative_point_rows(p, spec.kind, level, rows);
         for (SweepRow& r : rows) sink.add(std::move(r), i);
       }
-      progress.update(done += end - begin);
+      done += end - begin;
+      if (progress_fn) progress_fn(done, levels * grid.size());
       if (end < grid.size()) continue;
       // --- the level is complete: its report ---
       const int branches = robust ? labeller.count() : (grid.empty() ? 0 : 1);
@@ -156,4 +156,4 @@ SolverOutput run_iterative(const System& system, const ExcitationSpec& spec, con
   return out;
 }
 
-}  // namespace wri::app::sweep
+}  // namespace wri::study
