@@ -190,6 +190,11 @@ TEST(RandomLinear, UndampedResonanceInTheBandIsUnbounded) {
 }
 
 TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
+  // the solver's tabulated averages (96 points per decade, trapezoid in ln a): k_eq within 4e-6 and
+  // k''_eq within 1.2e-3 at worst on these cases (the loss where it starts at a kink, the nearly
+  // stuck level, trapezoid error O(h^2) there)
+  constexpr double kTableTol = 2e-5;
+  constexpr double kTableLossTol = 2e-3;
   const Psd shape = parse_psd(kIssuePsd);
   for (const char* name : {"thesis-bilinear.json", "typeB-masing23.json"}) {
     const System sys = read_case(name);
@@ -199,11 +204,15 @@ TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
       const LinearisationResult r = solve_linearised(sys, psd);
       ASSERT_TRUE(r.ok()) << name << " " << scale << ": " << r.brief_report();
       for (const EquivalentState& s : r.solutions) {
-        const EquivalentStiffness k = equivalent_stiffness(*am, s.rms_deflection_m);
-        const LinearResponse lr = linear_response(sys.mass_kg, sys.isolators * k.storage,
-                                                  sys.isolators * k.loss, sys.viscous_Ns_per_m, psd);
+        // the defining equation with the averages the solver reached
+        const LinearResponse lr = linear_response(sys.mass_kg, sys.isolators * s.k_eq, sys.isolators * s.loss_eq,
+                                                  sys.viscous_Ns_per_m, psd);
         EXPECT_NEAR(lr.rms_deflection_m, s.rms_deflection_m, 1e-9 * s.rms_deflection_m) << name << " " << scale;
-        EXPECT_NEAR(k.storage, s.k_eq, 1e-9 * s.k_eq);
+        // ... and those averages (the solver's table) against the direct Rayleigh average
+        const EquivalentStiffness k = equivalent_stiffness(*am, s.rms_deflection_m, 2000, sys.isolator->validity_limit(),
+                                                           1e-3 * sys.isolator->characteristic_displacement());
+        EXPECT_NEAR(k.storage, s.k_eq, kTableTol * s.k_eq) << name << " " << scale;
+        EXPECT_NEAR(k.loss, s.loss_eq, kTableLossTol * k.loss) << name << " " << scale;
       }
       // spectra: the response PSD integrates (trapezoid on the output grid) to about the Grms
       double ms = 0.0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/core.h>
@@ -26,6 +27,7 @@ struct Evaluation {
   double g = 0.0;  ///< sigma_response(sigma) - sigma (+inf when unbounded)
   EquivalentStiffness k;
   LinearResponse r;
+  bool exact = false;  ///< the frequency integral to full accuracy (else only g's sign is certain)
 };
 
 }  // namespace
@@ -101,6 +103,112 @@ EquivalentStiffness average(const AmplitudeModel& model, const RayleighRule& rul
   return out;
 }
 
+/// Caughey's averages on the logarithmic grid s_j = ln sigma_j = t_0 + j h, by the trapezoid rule in
+/// t = ln a on the same grid:
+///   k_eq(sigma_j) = h sum_i K(t_i - s_j) k(e^t_i) / (h sum_d K(d h)),  K(d) = 2 u^2 e^-u,  u = e^(2d) / 2
+/// (the weight u e^-u du of the average, written in t). The rule is spectrally accurate where the
+/// describing function is smooth in ln a and converges as h^2.5 across a Masing kink (k(Z) - k
+/// goes as (Z - d)^1.5 above a slip displacement d). Every grid amplitude is evaluated once and
+/// every grid average is a dot product with the same kernel, both on demand and cached; between
+/// the grid points the averages (smooth in ln sigma) are interpolated by 4-point Lagrange
+/// polynomials. The same holds and probabilities as `average`.
+class AverageTable {
+ public:
+  AverageTable(const AmplitudeModel& model, double sigma_lo, double sigma_hi, int per_decade, double limit,
+               double small)
+      : m_model(model), m_h(std::log(10.0) / per_decade), m_limit(limit), m_small(small) {
+    // kernel support: the mass of K beyond, e^(4d) / 8 below d = -5.8 and int u e^-u du above
+    // u = 34 (d = 2.11), is below 2e-11 (the describing function is bounded)
+    m_dlo = static_cast<int>(std::floor(-5.8 / m_h));
+    const int dhi = static_cast<int>(std::ceil(2.11 / m_h));
+    double sum = 0.0;
+    for (int d = m_dlo; d <= dhi; ++d) {
+      const double u = 0.5 * std::exp(2.0 * d * m_h);
+      m_kernel.push_back(2.0 * u * u * std::exp(-u));
+      m_density.push_back(2.0 * u * std::exp(-u));
+      sum += m_kernel.back();
+    }
+    for (double& w : m_kernel) w /= sum;
+    for (double& w : m_density) w /= sum;
+    // sigma nodes from 2 below sigma_lo to 3 above sigma_hi (the interpolation stencil)
+    m_t0 = std::log(sigma_lo) - 2.0 * m_h;
+    m_nodes = static_cast<int>(std::ceil((std::log(sigma_hi) - m_t0) / m_h)) + 3;
+    m_node.resize(static_cast<std::size_t>(m_nodes));
+    m_node_done.assign(static_cast<std::size_t>(m_nodes), false);
+    const std::size_t amps = static_cast<std::size_t>(m_nodes) + m_kernel.size();
+    m_amp.resize(amps);
+    m_amp_done.assign(amps, false);
+  }
+
+  /// True when sigma lies inside the table's interpolation range.
+  bool covers(double sigma) const {
+    const double x = (std::log(sigma) - m_t0) / m_h;
+    return x >= 1.0 && x <= m_nodes - 3.0;
+  }
+
+  EquivalentStiffness at(double sigma) {
+    const double x = (std::log(sigma) - m_t0) / m_h;
+    const int j = std::clamp(static_cast<int>(std::floor(x)), 1, m_nodes - 3);
+    const double p = x - j;  // stencil j-1 .. j+2 at offsets -1, 0, 1, 2
+    const double w[4] = {-p * (p - 1) * (p - 2) / 6.0, (p + 1) * (p - 1) * (p - 2) / 2.0,
+                         -(p + 1) * p * (p - 2) / 2.0, (p + 1) * p * (p - 1) / 6.0};
+    EquivalentStiffness out;
+    for (int q = 0; q < 4; ++q) {
+      const EquivalentStiffness& e = node(j - 1 + q);
+      out.storage += w[q] * e.storage;
+      out.loss += w[q] * e.loss;
+      out.outside_probability += w[q] * e.outside_probability;
+    }
+    out.outside_probability = std::max(out.outside_probability, 0.0);
+    if (std::isfinite(m_limit)) {
+      const double u_lim = m_limit * m_limit / (2.0 * sigma * sigma);
+      out.outside_probability = std::max(out.outside_probability, std::exp(-u_lim));
+    }
+    return out;
+  }
+
+ private:
+  struct Amp {
+    double storage = 0.0, loss = 0.0;
+    bool above = false;
+  };
+  const Amp& amplitude(std::size_t i) {
+    if (!m_amp_done[i]) {
+      // grid amplitude i is t_0 + (i + d_lo) h, so that node j meets amplitudes j .. j + kernel size
+      const double a = std::exp(m_t0 + (static_cast<double>(i) + m_dlo) * m_h);
+      const double at = a > m_limit ? m_limit : a < m_small ? m_small : a;
+      const AmplitudePoint pt = m_model.at(at);
+      m_amp[i] = {pt.k.storage, pt.k.loss, pt.range == RangeStatus::AboveRange};
+      m_amp_done[i] = true;
+    }
+    return m_amp[i];
+  }
+  const EquivalentStiffness& node(int j) {
+    const std::size_t jj = static_cast<std::size_t>(j);
+    if (!m_node_done[jj]) {
+      EquivalentStiffness e;
+      for (std::size_t d = 0; d < m_kernel.size(); ++d) {
+        const Amp& a = amplitude(jj + d);
+        e.storage += m_kernel[d] * a.storage;
+        e.loss += m_kernel[d] * a.loss;
+        if (a.above) e.outside_probability += m_density[d];
+      }
+      m_node[jj] = e;
+      m_node_done[jj] = true;
+    }
+    return m_node[jj];
+  }
+
+  const AmplitudeModel& m_model;
+  double m_h, m_limit, m_small, m_t0 = 0.0;
+  int m_dlo = 0, m_nodes = 0;
+  std::vector<double> m_kernel, m_density;
+  std::vector<EquivalentStiffness> m_node;
+  std::vector<bool> m_node_done;
+  std::vector<Amp> m_amp;
+  std::vector<bool> m_amp_done;
+};
+
 }  // namespace
 
 EquivalentStiffness equivalent_stiffness(const AmplitudeModel& model, double sigma, int panels,
@@ -108,7 +216,13 @@ EquivalentStiffness equivalent_stiffness(const AmplitudeModel& model, double sig
   return average(model, RayleighRule(panels), sigma, validity_limit_m, small_amplitude_m);
 }
 
-LinearResponse linear_response(double m, double storage, double loss, double c, const Psd& psd, double rtol) {
+namespace {
+
+/// linear_response; with sign_sigma > 0 the deflection integral I = sigma_z^2 may stop as soon as
+/// its error bound is below a quarter of |I - sign_sigma^2|, which fixes the sign of
+/// sigma_z - sign_sigma (all the scan of g(sigma) needs) at a fraction of the cost.
+LinearResponse linear_response_impl(double m, double storage, double loss, double c, const Psd& psd, double rtol,
+                                    double sign_sigma) {
   LinearResponse out;
   const double w_r = std::sqrt(storage / m);
   const double f_r = w_r / (2.0 * kPi);
@@ -129,8 +243,11 @@ LinearResponse linear_response(double m, double storage, double loss, double c, 
     return out;
   }
   // Break points in ln f: the PSD breakpoints, the resonance and 1, 3, 10 half-power widths about it.
+  const auto& bp = psd.breakpoints();
   std::vector<double> pts;
-  for (const PsdBreakpoint& b : psd.breakpoints()) pts.push_back(std::log(b.frequency_hz));
+  pts.reserve(bp.size() + 24);
+  for (const PsdBreakpoint& b : bp) pts.push_back(std::log(b.frequency_hz));
+  const double lf_min = pts.front(), lf_max = pts.back();
   if (eta > 0.0) {
     // half-power half-width eta/2 in ln f, and widths growing by 3 up to the band's ends, so each
     // piece is smooth on its own scale however light the damping
@@ -138,26 +255,51 @@ LinearResponse linear_response(double m, double storage, double loss, double c, 
     for (double width = 0.5 * std::min(eta, 0.5); width < 20.0; width *= 3.0)
       for (double sign : {-1.0, 1.0}) {
         const double lf = std::log(f_r) + sign * width;
-        if (lf > std::log(psd.f_min()) && lf < std::log(psd.f_max())) pts.push_back(lf);
+        if (lf > lf_min && lf < lf_max) pts.push_back(lf);
       }
   }
   std::sort(pts.begin(), pts.end());
+  // ln S on each PSD segment is linear in ln f: ln S_i + b_i (ln f - ln f_i)
+  const std::size_t segs = bp.size() - 1;
+  std::vector<double> lf_seg(segs), ls_seg(segs), b_seg(segs);
+  for (std::size_t i = 0; i < segs; ++i) {
+    lf_seg[i] = std::log(bp[i].frequency_hz);
+    ls_seg[i] = std::log(bp[i].level);
+    b_seg[i] = psd.exponent(i);
+  }
+  const double m2 = m * m;
   auto integrand = [&](double lf, std::array<double, 3>& v) {
     const double f = std::exp(lf);
     const double w = 2.0 * kPi * f;
-    const std::complex<double> ks(storage, loss + c * w);
-    const std::complex<double> den = ks - m * w * w;
-    const double s = psd.level(f) * f;  // d f = f d(ln f)
-    const double h2 = m * m / std::norm(den);
-    v[0] = h2 * s * g2;                      // deflection
-    v[1] = std::norm(ks) / std::norm(den) * s;  // absolute acceleration
-    v[2] = w * w * h2 * s * g2;              // relative velocity
+    // S(f) f (d f = f d(ln f)); the segment holding ln f (the pieces never straddle a breakpoint)
+    const std::size_t i =
+        static_cast<std::size_t>(std::upper_bound(lf_seg.begin() + 1, lf_seg.end(), lf) - lf_seg.begin()) - 1;
+    const double s = std::exp(ls_seg[i] + b_seg[i] * (lf - lf_seg[i]) + lf);
+    const double im = loss + c * w, re = storage - m * w * w;
+    const double inv = 1.0 / (re * re + im * im);
+    const double h2 = m2 * inv;
+    v[0] = h2 * s * g2;                              // deflection
+    v[1] = (storage * storage + im * im) * inv * s;  // absolute acceleration
+    v[2] = w * w * h2 * s * g2;                      // relative velocity
   };
-  const auto I = detail::adaptive_gk15<3>(integrand, pts, rtol, {true, true, true}, out.evaluations);
+  std::function<bool(const std::array<double, 3>&, const std::array<double, 3>&)> accept;
+  if (sign_sigma > 0.0) {
+    const double target = sign_sigma * sign_sigma;
+    accept = [target](const std::array<double, 3>& total, const std::array<double, 3>& err) {
+      return err[0] <= 0.25 * std::abs(total[0] - target);
+    };
+  }
+  const auto I = detail::adaptive_gk15<3>(integrand, pts, rtol, {true, true, true}, out.evaluations, 20000, accept);
   out.rms_deflection_m = std::sqrt(I[0]);
   out.response_grms = std::sqrt(I[1]);
   out.rms_velocity_m_per_s = std::sqrt(I[2]);
   return out;
+}
+
+}  // namespace
+
+LinearResponse linear_response(double m, double storage, double loss, double c, const Psd& psd, double rtol) {
+  return linear_response_impl(m, storage, loss, c, psd, rtol, 0.0);
 }
 
 bool LinearisationOptions::is_valid(std::string* why) const {
@@ -175,6 +317,8 @@ bool LinearisationOptions::is_valid(std::string* why) const {
   if (!(small_amplitude_fraction >= 0.0 && small_amplitude_fraction <= 0.1))
     return fail("small_amplitude_fraction must be in [0, 0.1]");
   if (amplitude_panels < 8 || amplitude_panels > 100000) return fail("amplitude_panels must be 8 .. 100000");
+  if (average_points_per_decade < 8 || average_points_per_decade > 4096)
+    return fail("average_points_per_decade must be 8 .. 4096");
   if (!(max_outside_probability > 0.0 && max_outside_probability < 1.0))
     return fail("max_outside_probability must be in (0, 1)");
   if (output_points < 2 || output_points > 1000000) return fail("output_points must be 2 .. 1000000");
@@ -196,9 +340,18 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
   std::string why;
   if (!o.is_valid(&why)) throw std::invalid_argument("LinearisationOptions: " + why);
   system.validate();
+  const auto model = system.isolator->amplitude_model(Definition::FirstHarmonic, system.preload_m);
+  return solve_linearised(system, *model, psd, o);
+}
+
+LinearisationResult solve_linearised(const System& system, const AmplitudeModel& am, const Psd& psd,
+                                     const LinearisationOptions& o) {
+  std::string why;
+  if (!o.is_valid(&why)) throw std::invalid_argument("LinearisationOptions: " + why);
+  system.validate();
   LinearisationResult res;
   res.input_grms = psd.grms();
-  const auto model = system.isolator->amplitude_model(Definition::FirstHarmonic, system.preload_m);
+  const AmplitudeModel* model = &am;
   const double n = system.isolators, m = system.mass_kg, c = system.viscous_Ns_per_m;
   const double ks = system.structural_loss_N_per_m;
   const double limit = system.isolator->validity_limit();
@@ -206,13 +359,24 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
   // below this the describing function is held (see equivalent_stiffness)
   const double small = std::isfinite(d_char) && d_char > 0.0 ? o.small_amplitude_fraction * d_char : 0.0;
 
-  const RayleighRule rule(o.amplitude_panels);
-  auto evaluate = [&](double sigma) {
+  // The averages come from a table over the scan range (built below); a sigma outside it (the scan
+  // extended downwards) is averaged directly.
+  std::optional<RayleighRule> rule;
+  std::optional<AverageTable> table;
+  auto averaged = [&](double sigma) {
+    if (table && table->covers(sigma)) return table->at(sigma);
+    if (!rule) rule.emplace(o.amplitude_panels);
+    return average(*model, *rule, sigma, limit, small);
+  };
+  // sign_only: the frequency integral only to the accuracy that fixes the sign of g (the scan)
+  auto evaluate = [&](double sigma, bool sign_only) {
     Evaluation e;
     e.sigma = sigma;
-    e.k = average(*model, rule, sigma, limit, small);
-    e.r = linear_response(m, n * e.k.storage, n * e.k.loss + ks, c, psd, o.frequency_rtol);
+    e.k = averaged(sigma);
+    e.r = linear_response_impl(m, n * e.k.storage, n * e.k.loss + ks, c, psd, o.frequency_rtol,
+                               sign_only ? sigma : 0.0);
     e.g = e.r.bounded ? e.r.rms_deflection_m - sigma : kInf;
+    e.exact = !sign_only;
     ++res.sigma_evaluations;
     return e;
   };
@@ -231,17 +395,18 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
   const bool capped = hi > sigma_cap;
   if (capped) hi = sigma_cap;
   if (!(lo < hi)) lo = hi * o.scan_low;
-  const int count = std::max(2, static_cast<int>(std::ceil(std::log10(hi / lo) * o.scan_points_per_decade)) + 1);
+  table.emplace(*model, lo, hi, o.average_points_per_decade, limit, small);
   std::vector<Evaluation> scan;
   // The lowest point must lie below every root: g -> sigma_response(0) > 0 as sigma -> 0.
   for (int extend = 0;; ++extend) {
-    scan.assign(1, evaluate(lo));
+    scan.assign(1, evaluate(lo, true));
     if (scan[0].g > 0.0 || extend >= 10) break;
     lo /= 1000.0;
   }
+  const int count = std::max(2, static_cast<int>(std::ceil(std::log10(hi / lo) * o.scan_points_per_decade)) + 1);
   for (int i = 1; i < count; ++i) {
     const double sigma = lo * std::pow(hi / lo, double(i) / (count - 1));
-    scan.push_back(evaluate(sigma));
+    scan.push_back(evaluate(sigma, true));
     if (o.progress && !o.progress(i + 1, count)) {
       res.status = LinearisationStatus::Stopped;
       res.message = "stopped by the progress callback";
@@ -253,6 +418,10 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
   std::vector<EquivalentState> roots;
   bool refine_failed = false;
   for (std::size_t i = 0; i + 1 < scan.size(); ++i) {
+    if (scan[i].g != 0.0 && (scan[i + 1].g == 0.0 || (scan[i].g > 0.0) == (scan[i + 1].g > 0.0))) continue;
+    // the scan's g is certain in sign only: the cell's ends again at full accuracy
+    if (!scan[i].exact) scan[i] = evaluate(scan[i].sigma, false);
+    if (!scan[i + 1].exact) scan[i + 1] = evaluate(scan[i + 1].sigma, false);
     Evaluation a = scan[i], b = scan[i + 1];
     // slope over the scan cell: the refined bracket is too narrow for a difference quotient
     const double cell_slope = std::isfinite(a.g) && std::isfinite(b.g) ? (b.g - a.g) / (b.sigma - a.sigma) : 0.0;
@@ -275,7 +444,7 @@ LinearisationResult solve_linearised(const System& system, const Psd& psd, const
           const double t = a.sigma - ga * (b.sigma - a.sigma) / (gb - ga);
           if (t > a.sigma && t < b.sigma) s = t;
         }
-        Evaluation e = evaluate(s);
+        Evaluation e = evaluate(s, false);
         if (e.g == 0.0) {
           a = b = e;
           done = true;

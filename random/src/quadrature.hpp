@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 namespace wri::random::detail {
@@ -42,11 +43,13 @@ inline constexpr std::array<double, 4> kG7Weights = {0.4179591836734693877551020
 
 /// Integrates N integrands f(x, out[N]) over [a, b] (split first at `breaks`, sorted, inside)
 /// until sum of |K15 - G7| <= rtol |I| for every component with `controlled[c]`, or
-/// max_intervals is reached. Returns the integrals; `evaluations` counts calls of f.
+/// max_intervals is reached, or `accept(totals, error sums)` (when given) returns true. Returns the
+/// integrals; `evaluations` counts calls of f.
 template <std::size_t N, class F>
-std::array<double, N> adaptive_gk15(const F& f, const std::vector<double>& points, double rtol,
-                                    const std::array<bool, N>& controlled, int& evaluations,
-                                    int max_intervals = 20000) {
+std::array<double, N> adaptive_gk15(
+    const F& f, const std::vector<double>& points, double rtol, const std::array<bool, N>& controlled,
+    int& evaluations, int max_intervals = 20000,
+    const std::function<bool(const std::array<double, N>&, const std::array<double, N>&)>& accept = {}) {
   using V = std::array<double, N>;
   struct Interval {
     double a, b;
@@ -105,7 +108,7 @@ std::array<double, N> adaptive_gk15(const F& f, const std::vector<double>& point
     for (std::size_t n = 0; n < N; ++n)
       if (controlled[n] && err[n] > rtol * std::abs(total[n])) converged = false;
     // a correction below 1e-15 of the total cannot change it (round-off floor)
-    if (converged || static_cast<int>(ivs.size()) >= max_intervals) break;
+    if (converged || static_cast<int>(ivs.size()) >= max_intervals || (accept && accept(total, err))) break;
     std::pop_heap(ivs.begin(), ivs.end(), less);
     const Interval worst = ivs.back();
     const double a = worst.a, b = worst.b, m = 0.5 * (a + b);

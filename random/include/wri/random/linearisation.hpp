@@ -85,7 +85,13 @@ struct LinearisationOptions {
   /// Relative tolerance of every frequency integral (linear_response): on the sum of |K15 - G7|,
   /// which bounds the Gauss-7 error; the Kronrod result returned is far more accurate.
   double frequency_rtol = 1e-10;
-  /// Gauss-Legendre panels of the Rayleigh average (equivalent_stiffness).
+  /// The solver's Rayleigh averages: the describing function on a logarithmic amplitude grid of
+  /// this many points per decade, averaged by the trapezoid rule in ln a on the same grid
+  /// (one kernel for every sigma), and interpolated in ln sigma between grid points
+  /// (docs/random.md: within 2e-6 of the direct average on the canonical cases).
+  int average_points_per_decade = 96;
+  /// Gauss-Legendre panels of the direct Rayleigh average (equivalent_stiffness), used where the
+  /// scan is extended below the grid.
   int amplitude_panels = 240;
   /// The describing function is held below this fraction of the model's characteristic (smallest
   /// yield) displacement (equivalent_stiffness's small_amplitude_m).
@@ -144,5 +150,12 @@ struct LinearisationResult {
 /// Solves the equivalent-linear random response. Throws std::invalid_argument for an invalid
 /// system or options; every other outcome is a status.
 LinearisationResult solve_linearised(const System& system, const Psd& psd, const LinearisationOptions& options = {});
+
+/// The same with the isolator's first-harmonic amplitude model at the system's preload built by
+/// the caller (`system.isolator->amplitude_model(Definition::FirstHarmonic, system.preload_m)`),
+/// so that several spectra share it: for a smooth law (Bouc-Wen, Dahl) building its describing-
+/// function table costs far more than the solution itself.
+LinearisationResult solve_linearised(const System& system, const AmplitudeModel& model, const Psd& psd,
+                                     const LinearisationOptions& options = {});
 
 }  // namespace wri::random
