@@ -134,10 +134,11 @@ class AverageTable {
     m_t0 = std::log(sigma_lo) - 2.0 * m_h;
     m_nodes = static_cast<int>(std::ceil((std::log(sigma_hi) - m_t0) / m_h)) + 3;
     m_node.resize(static_cast<std::size_t>(m_nodes));
-    m_node_done.assign(static_cast<std::size_t>(m_nodes), false);
+    m_node_done.assign(static_cast<std::size_t>(m_nodes), 0);
     const std::size_t amps = static_cast<std::size_t>(m_nodes) + m_kernel.size();
-    m_amp.resize(amps);
-    m_amp_done.assign(amps, false);
+    m_storage.resize(amps);
+    m_loss.resize(amps);
+    m_above.resize(amps);
   }
 
   /// True when sigma lies inside the table's interpolation range.
@@ -168,32 +169,40 @@ class AverageTable {
   }
 
  private:
-  struct Amp {
-    double storage = 0.0, loss = 0.0;
-    bool above = false;
-  };
-  const Amp& amplitude(std::size_t i) {
-    if (!m_amp_done[i]) {
-      // grid amplitude i is t_0 + (i + d_lo) h, so that node j meets amplitudes j .. j + kernel size
-      const double a = std::exp(m_t0 + (static_cast<double>(i) + m_dlo) * m_h);
-      const double at = a > m_limit ? m_limit : a < m_small ? m_small : a;
-      const AmplitudePoint pt = m_model.at(at);
-      m_amp[i] = {pt.k.storage, pt.k.loss, pt.range == RangeStatus::AboveRange};
-      m_amp_done[i] = true;
-    }
-    return m_amp[i];
+  /// Makes amplitudes [i0, i1) available (the computed range only grows, contiguously).
+  void need(std::size_t i0, std::size_t i1) {
+    if (m_amp_lo == m_amp_hi) m_amp_lo = m_amp_hi = i0;
+    for (std::size_t i = std::min(i0, m_amp_lo); i < m_amp_lo; ++i) compute(i);
+    for (std::size_t i = m_amp_hi; i < i1; ++i) compute(i);
+    m_amp_lo = std::min(m_amp_lo, i0);
+    m_amp_hi = std::max(m_amp_hi, i1);
+  }
+  void compute(std::size_t i) {
+    // grid amplitude i is t_0 + (i + d_lo) h, so that node j meets amplitudes j .. j + kernel size
+    const double a = std::exp(m_t0 + (static_cast<double>(i) + m_dlo) * m_h);
+    const double at = a > m_limit ? m_limit : a < m_small ? m_small : a;
+    const AmplitudePoint pt = m_model.at(at);
+    m_storage[i] = pt.k.storage;
+    m_loss[i] = pt.k.loss;
+    m_above[i] = pt.range == RangeStatus::AboveRange ? 1.0 : 0.0;
+    if (m_above[i] != 0.0) m_any_above = true;
   }
   const EquivalentStiffness& node(int j) {
     const std::size_t jj = static_cast<std::size_t>(j);
     if (!m_node_done[jj]) {
-      EquivalentStiffness e;
-      for (std::size_t d = 0; d < m_kernel.size(); ++d) {
-        const Amp& a = amplitude(jj + d);
-        e.storage += m_kernel[d] * a.storage;
-        e.loss += m_kernel[d] * a.loss;
-        if (a.above) e.outside_probability += m_density[d];
+      const std::size_t K = m_kernel.size();
+      need(jj, jj + K);
+      double ks = 0.0, kl = 0.0, po = 0.0;
+      const double* w = m_kernel.data();
+      const double* st = m_storage.data() + jj;
+      const double* lo = m_loss.data() + jj;
+      for (std::size_t d = 0; d < K; ++d) {
+        ks += w[d] * st[d];
+        kl += w[d] * lo[d];
       }
-      m_node[jj] = e;
+      if (m_any_above)
+        for (std::size_t d = 0; d < K; ++d) po += m_density[d] * m_above[jj + d];
+      m_node[jj] = {ks, kl, po};
       m_node_done[jj] = true;
     }
     return m_node[jj];
@@ -204,9 +213,10 @@ class AverageTable {
   int m_dlo = 0, m_nodes = 0;
   std::vector<double> m_kernel, m_density;
   std::vector<EquivalentStiffness> m_node;
-  std::vector<bool> m_node_done;
-  std::vector<Amp> m_amp;
-  std::vector<bool> m_amp_done;
+  std::vector<char> m_node_done;
+  std::vector<double> m_storage, m_loss, m_above;  ///< the describing function at the grid amplitudes
+  std::size_t m_amp_lo = 0, m_amp_hi = 0;          ///< computed amplitudes [lo, hi)
+  bool m_any_above = false;
 };
 
 }  // namespace
@@ -252,7 +262,9 @@ LinearResponse linear_response_impl(double m, double storage, double loss, doubl
     // half-power half-width eta/2 in ln f, and widths growing by 3 up to the band's ends, so each
     // piece is smooth on its own scale however light the damping
     if (f_r > psd.f_min() && f_r < psd.f_max()) pts.push_back(std::log(f_r));
-    for (double width = 0.5 * std::min(eta, 0.5); width < 20.0; width *= 3.0)
+    // (the sign-only integral takes the half-power points alone and lets the adaptivity split)
+    const double widest = sign_sigma > 0.0 ? 0.5 * std::min(eta, 0.5) : 20.0;
+    for (double width = 0.5 * std::min(eta, 0.5); width <= widest; width *= 3.0)
       for (double sign : {-1.0, 1.0}) {
         const double lf = std::log(f_r) + sign * width;
         if (lf > lf_min && lf < lf_max) pts.push_back(lf);
