@@ -2,8 +2,12 @@
 // the linear random response against independent integrals.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <complex>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 
@@ -222,6 +226,49 @@ TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
       EXPECT_NEAR(std::sqrt(ms), r.solution.response_grms, 0.02 * r.solution.response_grms) << name << " " << scale;
     }
   }
+}
+
+// A softening isolator with little loss (a first-harmonic table: k falls from 4e4 to 1e4 N/m
+// between 0.1 and 0.4 mm amplitude, eta 0.02) under a narrow band at its softened resonance
+// (15-17 Hz; stuck 31.8 Hz): stuck and small, half-softened, or softened and resonant are each
+// self-consistent (the jump of a softening oscillator, seen by the Rayleigh average).
+TEST(RandomHysteretic, SofteningIsolatorUnderANarrowBandHasThreeSolutions) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("wri_random_soft_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "soft.csv") << "amplitude_m,k_dyn_N_per_m,loss_factor,definition\n"
+                                     "1e-6,40000,0.02,first_harmonic\n1e-4,40000,0.02,first_harmonic\n"
+                                     "2e-4,20000,0.02,first_harmonic\n4e-4,10000,0.02,first_harmonic\n"
+                                     "1e-2,10000,0.02,first_harmonic\n";
+  std::ofstream(dir / "soft.json") << R"({"mass_kg": 1.0, "isolators": 1, "isolator": {"model": "table", "file": "soft.csv"}})";
+  const System sys = io::read_system((dir / "soft.json").string());
+  std::filesystem::remove_all(dir);
+  const Psd psd = parse_psd("15:3e-3,17:3e-3");
+  const LinearisationResult r = solve_linearised(sys, psd);
+  ASSERT_EQ(r.status, LinearisationStatus::MultipleSolutions) << r.brief_report();
+  ASSERT_EQ(r.solutions.size(), 3u);
+  EXPECT_EQ(r.solution.rms_deflection_m, r.solutions.front().rms_deflection_m);
+  const auto am = sys.isolator->amplitude_model(Definition::FirstHarmonic);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const EquivalentState& st = r.solutions[i];
+    if (i > 0) {
+      EXPECT_GT(st.rms_deflection_m, 1.5 * r.solutions[i - 1].rms_deflection_m);
+    }
+    // each satisfies the defining equation ...
+    const LinearResponse lr = linear_response(1.0, st.k_eq, st.loss_eq, 0.0, psd);
+    EXPECT_NEAR(lr.rms_deflection_m, st.rms_deflection_m, 1e-9 * st.rms_deflection_m) << i;
+    // ... and is a sign change of g(sigma) = sigma_z(sigma) - sigma with the direct Rayleigh average
+    auto g = [&](double sigma) {
+      const EquivalentStiffness k = equivalent_stiffness(*am, sigma, 2000);
+      return linear_response(1.0, k.storage, k.loss, 0.0, psd).rms_deflection_m - sigma;
+    };
+    const double below = g(0.99 * st.rms_deflection_m), above = g(1.01 * st.rms_deflection_m);
+    EXPECT_LT(below * above, 0.0) << i;
+    // attracting (g falls through zero), repelling, attracting
+    EXPECT_EQ(st.slope < 0.0, i != 1) << i << ": slope " << st.slope;
+    EXPECT_EQ(above < 0.0, i != 1) << i;
+  }
+  EXPECT_NE(r.message.find("3 self-consistent"), std::string::npos) << r.message;
 }
 
 TEST(RandomHysteretic, StiffeningBoucWenBeyondItsValidityIsReported) {

@@ -123,6 +123,28 @@ TEST(RandomCli, UnboundedResponseExitsFourAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir / "o"));
 }
 
+TEST(RandomCli, SeveralSolutionsWarnAndAreAllListed) {
+  // a softening, lightly damped table isolator under a narrow band at its softened resonance
+  // (RandomHysteretic.SofteningIsolatorUnderANarrowBandHasThreeSolutions)
+  const fs::path dir = scratch("soft");
+  fs::create_directories(dir);
+  write(dir / "soft.csv",
+        "amplitude_m,k_dyn_N_per_m,loss_factor,definition\n1e-6,40000,0.02,first_harmonic\n"
+        "1e-4,40000,0.02,first_harmonic\n2e-4,20000,0.02,first_harmonic\n4e-4,10000,0.02,first_harmonic\n"
+        "1e-2,10000,0.02,first_harmonic\n");
+  write(dir / "soft.json", R"({"mass_kg": 1.0, "isolators": 1, "isolator": {"model": "table", "file": "soft.csv"}})");
+  const auto r = run_wri("random " + (dir / "soft.json").string() + " --psd \"15:3e-3,17:3e-3\" --out " +
+                         (dir / "o").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: 3 self-consistent RMS deflections"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(read(dir / "o" / "summary.json"));
+  EXPECT_EQ(j["status"], "multiple-solutions");
+  ASSERT_EQ(j["solutions"].size(), 3u);
+  EXPECT_EQ(j["rms_deflection_m"], j["solutions"][0]["rms_deflection_m"]);
+  for (std::size_t i = 1; i < 3; ++i)
+    EXPECT_GT(j["solutions"][i]["rms_deflection_m"].get<double>(), j["solutions"][i - 1]["rms_deflection_m"].get<double>());
+}
+
 TEST(RandomCli, MonteCarloOfATableIsRefusedWithTheReason) {
   const fs::path out = scratch("table");
   const auto r = run_wri("random " + source_path("validation/cases/typeB-table.json") + " --psd " + kPsd +
