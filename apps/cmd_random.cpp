@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -27,6 +28,13 @@ namespace fs = std::filesystem;
 using namespace wri::random;
 
 constexpr double kPi = 3.14159265358979323846;
+/// Above this share of the Monte Carlo deflection's mean square below the input band, the drift is
+/// reported beside the comparison.
+constexpr double kDriftShare = 0.1;
+
+nlohmann::json band_shares(const std::array<double, 3>& s) {
+  return {{"below_band", s[0]}, {"in_band", s[1]}, {"above_band", s[2]}};
+}
 
 struct Options {
   std::string system;
@@ -171,6 +179,12 @@ int run(const Options& o) {
                         {"rms_deflection_m_ci95", {mc.rms_deflection_m.ci95_low, mc.rms_deflection_m.ci95_high}},
                         {"input_grms", mc.input_grms.value},
                         {"input_grms_ci95", {mc.input_grms.ci95_low, mc.input_grms.ci95_high}},
+                        {"response_grms_in_band", mc.response_grms_in_band.value},
+                        {"rms_deflection_in_band_m", mc.rms_deflection_in_band_m.value},
+                        {"rms_deflection_in_band_m_ci95",
+                         {mc.rms_deflection_in_band_m.ci95_low, mc.rms_deflection_in_band_m.ci95_high}},
+                        {"deflection_mean_square_shares", band_shares(mc.deflection_band_shares)},
+                        {"acceleration_mean_square_shares", band_shares(mc.acceleration_band_shares)},
                         {"kurtosis", mc.kurtosis},
                         {"peak_deflection_m", mc.peak_deflection_m},
                         {"realisations", mc.realisations},
@@ -179,8 +193,18 @@ int run(const Options& o) {
                         {"record_seconds", mc.record_seconds},
                         {"transient_seconds", mc.transient_seconds},
                         {"seconds", mc.seconds}};
+    const double below = mc.deflection_band_shares[0];
     j["comparison"] = {{"response_grms_error", e_acc},
                        {"rms_deflection_error", e_def},
+                       {"response_grms_in_band_error", s.response_grms / mc.response_grms_in_band.value - 1.0},
+                       {"rms_deflection_in_band_error", s.rms_deflection_m / mc.rms_deflection_in_band_m.value - 1.0},
+                       {"drift_note", below > kDriftShare
+                                          ? fmt::format("{:.0f} % of the Monte Carlo deflection's mean square lies "
+                                                        "below the input band (the slow drift of the isolators' "
+                                                        "offset), which no linear system driven by this input can "
+                                                        "produce",
+                                                        100.0 * below)
+                                          : std::string()},
                        {"near_gaussian", gaussian},
                        {"within_5_percent", std::abs(e_acc) <= tol && std::abs(e_def) <= tol},
                        {"note", gaussian ? "kurtosis within 3 +- 0.5: the linearisation is expected within 5 %"
@@ -257,6 +281,12 @@ int run(const Options& o) {
                1e3 * mc.rms_deflection_m.ci95_high, mc.kurtosis,
                100.0 * (s.response_grms / mc.response_grms.value - 1.0),
                100.0 * (s.rms_deflection_m / mc.rms_deflection_m.value - 1.0));
+  if (mc.ok() && mc.deflection_band_shares[0] > kDriftShare)
+    fmt::print("Monte Carlo: {:.0f} % of the deflection's mean square lies below the input band (drift of the "
+               "isolators' offset; no linear system driven by this input has it); in the band: RMS deflection {:.4g} "
+               "mm, linearised - MC {:+.1f} %\n",
+               100.0 * mc.deflection_band_shares[0], 1e3 * mc.rms_deflection_in_band_m.value,
+               100.0 * (s.rms_deflection_m / mc.rms_deflection_in_band_m.value - 1.0));
   fmt::print("wrote {}/{}\n", o.out, fmt::join(files, ", "));
   return kOk;
 }

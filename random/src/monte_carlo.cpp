@@ -1,6 +1,7 @@
 #include "wri/random/monte_carlo.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -63,6 +64,22 @@ void add_welch(const std::vector<double>& x, std::size_t L, double rate, std::ve
     ++count;
   }
   segments += count;
+}
+
+/// Mean square of x split by frequency (periodogram of the whole record, Parseval): below f_lo,
+/// inside [f_lo, f_hi], above f_hi. The mean of the record counts below the band.
+std::array<double, 3> band_mean_squares(const std::vector<double>& x, double rate, double f_lo, double f_hi) {
+  const std::size_t N = x.size();
+  std::vector<std::complex<double>> buf(x.begin(), x.end());
+  detail::fft(buf, -1);
+  std::array<double, 3> out{};
+  const double df = rate / static_cast<double>(N), scale = 1.0 / (static_cast<double>(N) * static_cast<double>(N));
+  for (std::size_t k = 0; k <= N / 2; ++k) {
+    const double f = static_cast<double>(k) * df;
+    const double p = (k == 0 || k == N / 2 ? 1.0 : 2.0) * std::norm(buf[k]) * scale;
+    out[f < f_lo ? 0 : f > f_hi ? 2 : 1] += p;
+  }
+  return out;
 }
 
 }  // namespace
@@ -151,7 +168,8 @@ MonteCarloResult run_monte_carlo(const System& system, const Psd& psd, const Mon
   // Static operating point: slow monotone loading from rest to u_s.
   const std::size_t ns = law->state_size();
   std::vector<double> state(ns), trial(ns);
-  std::vector<double> ms_acc, ms_z, ms_in;
+  std::vector<double> ms_acc, ms_z, ms_in, ms_acc_in, ms_z_in;
+  std::array<double, 3> z_bands{}, a_bands{};
   std::vector<double> psd_acc(L / 2 + 1), psd_z(L / 2 + 1), psd_in(L / 2 + 1);
   int segments = 0, seg_z = 0, seg_in = 0;
   double s1 = 0.0, s2 = 0.0, s3 = 0.0, s4 = 0.0, count = 0.0, peak = 0.0;
@@ -249,6 +267,14 @@ MonteCarloResult run_monte_carlo(const System& system, const Psd& psd, const Mon
     ms_acc.push_back(sa / static_cast<double>(N));
     ms_z.push_back(sz / static_cast<double>(N));
     ms_in.push_back(si / static_cast<double>(N));
+    const auto bz = band_mean_squares(z_rec, rate, psd.f_min(), psd.f_max());
+    const auto ba = band_mean_squares(a_rec, rate, psd.f_min(), psd.f_max());
+    ms_z_in.push_back(bz[1]);
+    ms_acc_in.push_back(ba[1]);
+    for (int b = 0; b < 3; ++b) {
+      z_bands[b] += bz[b];
+      a_bands[b] += ba[b];
+    }
     add_welch(a_rec, L, rate, psd_acc, segments);
     add_welch(z_rec, L, rate, psd_z, seg_z);
     add_welch(in_rec, L, rate, psd_in, seg_in);
@@ -262,6 +288,11 @@ MonteCarloResult run_monte_carlo(const System& system, const Psd& psd, const Mon
   res.response_grms = estimate(ms_acc);
   res.rms_deflection_m = estimate(ms_z);
   res.input_grms = estimate(ms_in);
+  res.rms_deflection_in_band_m = estimate(ms_z_in);
+  res.response_grms_in_band = estimate(ms_acc_in);
+  const double z_total = z_bands[0] + z_bands[1] + z_bands[2], a_total = a_bands[0] + a_bands[1] + a_bands[2];
+  res.deflection_band_shares = {z_bands[0] / z_total, z_bands[1] / z_total, z_bands[2] / z_total};
+  res.acceleration_band_shares = {a_bands[0] / a_total, a_bands[1] / a_total, a_bands[2] / a_total};
   const double mu = s1 / count;
   const double m2 = s2 / count - mu * mu;
   const double m4 = s4 / count - 4 * mu * s3 / count + 6 * mu * mu * s2 / count - 3 * mu * mu * mu * mu;

@@ -120,7 +120,8 @@ struct EquivalentState {
   double response_grms = 0.0;     ///< RMS absolute acceleration [g]
   double rms_velocity_m_per_s = 0.0;
   double outside_probability = 0.0;  ///< see EquivalentStiffness
-  /// d g / d sigma at the root (difference quotient over its scan cell): < 0 means a fixed-point iteration sigma <- sigma_response(sigma)
+  /// d g / d sigma at the root (difference quotient over its scan cell, at full accuracy): < 0 means
+  /// a fixed-point iteration sigma <- sigma_response(sigma)
   /// is attracted to it (stable in the sense of the iteration).
   double slope = 0.0;
 };

@@ -7,6 +7,7 @@
 /// moves), transients discarded, response PSDs by Welch's averaged periodograms, RMS values with a
 /// 95 % confidence interval over realisations, and the kurtosis of the relative displacement.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -64,6 +65,14 @@ struct MonteCarloResult {
   RmsEstimate response_grms;     ///< absolute acceleration [g]
   RmsEstimate rms_deflection_m;  ///< relative displacement z [m]
   RmsEstimate input_grms;        ///< the synthesised base acceleration [g]
+  /// The same restricted to the PSD's band [f_min, f_max] (periodogram of each whole record):
+  /// what a linear system driven by the input can produce. The rest lies below the band (the slow
+  /// drift of a hysteretic isolator's offset) or above it (harmonics of stick-slip).
+  RmsEstimate response_grms_in_band;
+  RmsEstimate rms_deflection_in_band_m;
+  /// Shares of the mean square below, inside and above the band, over all realisations.
+  std::array<double, 3> deflection_band_shares{};
+  std::array<double, 3> acceleration_band_shares{};
   /// E[(z - mean)^4] / E[(z - mean)^2]^2 over all recorded samples (3 for a Gaussian process).
   double kurtosis = 0.0;
   double peak_deflection_m = 0.0;  ///< max |z| over every record
