@@ -58,7 +58,8 @@ void check_case(const char* file) {
     const double below = mc.deflection_band_shares[0];
     const bool drift = below > kDriftShare;
     std::printf("%-24s %-6s input %8.4g Grms  lin %8.4g Grms %9.4g m | MC %8.4g Grms (+-%4.1f%%) %9.4g m (+-%4.1f%%) "
-                "in band %9.4g m, %3.0f%% below | kurtosis %5.2f | error %+6.1f%% acc %+6.1f%% defl %+6.1f%% in band%s%s\n",
+                "in band %9.4g m, %3.0f%% below | kurtosis %5.2f | error %+6.1f%% acc %+6.1f%% defl %+6.1f%% in band"
+                "%s%s\n",
                 file, lv.name, lin.input_grms, lin.solution.response_grms, lin.solution.rms_deflection_m,
                 mc.response_grms.value, 100 * ci_acc, mc.rms_deflection_m.value, 100 * ci_def,
                 mc.rms_deflection_in_band_m.value, 100 * below, mc.kurtosis, 100 * e_acc, 100 * e_def, 100 * e_band,
