@@ -57,6 +57,12 @@ TEST(RandomCli, WritesPsdAndSummaryWithTheNamedKeys) {
   EXPECT_EQ(mc["realisations"].get<int>(), 3);
   EXPECT_EQ(mc["response_grms_ci95"].size(), 2u);
   EXPECT_LE(mc["response_grms_ci95"][0].get<double>(), mc["response_grms"].get<double>());
+  // the band split of the mean squares: shares sum to one, the in-band RMS is the in-band share
+  const auto& sh = mc["deflection_mean_square_shares"];
+  EXPECT_NEAR(sh["below_band"].get<double>() + sh["in_band"].get<double>() + sh["above_band"].get<double>(), 1.0,
+              1e-12);
+  EXPECT_LE(mc["rms_deflection_in_band_m"].get<double>(), mc["rms_deflection_m"].get<double>());
+  EXPECT_TRUE(j["comparison"].contains("rms_deflection_in_band_error"));
   // the same seed gives the same numbers
   const fs::path again = scratch("bilinear-again");
   ASSERT_EQ(run_wri("random " + source_path("validation/cases/thesis-bilinear.json") + " --psd " + kPsd +
@@ -142,7 +148,8 @@ TEST(RandomCli, SeveralSolutionsWarnAndAreAllListed) {
   ASSERT_EQ(j["solutions"].size(), 3u);
   EXPECT_EQ(j["rms_deflection_m"], j["solutions"][0]["rms_deflection_m"]);
   for (std::size_t i = 1; i < 3; ++i)
-    EXPECT_GT(j["solutions"][i]["rms_deflection_m"].get<double>(), j["solutions"][i - 1]["rms_deflection_m"].get<double>());
+    EXPECT_GT(j["solutions"][i]["rms_deflection_m"].get<double>(),
+              j["solutions"][i - 1]["rms_deflection_m"].get<double>());
 }
 
 TEST(RandomCli, MonteCarloOfATableIsRefusedWithTheReason) {
