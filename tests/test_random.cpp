@@ -213,8 +213,9 @@ TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
                                                   sys.viscous_Ns_per_m, psd);
         EXPECT_NEAR(lr.rms_deflection_m, s.rms_deflection_m, 1e-9 * s.rms_deflection_m) << name << " " << scale;
         // ... and those averages (the solver's table) against the direct Rayleigh average
-        const EquivalentStiffness k = equivalent_stiffness(*am, s.rms_deflection_m, 2000, sys.isolator->validity_limit(),
-                                                           1e-3 * sys.isolator->characteristic_displacement());
+        const EquivalentStiffness k =
+            equivalent_stiffness(*am, s.rms_deflection_m, 2000, sys.isolator->validity_limit(),
+                                 1e-3 * sys.isolator->characteristic_displacement());
         EXPECT_NEAR(k.storage, s.k_eq, kTableTol * s.k_eq) << name << " " << scale;
         EXPECT_NEAR(k.loss, s.loss_eq, kTableLossTol * k.loss) << name << " " << scale;
       }
@@ -240,7 +241,8 @@ TEST(RandomHysteretic, SofteningIsolatorUnderANarrowBandHasThreeSolutions) {
                                      "1e-6,40000,0.02,first_harmonic\n1e-4,40000,0.02,first_harmonic\n"
                                      "2e-4,20000,0.02,first_harmonic\n4e-4,10000,0.02,first_harmonic\n"
                                      "1e-2,10000,0.02,first_harmonic\n";
-  std::ofstream(dir / "soft.json") << R"({"mass_kg": 1.0, "isolators": 1, "isolator": {"model": "table", "file": "soft.csv"}})";
+  std::ofstream(dir / "soft.json")
+      << R"({"mass_kg": 1.0, "isolators": 1, "isolator": {"model": "table", "file": "soft.csv"}})";
   const System sys = io::read_system((dir / "soft.json").string());
   std::filesystem::remove_all(dir);
   const Psd psd = parse_psd("15:3e-3,17:3e-3");
@@ -289,6 +291,25 @@ TEST(RandomOptions, InvalidOptionsAreRefusedWithTheReason) {
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("scan_points_per_decade"), std::string::npos);
   EXPECT_THROW(solve_linearised(linear_system(1e5, 1.0), parse_psd(kIssuePsd), o), std::invalid_argument);
+  LinearisationOptions grid;
+  grid.average_points_per_decade = 4;
+  EXPECT_FALSE(grid.is_valid(&why));
+  EXPECT_NE(why.find("average_points_per_decade"), std::string::npos);
+}
+
+TEST(RandomOptions, AFinerAveragingGridMovesTheSolutionLittle) {
+  // the solver's tabulated Rayleigh average (96 points per decade) against a 4x finer grid
+  const System sys = read_case("thesis-bilinear.json");
+  LinearisationOptions fine;
+  fine.average_points_per_decade = 384;
+  for (double scale : {1e-4, 1e-2, 1.0}) {
+    const Psd psd = parse_psd(kIssuePsd).scaled(scale);
+    const LinearisationResult a = solve_linearised(sys, psd), b = solve_linearised(sys, psd, fine);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_NEAR(a.solution.rms_deflection_m, b.solution.rms_deflection_m, 3e-4 * b.solution.rms_deflection_m)
+        << scale;
+    EXPECT_NEAR(a.solution.response_grms, b.solution.response_grms, 3e-4 * b.solution.response_grms) << scale;
+  }
 }
 
 }  // namespace
