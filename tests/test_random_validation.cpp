@@ -20,6 +20,9 @@ TEST(RandomValidation, SectionHasEveryCaseAndLevelAndUngatedChecks) {
   std::vector<validation::Check> checks;
   const validation::Section s = validation::random_vibration_section(cases, true, checks);
   EXPECT_FALSE(s.heading.empty());
+  // both numbers and the error for every row, and the in-band comparison
+  for (const char* column : {"| linearised Grms | MC Grms | error acc |", "| below band |", "| error z in band |"})
+    EXPECT_NE(s.body.find(column), std::string::npos) << column;
   EXPECT_EQ(checks.size(), 18u);
   for (const char* name : {"thesis-bilinear", "typeB-masing23", "bouc-wen-benchmark"})
     for (const char* level : {"| low |", "| middle |", "| high |"})

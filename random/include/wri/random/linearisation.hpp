@@ -88,7 +88,8 @@ struct LinearisationOptions {
   /// The solver's Rayleigh averages: the describing function on a logarithmic amplitude grid of
   /// this many points per decade, averaged by the trapezoid rule in ln a on the same grid
   /// (one kernel for every sigma), and interpolated in ln sigma between grid points
-  /// (docs/random.md: within 2e-6 of the direct average on the canonical cases).
+  /// (docs/random.md: k_eq within 4e-6 and k''_eq within 1.2e-3 of the direct average on the
+  /// canonical cases, the solution within 2e-4).
   int average_points_per_decade = 96;
   /// Gauss-Legendre panels of the direct Rayleigh average (equivalent_stiffness), used where the
   /// scan is extended below the grid.

@@ -15,7 +15,10 @@ namespace wri::validation {
 /// ("random.<case>.<level>.acceleration" / ".deflection": |linearised / Monte Carlo - 1| against
 /// 5 % + the half-width of the Monte Carlo 95 % interval). The checks are not gated: they are
 /// measurements, and where the kurtosis leaves 3 +- 0.5 the description says the response is not
-/// Gaussian. `quick`: 4 realisations of 4 s instead of 16 of 16 s.
+/// Gaussian; where more than 10 % of the Monte Carlo deflection's mean square lies below the input
+/// band (drift, which no linear system driven by the input has) it gives that share and the error
+/// against the in-band deflection. A case or level whose linearisation or Monte Carlo fails has a
+/// row saying so and a failed check. `quick`: 4 realisations of 4 s instead of 16 of 16 s.
 Section random_vibration_section(const Cases& cases, bool quick, std::vector<Check>& checks);
 
 }  // namespace wri::validation
