@@ -2,8 +2,12 @@
 // the linear random response against independent integrals.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <complex>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 
@@ -190,6 +194,11 @@ TEST(RandomLinear, UndampedResonanceInTheBandIsUnbounded) {
 }
 
 TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
+  // the solver's tabulated averages (96 points per decade, trapezoid in ln a): k_eq within 4e-6 and
+  // k''_eq within 1.2e-3 at worst on these cases (the loss where it starts at a kink, the nearly
+  // stuck level, trapezoid error O(h^2) there)
+  constexpr double kTableTol = 2e-5;
+  constexpr double kTableLossTol = 2e-3;
   const Psd shape = parse_psd(kIssuePsd);
   for (const char* name : {"thesis-bilinear.json", "typeB-masing23.json"}) {
     const System sys = read_case(name);
@@ -199,11 +208,16 @@ TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
       const LinearisationResult r = solve_linearised(sys, psd);
       ASSERT_TRUE(r.ok()) << name << " " << scale << ": " << r.brief_report();
       for (const EquivalentState& s : r.solutions) {
-        const EquivalentStiffness k = equivalent_stiffness(*am, s.rms_deflection_m);
-        const LinearResponse lr = linear_response(sys.mass_kg, sys.isolators * k.storage,
-                                                  sys.isolators * k.loss, sys.viscous_Ns_per_m, psd);
+        // the defining equation with the averages the solver reached
+        const LinearResponse lr = linear_response(sys.mass_kg, sys.isolators * s.k_eq, sys.isolators * s.loss_eq,
+                                                  sys.viscous_Ns_per_m, psd);
         EXPECT_NEAR(lr.rms_deflection_m, s.rms_deflection_m, 1e-9 * s.rms_deflection_m) << name << " " << scale;
-        EXPECT_NEAR(k.storage, s.k_eq, 1e-9 * s.k_eq);
+        // ... and those averages (the solver's table) against the direct Rayleigh average
+        const EquivalentStiffness k =
+            equivalent_stiffness(*am, s.rms_deflection_m, 2000, sys.isolator->validity_limit(),
+                                 1e-3 * sys.isolator->characteristic_displacement());
+        EXPECT_NEAR(k.storage, s.k_eq, kTableTol * s.k_eq) << name << " " << scale;
+        EXPECT_NEAR(k.loss, s.loss_eq, kTableLossTol * k.loss) << name << " " << scale;
       }
       // spectra: the response PSD integrates (trapezoid on the output grid) to about the Grms
       double ms = 0.0;
@@ -213,6 +227,50 @@ TEST(RandomHysteretic, ReportedSolutionIsSelfConsistent) {
       EXPECT_NEAR(std::sqrt(ms), r.solution.response_grms, 0.02 * r.solution.response_grms) << name << " " << scale;
     }
   }
+}
+
+// A softening isolator with little loss (a first-harmonic table: k falls from 4e4 to 1e4 N/m
+// between 0.1 and 0.4 mm amplitude, eta 0.02) under a narrow band at its softened resonance
+// (15-17 Hz; stuck 31.8 Hz): stuck and small, half-softened, or softened and resonant are each
+// self-consistent (the jump of a softening oscillator, seen by the Rayleigh average).
+TEST(RandomHysteretic, SofteningIsolatorUnderANarrowBandHasThreeSolutions) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("wri_random_soft_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "soft.csv") << "amplitude_m,k_dyn_N_per_m,loss_factor,definition\n"
+                                     "1e-6,40000,0.02,first_harmonic\n1e-4,40000,0.02,first_harmonic\n"
+                                     "2e-4,20000,0.02,first_harmonic\n4e-4,10000,0.02,first_harmonic\n"
+                                     "1e-2,10000,0.02,first_harmonic\n";
+  std::ofstream(dir / "soft.json")
+      << R"({"mass_kg": 1.0, "isolators": 1, "isolator": {"model": "table", "file": "soft.csv"}})";
+  const System sys = io::read_system((dir / "soft.json").string());
+  std::filesystem::remove_all(dir);
+  const Psd psd = parse_psd("15:3e-3,17:3e-3");
+  const LinearisationResult r = solve_linearised(sys, psd);
+  ASSERT_EQ(r.status, LinearisationStatus::MultipleSolutions) << r.brief_report();
+  ASSERT_EQ(r.solutions.size(), 3u);
+  EXPECT_EQ(r.solution.rms_deflection_m, r.solutions.front().rms_deflection_m);
+  const auto am = sys.isolator->amplitude_model(Definition::FirstHarmonic);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const EquivalentState& st = r.solutions[i];
+    if (i > 0) {
+      EXPECT_GT(st.rms_deflection_m, 1.5 * r.solutions[i - 1].rms_deflection_m);
+    }
+    // each satisfies the defining equation ...
+    const LinearResponse lr = linear_response(1.0, st.k_eq, st.loss_eq, 0.0, psd);
+    EXPECT_NEAR(lr.rms_deflection_m, st.rms_deflection_m, 1e-9 * st.rms_deflection_m) << i;
+    // ... and is a sign change of g(sigma) = sigma_z(sigma) - sigma with the direct Rayleigh average
+    auto g = [&](double sigma) {
+      const EquivalentStiffness k = equivalent_stiffness(*am, sigma, 2000);
+      return linear_response(1.0, k.storage, k.loss, 0.0, psd).rms_deflection_m - sigma;
+    };
+    const double below = g(0.99 * st.rms_deflection_m), above = g(1.01 * st.rms_deflection_m);
+    EXPECT_LT(below * above, 0.0) << i;
+    // attracting (g falls through zero), repelling, attracting
+    EXPECT_EQ(st.slope < 0.0, i != 1) << i << ": slope " << st.slope;
+    EXPECT_EQ(above < 0.0, i != 1) << i;
+  }
+  EXPECT_NE(r.message.find("3 self-consistent"), std::string::npos) << r.message;
 }
 
 TEST(RandomHysteretic, StiffeningBoucWenBeyondItsValidityIsReported) {
@@ -233,6 +291,25 @@ TEST(RandomOptions, InvalidOptionsAreRefusedWithTheReason) {
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("scan_points_per_decade"), std::string::npos);
   EXPECT_THROW(solve_linearised(linear_system(1e5, 1.0), parse_psd(kIssuePsd), o), std::invalid_argument);
+  LinearisationOptions grid;
+  grid.average_points_per_decade = 4;
+  EXPECT_FALSE(grid.is_valid(&why));
+  EXPECT_NE(why.find("average_points_per_decade"), std::string::npos);
+}
+
+TEST(RandomOptions, AFinerAveragingGridMovesTheSolutionLittle) {
+  // the solver's tabulated Rayleigh average (96 points per decade) against a 4x finer grid
+  const System sys = read_case("thesis-bilinear.json");
+  LinearisationOptions fine;
+  fine.average_points_per_decade = 384;
+  for (double scale : {1e-4, 1e-2, 1.0}) {
+    const Psd psd = parse_psd(kIssuePsd).scaled(scale);
+    const LinearisationResult a = solve_linearised(sys, psd), b = solve_linearised(sys, psd, fine);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_NEAR(a.solution.rms_deflection_m, b.solution.rms_deflection_m, 3e-4 * b.solution.rms_deflection_m)
+        << scale;
+    EXPECT_NEAR(a.solution.response_grms, b.solution.response_grms, 3e-4 * b.solution.response_grms) << scale;
+  }
 }
 
 }  // namespace

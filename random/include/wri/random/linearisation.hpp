@@ -85,7 +85,14 @@ struct LinearisationOptions {
   /// Relative tolerance of every frequency integral (linear_response): on the sum of |K15 - G7|,
   /// which bounds the Gauss-7 error; the Kronrod result returned is far more accurate.
   double frequency_rtol = 1e-10;
-  /// Gauss-Legendre panels of the Rayleigh average (equivalent_stiffness).
+  /// The solver's Rayleigh averages: the describing function on a logarithmic amplitude grid of
+  /// this many points per decade, averaged by the trapezoid rule in ln a on the same grid
+  /// (one kernel for every sigma), and interpolated in ln sigma between grid points
+  /// (docs/random.md: k_eq within 4e-6 and k''_eq within 1.2e-3 of the direct average on the
+  /// canonical cases, the solution within 2e-4).
+  int average_points_per_decade = 96;
+  /// Gauss-Legendre panels of the direct Rayleigh average (equivalent_stiffness), used where the
+  /// scan is extended below the grid.
   int amplitude_panels = 240;
   /// The describing function is held below this fraction of the model's characteristic (smallest
   /// yield) displacement (equivalent_stiffness's small_amplitude_m).
@@ -114,7 +121,8 @@ struct EquivalentState {
   double response_grms = 0.0;     ///< RMS absolute acceleration [g]
   double rms_velocity_m_per_s = 0.0;
   double outside_probability = 0.0;  ///< see EquivalentStiffness
-  /// d g / d sigma at the root (difference quotient over its scan cell): < 0 means a fixed-point iteration sigma <- sigma_response(sigma)
+  /// d g / d sigma at the root (difference quotient over its scan cell, at full accuracy): < 0 means
+  /// a fixed-point iteration sigma <- sigma_response(sigma)
   /// is attracted to it (stable in the sense of the iteration).
   double slope = 0.0;
 };
@@ -144,5 +152,12 @@ struct LinearisationResult {
 /// Solves the equivalent-linear random response. Throws std::invalid_argument for an invalid
 /// system or options; every other outcome is a status.
 LinearisationResult solve_linearised(const System& system, const Psd& psd, const LinearisationOptions& options = {});
+
+/// The same with the isolator's first-harmonic amplitude model at the system's preload built by
+/// the caller (`system.isolator->amplitude_model(Definition::FirstHarmonic, system.preload_m)`),
+/// so that several spectra share it: for a smooth law (Bouc-Wen, Dahl) building its describing-
+/// function table costs far more than the solution itself.
+LinearisationResult solve_linearised(const System& system, const AmplitudeModel& model, const Psd& psd,
+                                     const LinearisationOptions& options = {});
 
 }  // namespace wri::random
