@@ -74,6 +74,9 @@ TEST_F(StudySweep, IterativeReadmeExampleEqualsTheCommandLine) {
   EXPECT_TRUE(slurp(path("lib.csv")) == csv) << "library and CLI CSV differ";
   EXPECT_EQ(format_reports(res.reports), summary);
   EXPECT_EQ(res.points, 9000u);
+  RowCollector kept;  // the same rows kept in memory
+  sweep_iterative(system, spec, log_grid(2, 120, 1000), IterativeSettings{}, kept);
+  EXPECT_TRUE(to_csv(kept.rows) == csv) << "collected rows differ from the streamed CSV";
 }
 
 TEST_F(StudySweep, HarmonicBalanceDocsExampleEqualsTheCommandLineStreamedOrReturned) {

@@ -254,7 +254,7 @@ void check_hbm_settings(const HbmSettings& s) {
 
 
 SweepResult sweep_hbm(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                      const HbmSettings& settings, int threads, CsvStream* sink, const ProgressFn& progress_fn) {
+                      const HbmSettings& settings, int threads, RowSink* sink, const ProgressFn& progress_fn) {
   check_hbm_settings(settings);
   hbm::Options options;
   options.harmonics = settings.harmonics;

@@ -30,7 +30,7 @@ constexpr std::size_t kIterativeBlock = 256;
 }  // namespace
 
 SweepResult sweep_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                            const IterativeSettings& o, CsvStream& sink, const ProgressFn& progress_fn) {
+                            const IterativeSettings& o, RowSink& sink, const ProgressFn& progress_fn) {
   Definition definition = Definition::FirstHarmonic;
   if (o.definition) definition = *o.definition;
   else if (auto native = system.isolator->native_definition()) definition = *native;

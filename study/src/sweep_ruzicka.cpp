@@ -27,7 +27,7 @@ constexpr std::size_t kRuzickaBlock = 256;
 // unbounded: that row carries no numbers and converged = false.
 
 SweepResult sweep_ruzicka(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                          int threads, CsvStream& sink, const ProgressFn& progress_fn) {
+                          int threads, RowSink& sink, const ProgressFn& progress_fn) {
   if (spec.kind == ExcitationKind::Force)
     throw SettingError("force", "Ruzicka's form is a base-excitation transmissibility; use --base-amplitude "
                                           "or --base-accel");
@@ -131,7 +131,7 @@ SweepResult sweep_ruzicka(const System& system, const ExcitationSpec& spec, cons
 // Every solver that applies to this system and excitation, one after the other; a solver that does
 // not apply is named in a warning with its reason.
 SweepResult sweep_all(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                      const IterativeSettings& iterative, const HbmSettings& h, int threads, CsvStream& sink,
+                      const IterativeSettings& iterative, const HbmSettings& h, int threads, RowSink& sink,
                       const ProgressFn& progress) {
   SweepResult all = sweep_iterative(system, spec, grid, iterative, sink, progress);
   for (LevelReport& r : all.reports) r.solver = "iterative";

@@ -6,8 +6,8 @@
 /// predict` and `wri batch` call; a design loop or a script gets the same rows and reports by
 /// calling it directly.
 ///
-/// - Rows stream into a CsvStream as they are solved (a window of the grid at a time), so the
-///   memory of a sweep does not grow with the grid.
+/// - Rows stream into a RowSink as they are solved (a window of the grid at a time): a CsvStream
+///   writes them (the memory of a sweep then does not grow with the grid), a RowCollector keeps them.
 /// - `threads` > 1 splits the work into tasks whose results do not depend on the schedule: the
 ///   output is byte for byte that of one thread.
 /// - Nothing here prints. Progress is reported through a callback; bad settings throw
@@ -129,6 +129,21 @@ std::string to_csv(const std::vector<SweepRow>& rows, bool harmonic_columns = fa
 /// Appends the rows of [begin, end) as to_csv writes them, without the header.
 void append_csv_rows(std::string& out, const SweepRow* begin, const SweepRow* end, bool harmonic_columns);
 
+/// Where a sweep puts its rows, in order: per level, per grid index, every solution.
+class RowSink {
+ public:
+  virtual ~RowSink() = default;
+  /// One row of grid point `grid_index` (of its level).
+  virtual void add(SweepRow row, std::size_t grid_index) = 0;
+};
+
+/// Keeps every row (a library caller that wants them in memory).
+class RowCollector final : public RowSink {
+ public:
+  void add(SweepRow row, std::size_t) override { rows.push_back(std::move(row)); }
+  std::vector<SweepRow> rows;
+};
+
 /// The CSV of a sweep written while it is computed, so a run of any grid size holds only the
 /// rows of the last few blocks: rows go to a hidden file beside `path` that commit() renames onto
 /// it (a run that fails leaves no file), into `path` itself when it is a device or descriptor
@@ -138,7 +153,7 @@ void append_csv_rows(std::string& out, const SweepRow* begin, const SweepRow* en
 ///
 /// For the picture, the rows of every `plot_stride`-th grid point are kept (plot_rows()): all of
 /// them on an ordinary grid, a thinned subset (at most about kPlotFrequencies) on a huge one.
-class CsvStream {
+class CsvStream final : public RowSink {
  public:
   /// Most grid frequencies per level kept for the picture.
   static constexpr std::size_t kPlotFrequencies = 20000;
@@ -149,8 +164,7 @@ class CsvStream {
   CsvStream(const CsvStream&) = delete;
   CsvStream& operator=(const CsvStream&) = delete;
 
-  /// One row of grid point `grid_index` (of its level).
-  void add(SweepRow row, std::size_t grid_index);
+  void add(SweepRow row, std::size_t grid_index) override;
   /// Writes what is buffered and moves the file onto its name. Throws wri::InputError on failure.
   void commit();
 
@@ -233,7 +247,7 @@ class BranchLabeller {
   std::vector<double> m_cost;
 };
 
-/// What a sweep hands back: rows (unless they were streamed into a CsvStream),
+/// What a sweep hands back: rows (sweep_hbm without a sink; the others always use a sink),
 /// one report per level, a subtitle.
 struct SweepResult {
   std::vector<SweepRow> rows;
@@ -257,7 +271,7 @@ struct IterativeSettings {
 /// 3.3), rows streamed into `sink`, one report per level. Throws SettingError("options") when the
 /// options are not valid.
 SweepResult sweep_iterative(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                            const IterativeSettings& settings, CsvStream& sink, const ProgressFn& progress = {});
+                            const IterativeSettings& settings, RowSink& sink, const ProgressFn& progress = {});
 
 /// Settings of the harmonic balance sweep.
 struct HbmSettings {
@@ -288,7 +302,7 @@ void check_hbm_settings(const HbmSettings& settings);
 /// Throws std::invalid_argument when the model has no time-domain law (a measured table), and
 /// SettingError("odd_only") when the steady state is not odd-symmetric.
 SweepResult sweep_hbm(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                      const HbmSettings& settings, int threads, CsvStream* sink = nullptr,
+                      const HbmSettings& settings, int threads, RowSink* sink = nullptr,
                       const ProgressFn& progress = {});
 
 /// Ruzicka's closed form (thesis §3.3) on a bilinear system: every point in closed form (converged,
@@ -296,14 +310,14 @@ SweepResult sweep_hbm(const System& system, const ExcitationSpec& spec, const st
 /// std::invalid_argument when the isolator is not bilinear and SettingError("force") for a force
 /// excitation (the form is a base-excitation transmissibility).
 SweepResult sweep_ruzicka(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                          int threads, CsvStream& sink, const ProgressFn& progress = {});
+                          int threads, RowSink& sink, const ProgressFn& progress = {});
 
 /// Every solver that applies, one after the other into one CSV (the `solver` column tells them
 /// apart; the harmonic-balance columns are there): the reports carry their solver's name; a solver
 /// that does not apply (Ruzicka on a non-bilinear system, harmonic balance on a measured table) is
 /// left out with a line in SweepResult::warnings. A bad setting still throws SettingError.
 SweepResult sweep_all(const System& system, const ExcitationSpec& spec, const std::vector<double>& grid,
-                      const IterativeSettings& iterative, const HbmSettings& hbm, int threads, CsvStream& sink,
+                      const IterativeSettings& iterative, const HbmSettings& hbm, int threads, RowSink& sink,
                       const ProgressFn& progress = {});
 
 /// Counts the steps of a run from any thread and calls a ProgressFn from one thread at a time
