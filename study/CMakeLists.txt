@@ -2,4 +2,4 @@
 # (wri sweep, predict and batch call this). Depends on the solvers; nothing depends on it but apps.
 file(GLOB WRI_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 wri_add_module(NAME study SOURCES ${WRI_STUDY_SOURCES}
-               PUBLIC_DEPENDS wri::core wri::iterative PRIVATE_DEPENDS wri::hbm wri::ruzicka fmt::fmt)
+               PUBLIC_DEPENDS wri::core wri::iterative PRIVATE_DEPENDS wri::hbm wri::ruzicka fmt::fmt NLopt::nlopt)

@@ -1,0 +1,106 @@
+// The design problem of wri/study/design.hpp called directly is `wri optimise`: the same history
+// CSV and optimum file bytes; and the optimum's peak is what a sweep of the optimum system gives
+// (the optimiser uses the amplitude grid every sweep uses).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "cli_support.hpp"
+#include "wri/core/io.hpp"
+#include "wri/study/design.hpp"
+#include "wri/study/sweep.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace wri::study;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(StudyDesign, LibraryEqualsWriOptimiseAndItsPeakEqualsASweepOfTheOptimum) {
+  if (!std::getenv("WRI_BINARY")) GTEST_SKIP() << "WRI_BINARY is not set (run through ctest)";
+  const fs::path dir = fs::temp_directory_path() / ("wri_study_design_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string spec_path = wri::test::source_path("apps/examples/optimise-typeB.json");
+  const wri::test::CliRun r = wri::test::run_wri("optimise " + spec_path + " --history " + (dir / "h.csv").string() +
+                                                 " --out " + (dir / "opt.json").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  const DesignSpec spec = read_design_spec(spec_path);
+  int counts_seen = 0;
+  const DesignResult res = optimise_design(spec, [&](const CountOutcome&) { ++counts_seen; });
+  ASSERT_EQ(res.status, DesignStatus::Optimum);
+  EXPECT_EQ(counts_seen, static_cast<int>(spec.counts.size()));
+  EXPECT_TRUE(design_history_csv(res.history, spec) == slurp(dir / "h.csv")) << "history CSV differs";
+  EXPECT_EQ(optimum_system_json(spec, "optimise-typeB.json", res.best).dump(2) + "\n", slurp(dir / "opt.json"));
+
+  // The optimum file swept as wri sweep sweeps it, at the spec's levels and grid.
+  const wri::System opt = wri::io::read_solver_system((dir / "opt.json").string());
+  std::vector<double> grid(static_cast<std::size_t>(spec.frequencies));
+  for (int i = 0; i < spec.frequencies; ++i)
+    grid[std::size_t(i)] = spec.f_from * std::pow(spec.f_to / spec.f_from, i / double(spec.frequencies - 1));
+  IterativeSettings settings;
+  settings.definition = wri::Definition::FirstHarmonic;
+  settings.options.nodes_per_decade = spec.nodes_per_decade;
+  RowCollector rows;
+  const SweepResult sw =
+      sweep_iterative(opt, ExcitationSpec{ExcitationKind::BaseAcceleration, spec.levels_m_per_s2}, grid, settings, rows);
+  double peak = 0.0;
+  for (const LevelReport& rep : sw.reports) {
+    ASSERT_TRUE(rep.peak_value.has_value());
+    EXPECT_FALSE(rep.peak_unbounded);
+    peak = std::max(peak, *rep.peak_value);
+  }
+  // The optimum file holds the design's doubles exactly (17 digits): the same peak up to rounding.
+  // An optimiser on another amplitude grid than the sweep's differed by ~2e-10.
+  constexpr double kSamePeak = 1e-13;
+  EXPECT_NEAR(peak, res.best.peak, kSamePeak * res.best.peak);
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+// Every design the optimiser weighs is judged as `wri sweep` would judge its system: the same
+// amplitude grid (iterative_options), so the same peak and peak frequency to rounding.
+TEST(StudyDesign, EachEvaluationIsTheSweepOfItsSystem) {
+  if (!std::getenv("WRI_SOURCE_DIR")) GTEST_SKIP() << "WRI_SOURCE_DIR is not set (run through ctest)";
+  const DesignSpec spec = read_design_spec(wri::test::source_path("apps/examples/optimise-typeB.json"));
+  std::vector<double> grid(static_cast<std::size_t>(spec.frequencies));
+  for (int i = 0; i < spec.frequencies; ++i)
+    grid[std::size_t(i)] = spec.f_from * std::pow(spec.f_to / spec.f_from, i / double(spec.frequencies - 1));
+  IterativeSettings settings;
+  settings.definition = wri::Definition::FirstHarmonic;
+  settings.options.nodes_per_decade = spec.nodes_per_decade;
+  constexpr double kSame = 1e-13;
+  int compared = 0;
+  for (int n : {2, 8})
+    for (double scale : {0.5, 1.0, 1.5})
+      for (double preload : {0.0, 40.0}) {
+        const DesignEvaluation e = evaluate_design(spec, n, scale, preload);
+        if (!std::isfinite(e.peak)) continue;
+        double sag = 0.0;
+        const wri::System sys = design_system(spec, n, scale, preload, sag);
+        RowCollector rows;
+        const SweepResult sw = sweep_iterative(
+            sys, ExcitationSpec{ExcitationKind::BaseAcceleration, spec.levels_m_per_s2}, grid, settings, rows);
+        double peak = 0.0, peak_hz = 0.0;
+        for (const LevelReport& rep : sw.reports)
+          if (rep.peak_value && *rep.peak_value > peak) peak = *rep.peak_value, peak_hz = *rep.peak_hz;
+        EXPECT_NEAR(peak, e.peak, kSame * e.peak) << n << " isolators, scale " << scale << ", preload " << preload;
+        EXPECT_NEAR(peak_hz, e.peak_hz, kSame * e.peak_hz) << n << " isolators, scale " << scale;
+        ++compared;
+      }
+  EXPECT_GE(compared, 6);
+}
+
+}  // namespace
