@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 
+#include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
 #include "wri/core/dahl.hpp"
 #include "wri/core/masing.hpp"
@@ -617,7 +618,32 @@ class OneStateAft final : public AftLaw {
 
 }  // namespace
 
-std::unique_ptr<AftLaw> make_aft_law(const IsolatorModel& model, double preload_m, int samples) {
+namespace {
+/// Free play of zero width is its inner model exactly (BacklashModel forwards every call).
+const IsolatorModel& unwrapped(const IsolatorModel& model) noexcept {
+  const auto* b = dynamic_cast<const BacklashModel*>(&model);
+  return b && b->gap() == 0.0 ? unwrapped(*b->inner()) : model;
+}
+}  // namespace
+
+bool takes_generic_path(const IsolatorModel& model, bool generic) noexcept {
+  const IsolatorModel& m = unwrapped(model);
+  if (generic) return true;
+  return !dynamic_cast<const MasingModel*>(&m) && !dynamic_cast<const BoucWenModel*>(&m) &&
+         !dynamic_cast<const DahlModel*>(&m);
+}
+
+std::unique_ptr<AftLaw> make_aft_law(const IsolatorModel& outer, double preload_m, int samples, bool generic) {
+  if (!outer.hysteresis_law())
+    throw std::invalid_argument(fmt::format(
+        "isolator model '{}' has no time-domain law (a measured k(Z), eta(Z) table?): harmonic balance "
+        "needs a hysteresis law; use the iterative solver or fit a model first", outer.kind()));
+  const IsolatorModel& model = unwrapped(outer);
+  if (takes_generic_path(model, generic)) {
+    const double c = outer.characteristic_displacement();
+    const double floor = std::isfinite(c) && c > 0.0 ? 1e-3 * c : 1e-12;
+    return make_generic_aft_law(*outer.hysteresis_law(), preload_m, floor, samples);
+  }
   if (const auto* ms = dynamic_cast<const MasingModel*>(&model))
     return std::make_unique<MasingAft>(*ms, preload_m, samples);
   if (const auto* bw = dynamic_cast<const BoucWenModel*>(&model)) {
@@ -625,13 +651,8 @@ std::unique_ptr<AftLaw> make_aft_law(const IsolatorModel& model, double preload_
       return std::make_unique<OneStateAft<BoucWenExactFlow>>(BoucWenExactFlow(*bw), samples);
     return std::make_unique<OneStateAft<BoucWenRk4Flow>>(BoucWenRk4Flow(*bw), samples);
   }
-  if (const auto* dahl = dynamic_cast<const DahlModel*>(&model))
-    return std::make_unique<OneStateAft<DahlFlow>>(DahlFlow{*dahl}, samples);
-  if (!model.hysteresis_law())
-    throw std::invalid_argument(fmt::format(
-        "isolator model '{}' has no time-domain law (a measured k(Z), eta(Z) table?): harmonic balance "
-        "needs a hysteresis law; use the iterative solver or fit a model first", model.kind()));
-  throw std::invalid_argument(fmt::format("isolator model '{}': harmonic balance does not know this law", model.kind()));
+  const auto& dahl = dynamic_cast<const DahlModel&>(model);
+  return std::make_unique<OneStateAft<DahlFlow>>(DahlFlow{dahl}, samples);
 }
 
 }  // namespace wri::hbm::detail

@@ -55,7 +55,26 @@ class AftLaw {
                          Eigen::MatrixXd& m) = 0;
 };
 
-/// Throws std::invalid_argument when the model has no time-domain law HBM knows.
-std::unique_ptr<AftLaw> make_aft_law(const IsolatorModel& model, double preload_m, int samples);
+/// The generic path (any HysteresisLaw, solver.hpp): a period closes when the largest change of
+/// the sampled force from the previous period, and its geometric extrapolation, are within this
+/// fraction of the largest force; at most kGenericMaxCycles periods from the virgin state.
+constexpr double kGenericLoopClosure = 1e-12;
+constexpr int kGenericMaxCycles = 1000;
+/// Central-difference step of the generic path's Jacobian and monodromy, relative to half the span
+/// of the sampled displacement.
+constexpr double kGenericFdStep = 1e-5;
+
+/// The specialised path for Masing, Bouc-Wen and Dahl models, the generic path for every other law
+/// (and for every law when `generic`). Throws std::invalid_argument when the model has no
+/// time-domain law (measured tables).
+std::unique_ptr<AftLaw> make_aft_law(const IsolatorModel& model, double preload_m, int samples, bool generic = false);
+
+/// The generic path on `law` (aft_generic.cpp); length_floor_m: the least displacement scale of
+/// its differences.
+std::unique_ptr<AftLaw> make_generic_aft_law(const HysteresisLaw& law, double preload_m, double length_floor_m,
+                                             int samples);
+
+/// True when make_aft_law() takes the generic path for this model.
+bool takes_generic_path(const IsolatorModel& model, bool generic) noexcept;
 
 }  // namespace wri::hbm::detail

@@ -28,7 +28,9 @@ int default_samples(int h, bool jenkins) {
   return n;
 }
 
-int default_samples(int h, const IsolatorModel& model) {
+int default_samples(int h, const IsolatorModel& model, bool generic) {
+  // The generic path does not know whether the law has corners: it is given the samples of one that does.
+  if (detail::takes_generic_path(model, generic)) return default_samples(h, true);
   const auto* ms = dynamic_cast<const MasingModel*>(&model);
   return default_samples(h, ms && !ms->elements().empty());
 }
@@ -84,11 +86,11 @@ double Point::first_harmonic_amplitude() const noexcept {
 // ---------------------------------------------------------------------------------------------
 HarmonicBalance::Impl::Impl(const System& s, Options o)
     : system(s), options(o), h(o.harmonics),
-      n(o.samples > 0 ? o.samples : default_samples(o.harmonics, *s.isolator)),
+      n(o.samples > 0 ? o.samples : default_samples(o.harmonics, *s.isolator, o.generic_aft)),
       n_full(2 * o.harmonics + 1), fft(o.harmonics, n) {
   const IsolatorModel& model = *system.isolator;
   const HysteresisLaw* hl = model.hysteresis_law();
-  law = detail::make_aft_law(model, system.preload_m, n);  // throws for tables
+  law = detail::make_aft_law(model, system.preload_m, n, options.generic_aft);  // throws for tables
   iso = system.isolators;
   mass = system.mass_kg;
   damping = system.viscous_Ns_per_m;
@@ -96,6 +98,14 @@ HarmonicBalance::Impl::Impl(const System& s, Options o)
   u_s = system.preload_m;
   f_s = model.static_force(u_s);
   k0 = iso * hl->small_amplitude_stiffness(u_s);
+  free_at_rest = !(k0 > 0.0);
+  if (free_at_rest) {
+    // No stiffness at small amplitude (free play open at the operating point): the scales come from
+    // the first-harmonic storage stiffness at twice the model's characteristic displacement.
+    const double z_ref = 2.0 * model.characteristic_displacement();
+    if (std::isfinite(z_ref) && z_ref > 0.0)
+      k0 = iso * model.complex_stiffness(z_ref, Definition::FirstHarmonic, u_s).k.storage;
+  }
   if (!(std::isfinite(k0) && k0 > 0.0))
     throw std::invalid_argument(fmt::format("the small-amplitude stiffness n k(u_s) must be > 0, got {}", k0));
   w0 = std::sqrt(k0 / mass);
@@ -494,8 +504,11 @@ Point HarmonicBalance::solve(const Excitation& excitation, double frequency_hz, 
   if (initial.size() == static_cast<std::size_t>(s.n_full)) {
     for (int k = 0; k < s.n_q; ++k) x[k] = initial[static_cast<std::size_t>(s.active[static_cast<std::size_t>(k)])] / s.length;
   } else {
+    // Free play open at rest: the isolator carries no force at small amplitude, and the mass moves
+    // freely until the play closes (a start inside the play leaves the mean undetermined).
+    const double k_start = s.free_at_rest ? 0.0 : s.k0;
     const std::complex<double> z = Impl::rhs(excitation, w, s.mass) /
-                                   std::complex<double>(s.k0 - s.mass * w * w, s.damping * w + s.structural);
+                                   std::complex<double>(k_start - s.mass * w * w, s.damping * w + s.structural);
     for (int k = 0; k < s.n_q; ++k) {
       if (s.active[static_cast<std::size_t>(k)] == 1) x[k] = z.real() / s.length;
       if (s.active[static_cast<std::size_t>(k)] == 2) x[k] = -z.imag() / s.length;

@@ -38,6 +38,7 @@ struct HarmonicBalance::Impl {
   std::vector<double> d_hat;          // its 4H + 1 coefficients
   std::unique_ptr<detail::AftLaw> law;
   double iso = 1.0, mass = 0.0, damping = 0.0, u_s = 0.0, f_s = 0.0, k0 = 0.0, w0 = 0.0;
+  bool free_at_rest = false;  // no stiffness at small amplitude (free play open at u_s)
   double structural = 0.0;  // k''_s, total structural loss [N/m]: j k''_s z_h for h >= 1
 
   detail::RowMat q_mat;     // N x n_q synthesis (active columns)

@@ -104,6 +104,9 @@ struct Options {
   /// |X1/Y| rises from 1.26 to 1.39 within 0.001 Hz) stalls with a residual of a few percent of
   /// the forcing; false returns that not-converged iterate (diagnostics).
   bool cold_fallback = true;
+  /// Evaluate the force through the generic path (the law's HysteresisLaw interface) even when
+  /// the model has a specialised one (Masing, Bouc-Wen, Dahl): a check of either against the other.
+  bool generic_aft = false;
 
   /// False (with the reason in *why) when a value is out of range.
   bool is_valid(std::string* why) const;

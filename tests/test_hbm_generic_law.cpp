@@ -1,0 +1,285 @@
+// Harmonic balance on any HysteresisLaw (hbm/solver.hpp, the generic AFT path): free play
+// (BacklashModel) and a law defined only here solve by HBM and agree with the time-domain
+// shooting reference; on Masing and Bouc-Wen the generic path agrees with the specialised ones;
+// its finite-difference Jacobian agrees with a central difference of the balance residual.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "cli_support.hpp"
+#include "wri/core/backlash.hpp"
+#include "wri/core/io.hpp"
+#include "wri/core/masing.hpp"
+#include "wri/core/steady_loop.hpp"
+#include "wri/hbm/continuation.hpp"
+#include "wri/hbm/solver.hpp"
+#include "wri/validation/shooting.hpp"
+
+using namespace wri;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// A law the library does not know: a Jenkins element (k, Y) in parallel with a hardening spring
+/// k1 u + k3 u^3. State: the element's force H. Each step is exact (the element's force moves with
+/// slope k until it reaches +-Y).
+class JenkinsCubicLaw final : public IsolatorModel, public HysteresisLaw {
+ public:
+  JenkinsCubicLaw(double k1, double k3, double k, double y) : m_k1(k1), m_k3(k3), m_k(k), m_y(y) {}
+
+  std::string kind() const override { return "test_jenkins_cubic"; }
+  std::unique_ptr<AmplitudeModel> amplitude_model(Definition, double) const override {
+    throw std::invalid_argument("test_jenkins_cubic: no amplitude model");
+  }
+  AmplitudePoint complex_stiffness(double a, Definition d, double u_s) const override {
+    const SteadyLoop loop = steady_loop(*this, a, u_s, 4096);
+    return {loop_complex_stiffness(loop, a, d), RangeStatus::Inside};
+  }
+  const HysteresisLaw* hysteresis_law() const noexcept override { return this; }
+  double static_force(double u) const override { return spring(u) + std::clamp(m_k * u, -m_y, m_y); }
+  double characteristic_displacement() const noexcept override { return m_y / m_k; }
+
+  std::size_t state_size() const noexcept override { return 1; }
+  void virgin_state(double* s) const noexcept override { s[0] = 0.0; }
+  ForceTangent step(double* s, double u_from, double u_to) const noexcept override {
+    const double du = u_to - u_from;
+    double h = s[0] + m_k * du, kt = m_k;
+    if (h >= m_y) h = m_y, kt = 0.0;
+    if (h <= -m_y) h = -m_y, kt = 0.0;
+    if (du == 0.0) h = s[0], kt = std::abs(s[0]) < m_y ? m_k : 0.0;
+    s[0] = h;
+    return {spring(u_to) + h, spring_slope(u_to) + kt};
+  }
+  double force(const double* s, double u) const noexcept override { return spring(u) + s[0]; }
+  bool is_odd_symmetric() const noexcept override { return true; }
+  double small_amplitude_stiffness(double u_s) const noexcept override { return spring_slope(u_s) + m_k; }
+
+ private:
+  double spring(double u) const noexcept { return m_k1 * u + m_k3 * u * u * u; }
+  double spring_slope(double u) const noexcept { return m_k1 + 3.0 * m_k3 * u * u; }
+  double m_k1, m_k3, m_k, m_y;
+};
+
+/// The shooting reference measures the change of the law's force over a period against
+/// K_0 Z_s with K_0 the small-amplitude stiffness, which is zero for free play open at rest. This
+/// view of a model forwards every call but reports `k_ref` there, so that shooting has a force
+/// scale; the dynamics (step, force) are those of the model.
+class ShootingView final : public IsolatorModel, public HysteresisLaw {
+ public:
+  ShootingView(IsolatorModelPtr model, double k_ref) : m(std::move(model)), law(*m->hysteresis_law()), k_ref(k_ref) {}
+  std::string kind() const override { return m->kind(); }
+  std::unique_ptr<AmplitudeModel> amplitude_model(Definition d, double u_s) const override {
+    return m->amplitude_model(d, u_s);
+  }
+  AmplitudePoint complex_stiffness(double a, Definition d, double u_s) const override {
+    return m->complex_stiffness(a, d, u_s);
+  }
+  const HysteresisLaw* hysteresis_law() const noexcept override { return this; }
+  double static_force(double u) const override { return m->static_force(u); }
+  double characteristic_displacement() const noexcept override { return m->characteristic_displacement(); }
+  std::size_t state_size() const noexcept override { return law.state_size(); }
+  void virgin_state(double* s) const noexcept override { law.virgin_state(s); }
+  ForceTangent step(double* s, double a, double b) const noexcept override { return law.step(s, a, b); }
+  double force(const double* s, double u) const noexcept override { return law.force(s, u); }
+  bool is_odd_symmetric() const noexcept override { return law.is_odd_symmetric(); }
+  double small_amplitude_stiffness(double u_s) const noexcept override {
+    const double k = law.small_amplitude_stiffness(u_s);
+    return k > 0.0 ? k : k_ref;
+  }
+
+ private:
+  IsolatorModelPtr m;
+  const HysteresisLaw& law;
+  double k_ref;
+};
+
+validation::ShootingResult shoot(System sys, const hbm::Excitation& e, double f) {
+  sys.isolator = std::make_shared<ShootingView>(sys.isolator, 60000.0);
+  return validation::shoot(sys, e, f);
+}
+
+System case_system(const char* name) {
+  return io::read_system(test::source_path(std::string("validation/cases/") + name + ".json"));
+}
+
+/// thesis-bilinear's isolator behind free play of half-width gap.
+System backlash_system(double gap) {
+  System s = case_system("thesis-bilinear");
+  s.isolator = std::make_shared<BacklashModel>(s.isolator, gap);
+  s.viscous_Ns_per_m = 2.0;
+  return s;
+}
+
+System user_law_system() {
+  System s = case_system("thesis-bilinear");
+  s.isolator = std::make_shared<JenkinsCubicLaw>(5000.0, 2e10, 55000.0, 0.75);
+  s.viscous_Ns_per_m = 2.0;
+  return s;
+}
+
+hbm::Options options(int h, int n, bool generic = false) {
+  hbm::Options o;
+  o.harmonics = h;
+  o.samples = n;
+  o.generic_aft = generic;
+  return o;
+}
+
+double rel(std::complex<double> a, std::complex<double> b) { return std::abs(a - b) / std::abs(b); }
+
+
+/// HBM (H = 15, N = 2048) against shooting at a frequency: |X_1 - X_1,shoot| / |X_1,shoot|. The
+/// HBM truncation and the AFT's O(1/N^2) corners measured 3e-5 to 4e-5.
+constexpr double kShootingTol = 2e-4;
+/// The peak of an H = 7, N = 1024 frequency curve against shooting at the peak's frequency.
+constexpr double kPeakTol = 1e-3;
+/// Generic against specialised path on the same samples: the Masing march is exact in both (the
+/// difference is rounding and Newton's stopping point); Bouc-Wen's step() integrates to
+/// HysteresisLaw::kStepTolerance where the specialised flow is exact (n = 1).
+constexpr double kMasingPathTol = 1e-8;
+constexpr double kBoucWenPathTol = 1e-6;
+/// Finite-difference Jacobian against a central difference of the residual (step 1e-4 of the
+/// amplitude; the AFT map is piecewise smooth), relative to the largest entry.
+constexpr double kJacobianTol = 1e-4;
+
+void expect_agrees_with_shooting(const System& sys, const hbm::Excitation& exc, const std::vector<double>& freqs) {
+  hbm::HarmonicBalance hb(sys, options(15, 2048));
+  std::vector<double> guess;
+  for (double f : freqs) {
+    const hbm::Point p = hb.solve(exc, f, guess);
+    ASSERT_TRUE(p.converged()) << f << " Hz: " << hbm::to_string(p.status);
+    guess = p.coefficients;
+    const validation::ShootingResult sh = shoot(sys, exc, f);
+    ASSERT_TRUE(sh.converged()) << f << " Hz: " << sh.message;
+    const double e = rel(p.response, sh.response);
+    std::printf("  %s %5.1f Hz |T| hbm %.8f shooting %.8f  rel %.2e\n", sys.isolator->kind().c_str(), f,
+                p.transmissibility(), sh.transmissibility(), e);
+    EXPECT_LE(e, kShootingTol) << f << " Hz";
+  }
+}
+
+void expect_peak_agrees_with_shooting(const System& sys, const hbm::Excitation& exc, double f_lo, double f_hi) {
+  hbm::HarmonicBalance hb(sys, options(7, 1024));
+  hbm::ContinuationOptions co;
+  co.stability = false;
+  const hbm::Curve c = hbm::continue_in_frequency(hb, exc, f_lo, f_hi, co);
+  ASSERT_EQ(c.status, hbm::CurveStatus::Completed) << hbm::to_string(c.status);
+  ASSERT_FALSE(c.points.empty());
+  const auto peak = std::max_element(c.points.begin(), c.points.end(), [](const auto& a, const auto& b) {
+    return a.transmissibility() < b.transmissibility();
+  });
+  ASSERT_GT(peak - c.points.begin(), 0);  // an interior peak
+  ASSERT_LT(peak - c.points.begin(), static_cast<long>(c.points.size()) - 1);
+  const validation::ShootingResult sh = shoot(sys, exc, peak->frequency_hz);
+  ASSERT_TRUE(sh.converged()) << sh.message;
+  const double e = std::abs(peak->transmissibility() / sh.transmissibility() - 1.0);
+  std::printf("  %s peak %.4f Hz |T| hbm %.6f shooting %.6f rel %.2e (%zu points)\n", sys.isolator->kind().c_str(),
+              peak->frequency_hz, peak->transmissibility(), sh.transmissibility(), e, c.points.size());
+  EXPECT_LE(e, kPeakTol);
+}
+
+void expect_jacobian_matches_central_difference(const System& sys, const hbm::Excitation& exc, double f) {
+  hbm::HarmonicBalance hb(sys, options(5, 1024));
+  const hbm::Point p = hb.solve(exc, f);
+  ASSERT_TRUE(p.converged()) << hbm::to_string(p.status);
+  const double w = 2.0 * kPi * f;
+  std::vector<double> r, jac;
+  ASSERT_TRUE(hb.residual(exc, w, p.coefficients, r, &jac));
+  const int nq = hb.unknowns();
+  const double h = 1e-4 * p.first_harmonic_amplitude();
+  double big = 0.0, worst = 0.0;
+  for (double v : jac) big = std::max(big, std::abs(v));
+  for (int k = 0; k < nq; ++k) {
+    std::vector<double> qp = p.coefficients, qm = p.coefficients, rp, rm;
+    qp[static_cast<std::size_t>(k)] += h;
+    qm[static_cast<std::size_t>(k)] -= h;
+    ASSERT_TRUE(hb.residual(exc, w, qp, rp));
+    ASSERT_TRUE(hb.residual(exc, w, qm, rm));
+    for (int i = 0; i < nq; ++i) {
+      const double cd = (rp[static_cast<std::size_t>(i)] - rm[static_cast<std::size_t>(i)]) / (2.0 * h);
+      worst = std::max(worst, std::abs(jac[static_cast<std::size_t>(k * nq + i)] - cd));
+    }
+  }
+  std::printf("  %s Jacobian vs central difference: %.2e of the largest entry\n", sys.isolator->kind().c_str(),
+              worst / big);
+  EXPECT_LE(worst, kJacobianTol * big);
+}
+
+void expect_paths_agree(const System& sys, const hbm::Excitation& exc, const std::vector<double>& freqs, int h, int n,
+                        double tol) {
+  hbm::HarmonicBalance fast(sys, options(h, n)), generic(sys, options(h, n, true));
+  for (double f : freqs) {
+    const hbm::Point a = fast.solve(exc, f), b = generic.solve(exc, f, a.coefficients);
+    ASSERT_TRUE(a.converged() && b.converged()) << f;
+    double d = 0.0;
+    for (std::size_t i = 0; i < a.coefficients.size(); ++i) d = std::max(d, std::abs(a.coefficients[i] - b.coefficients[i]));
+    const double e = d / a.first_harmonic_amplitude();
+    std::printf("  %s %5.1f Hz generic vs specialised: %.2e of |z_1|\n", sys.isolator->kind().c_str(), f, e);
+    EXPECT_LE(e, tol) << f << " Hz";
+    // Stability: the generic path's mechanical multipliers agree on the verdict here.
+    hbm::Point sa = a, sb = b;
+    fast.stability(sa);
+    generic.stability(sb);
+    std::printf("    exponents %.6g %.6g\n", sa.max_exponent_real, sb.max_exponent_real);
+    EXPECT_EQ(sa.stability, sb.stability) << f << " Hz";
+    EXPECT_NE(sb.stability, hbm::Stability::Unknown) << f << " Hz";
+  }
+}
+
+}  // namespace
+
+TEST(HbmGenericLaw, BacklashAgreesWithShooting) {
+  expect_agrees_with_shooting(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5),
+                              {16.0, 20.0, 25.0, 30.0, 40.0});
+}
+
+TEST(HbmGenericLaw, UserLawAgreesWithShooting) {
+  expect_agrees_with_shooting(user_law_system(), hbm::Excitation::base_displacement(7.5e-5),
+                              {8.0, 12.0, 16.0, 20.0, 30.0});
+}
+
+TEST(HbmGenericLaw, BacklashPeakAgreesWithShooting) {
+  expect_peak_agrees_with_shooting(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5), 16.0, 40.0);
+}
+
+TEST(HbmGenericLaw, UserLawPeakAgreesWithShooting) {
+  expect_peak_agrees_with_shooting(user_law_system(), hbm::Excitation::base_displacement(7.5e-5), 10.0, 40.0);
+}
+
+TEST(HbmGenericLaw, JacobianMatchesCentralDifferenceOfTheResidual) {
+  expect_jacobian_matches_central_difference(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5), 25.0);
+  expect_jacobian_matches_central_difference(user_law_system(), hbm::Excitation::base_displacement(7.5e-5), 20.0);
+}
+
+TEST(HbmGenericLaw, AgreesWithTheMasingPath) {
+  expect_paths_agree(case_system("thesis-bilinear"), hbm::Excitation::base_displacement(7.5e-5), {12.0, 20.0, 30.0}, 7,
+                     1024, kMasingPathTol);
+}
+
+TEST(HbmGenericLaw, AgreesWithTheBoucWenPath) {
+  expect_paths_agree(case_system("bouc-wen-benchmark"), hbm::Excitation::force(2.0), {25.0, 35.0, 45.0}, 7, 512,
+                     kBoucWenPathTol);
+}
+
+TEST(HbmGenericLaw, ZeroGapIsTheInnerModelsOwnPath) {
+  // Free play of zero width is the inner model exactly, and takes the inner model's fast path.
+  System inner = case_system("thesis-bilinear");
+  System wrapped = inner;
+  wrapped.isolator = std::make_shared<BacklashModel>(inner.isolator, 0.0);
+  hbm::HarmonicBalance a(inner, options(5, 1024)), b(wrapped, options(5, 1024));
+  const auto exc = hbm::Excitation::base_displacement(7.5e-5);
+  const hbm::Point pa = a.solve(exc, 20.0), pb = b.solve(exc, 20.0);
+  ASSERT_TRUE(pa.converged());
+  EXPECT_EQ(pa.coefficients, pb.coefficients);
+}
