@@ -341,7 +341,7 @@ TEST(CalibrationLoops, BacklashFoundFromTheLowForcePlateau) {
   std::printf("   gap %.4g m (truth %.4g); evidence: %s\n", r.effects[0].parameters.at("gap_m"), gap,
               r.effects[0].evidence.c_str());
   // The model file is the BacklashModel around the fitted Masing law; it reads back and the
-  // iterative solver runs on it; harmonic balance refuses it with a message naming the law.
+  // iterative solver and harmonic balance run on it.
   const nlohmann::json model = calibrated_model_json(r.final.model);
   ASSERT_EQ(model["model"], "backlash");
   EXPECT_NEAR(model["gap_m"].get<double>(), r.final.model.backlash_gap_m, 1e-15);
@@ -356,11 +356,12 @@ TEST(CalibrationLoops, BacklashFoundFromTheLowForcePlateau) {
   const iterative::IterativeSolver it(system, Definition::FirstHarmonic);
   const auto exc = iterative::Excitation::base_displacement(0.2e-3);
   for (double f : {10.0, 30.0}) EXPECT_TRUE(it.solve(exc, f).any_converged()) << f;
-  try {
-    hbm::HarmonicBalance hb(system);
-    ADD_FAILURE() << "harmonic balance accepted a backlash isolator";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("backlash"), std::string::npos) << e.what();
+  {
+    // Harmonic balance solves it through the generic AFT path (tests/test_hbm_generic_law.cpp).
+    hbm::Options ho;
+    ho.harmonics = 3;
+    hbm::HarmonicBalance hb(system, ho);
+    EXPECT_TRUE(hb.solve(exc, 30.0).converged());
   }
   // The command writes the same model file (with the report's loop plot run through the law).
   const fs::path out = s.dir / "out";

@@ -63,6 +63,9 @@ constexpr int kGenericMaxCycles = 1000;
 /// Central-difference step of the generic path's Jacobian and monodromy, relative to half the span
 /// of the sampled displacement.
 constexpr double kGenericFdStep = 1e-5;
+/// Forward-difference step of the generic path's monodromy, relative to the same scale: small
+/// enough that no sample increment near the maximum changes sign under the perturbation.
+constexpr double kGenericMonodromyStep = 1e-8;
 
 /// The specialised path for Masing, Bouc-Wen and Dahl models, the generic path for every other law
 /// (and for every law when `generic`). Throws std::invalid_argument when the model has no

@@ -45,20 +45,21 @@ class GenericAft final : public AftLaw {
 
   // Floquet multipliers of the mechanical states (dz, dz'): the discrete perturbation map, the
   // trapezoidal rule on the sample grid with the law marched by step() along the perturbed path
-  // from the periodic state at the maximum, differentiated by central differences.
+  // from the periodic state at the maximum, differentiated by forward differences against the
+  // unperturbed march. The perturbations continue the loading branch at the maximum (dz_0 > 0, or
+  // dz'_0 > 0), the side the Masing path linearises on (a slipping element stays clamped there).
   void monodromy(const double* u, double omega, double mass, double damping, double iso,
                  Eigen::MatrixXd& mono) override {
     const double dt = 2.0 * kPiGeneric / (omega * m_n);
-    const double eps = kGenericFdStep * amplitude_scale(u);
+    const double eps = kGenericMonodromyStep * amplitude_scale(u);
+    double base[2], end[2];
+    perturbed_period(u, dt, mass, damping, iso, 0.0, 0.0, base);
     mono.setZero(2, 2);
     for (int col = 0; col < 2; ++col) {
-      // column 1 perturbs dz'_0 by eps w, a path change comparable with column 0
-      const double e0 = col == 0 ? eps : 0.0, e1 = col == 1 ? eps * omega : 0.0, size = col == 0 ? eps : eps * omega;
-      double end_p[2], end_m[2];
-      perturbed_period(u, dt, mass, damping, iso, e0, e1, end_p);
-      perturbed_period(u, dt, mass, damping, iso, -e0, -e1, end_m);
-      mono(0, col) = (end_p[0] - end_m[0]) / (2.0 * size);
-      mono(1, col) = (end_p[1] - end_m[1]) / (2.0 * size);
+      perturbed_period(u, dt, mass, damping, iso, col == 0 ? eps : 0.0, col == 1 ? eps * omega : 0.0, end);
+      const double size = col == 0 ? eps : eps * omega;
+      mono(0, col) = (end[0] - base[0]) / size;
+      mono(1, col) = (end[1] - base[1]) / size;
     }
   }
 
@@ -135,7 +136,7 @@ class GenericAft final : public AftLaw {
       double x = dz, slope = 0.0;
       double g = g_of(x, slope);
       double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
-      const double tol = 1e-13 * (std::abs(dz) + std::abs(dz0) + std::abs(dv0) * dt + 1e-300);
+      const double tol = 1e-13 * (std::abs(dz) + std::abs(dz0) + std::abs(dv0) * dt) + 1e-16 * std::abs(u[j]);
       for (int it = 0; it < 60 && g != 0.0; ++it) {
         if (g > 0.0) hi = std::min(hi, x);
         else lo = std::max(lo, x);

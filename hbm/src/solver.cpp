@@ -517,6 +517,21 @@ Point HarmonicBalance::solve(const Excitation& excitation, double frequency_hz, 
   double res = 0.0;
   int it = 0;
   PointStatus status = s.newton(x, p, res, it);
+  if (status != PointStatus::Converged && initial.empty() && s.free_at_rest) {
+    // Free play: the linear solution with the reference stiffness (the play closed) is a second start.
+    const std::complex<double> z = Impl::rhs(excitation, w, s.mass) /
+                                   std::complex<double>(s.k0 - s.mass * w * w, s.damping * w + s.structural);
+    Eigen::VectorXd x2 = Eigen::VectorXd::Zero(s.n_q);
+    for (int k = 0; k < s.n_q; ++k) {
+      if (s.active[static_cast<std::size_t>(k)] == 1) x2[k] = z.real() / s.length;
+      if (s.active[static_cast<std::size_t>(k)] == 2) x2[k] = -z.imag() / s.length;
+    }
+    int it2 = 0;
+    double res2 = 0.0;
+    const PointStatus status2 = s.newton(x2, p, res2, it2);
+    it += it2;
+    if (status2 == PointStatus::Converged) x = x2, res = res2, status = status2;
+  }
   if (status != PointStatus::Converged && !initial.empty() && s.options.cold_fallback) {
     // A warm start that stalls (across a steep part of the curve) says nothing about the
     // solution: start again from the linear solution, then by level continuation.
