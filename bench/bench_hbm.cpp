@@ -1,9 +1,10 @@
 // Speed of harmonic balance: one pseudo-arclength continuation curve over 5-100 Hz at H = 15,
 // from the linear solution, with and without stability (Floquet multipliers) at every point.
-// Goals (issue 5, on the 2-core reference machine): typeB-masing23 (base displacement 0.1 mm) at
+// Goals (on the 2-core reference machine): typeB-masing23 (base displacement 0.1 mm) at
 // most 100 ms, bouc-wen-benchmark (force 2 N) at most 200 ms per curve; thesis-bilinear (0.075 mm)
 // is the case compared with shooting in bench_shooting. Counters: points on the curve, folds, and
-// the time per point. Run: bench/bench_hbm --benchmark_out=hbm.json --benchmark_out_format=json
+// the time per point. Also one point through the specialised Masing path and the generic AFT
+// path. Run: bench/bench_hbm --benchmark_out=hbm.json --benchmark_out_format=json
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -39,6 +40,29 @@ void curve(benchmark::State& state, const std::string& name, hbm::Excitation e, 
                                                                         benchmark::Counter::kInvert);
   state.SetLabel(name + " H=15 " + (stability ? "with stability" : "no stability"));
 }
+
+// One cold solve() on thesis-bilinear (0.075 mm, 20 Hz, H = 7, N = 1024) through the specialised
+// Masing path and through the generic AFT path (any HysteresisLaw: run-in periods from the virgin
+// state, central-difference Jacobian), on the same problem (they agree to rounding).
+void point(benchmark::State& state, bool generic) {
+  const System system = io::read_system(std::string(WRI_SOURCE_DIR) + "/validation/cases/thesis-bilinear.json");
+  hbm::Options o;
+  o.harmonics = 7;
+  o.samples = 1024;
+  o.generic_aft = generic;
+  hbm::HarmonicBalance solver(system, o);
+  bool converged = true;
+  for (auto _ : state) {
+    const hbm::Point p = solver.solve(hbm::Excitation::base_displacement(7.5e-5), 20.0);
+    converged = converged && p.converged();
+    benchmark::DoNotOptimize(p.coefficients.data());
+  }
+  state.counters["converged"] = converged ? 1.0 : 0.0;
+  state.SetLabel(std::string("thesis-bilinear 20 Hz H=7 N=1024 ") + (generic ? "generic path" : "Masing path"));
+}
+
+BENCHMARK_CAPTURE(point, masing_path, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(point, generic_path, true)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_CAPTURE(curve, typeB_masing23, std::string("typeB-masing23"), hbm::Excitation::base_displacement(1e-4), false)
     ->Unit(benchmark::kMillisecond);

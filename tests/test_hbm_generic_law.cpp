@@ -154,10 +154,11 @@ constexpr double kMasingPathTol = 1e-8;
 constexpr double kBoucWenPathTol = 1e-6;
 /// Finite-difference Jacobian (the solver's step, kGenericFdStep of the half span) against a
 /// central difference of the balance residual with a step of kJacobianStep |z_1|, relative to the
-/// largest entry. The sampled AFT map of these laws is only piecewise smooth (slip onsets and
-/// contacts between samples): measured 2.5e-4 to 1.7e-3, independent of the step between 3e-6 and
-/// 3e-5.
-constexpr double kJacobianTol = 1e-2;
+/// largest entry: measured 2e-13 to 9e-11 at 19-28 Hz. The sampled AFT map is only piecewise
+/// smooth: where a slip onset or a contact lies within the step of a sample the one-sided slopes
+/// differ (the user law at 20 Hz: 3e-4, a slip onset 4e-10 m from sample 393; backlash at 25 Hz:
+/// 2e-3), so the frequencies below are away from such points.
+constexpr double kJacobianTol = 1e-8;
 constexpr double kJacobianStep = 3e-5;
 
 void expect_agrees_with_shooting(const System& sys, const hbm::Excitation& exc, const std::vector<double>& freqs) {
@@ -273,8 +274,10 @@ TEST(HbmGenericLaw, UserLawPeakAgreesWithShooting) {
 }
 
 TEST(HbmGenericLaw, JacobianMatchesCentralDifferenceOfTheResidual) {
-  expect_jacobian_matches_central_difference(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5), 25.0);
-  expect_jacobian_matches_central_difference(user_law_system(), hbm::Excitation::base_displacement(7.5e-5), 20.0);
+  for (double f : {22.0, 26.0}) {
+    expect_jacobian_matches_central_difference(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5), f);
+    expect_jacobian_matches_central_difference(user_law_system(), hbm::Excitation::base_displacement(7.5e-5), f);
+  }
 }
 
 TEST(HbmGenericLaw, AgreesWithTheMasingPath) {
@@ -312,29 +315,40 @@ TEST(HbmGenericLaw, SweepCommandSolvesABacklashModelFile) {
   std::ofstream(file) << nlohmann::json{{"mass_kg", sys.mass_kg}, {"isolators", sys.isolators},
                                         {"viscous_Ns_per_m", sys.viscous_Ns_per_m}, {"isolator", model}}
                              .dump(2);
-  const auto run = test::run_wri(fmt::format(
-      "sweep {} --solver hbm --harmonics 3 --base-amplitude 7.5e-5 --freq 20:20:1 --out {}", file, out));
+  // The default H = 7 over a range: continuation through the resonance, every row solved.
+  const auto run = test::run_wri(
+      fmt::format("sweep {} --solver hbm --base-amplitude 7.5e-5 --freq 16:40:13 --out {} --summary", file, out));
   ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("13 of 13 frequencies solved"), std::string::npos) << run.out;
   std::ifstream in(out);
   std::string header, row;
   std::getline(in, header);
-  std::getline(in, row);
-  EXPECT_NE(row.find(",converged"), std::string::npos) << row;
-  // transmissibility is the 7th column
-  std::vector<std::string> cells;
-  std::stringstream ss(row);
-  for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-  ASSERT_GE(cells.size(), 7u);
-  const double t_cli = std::stod(cells[6]);
-  hbm::Options o;
-  o.harmonics = 3;
-  hbm::HarmonicBalance hb(io::read_system(file), o);
+  int rows = 0;
+  double t20 = 0.0;
+  while (std::getline(in, row)) {
+    ++rows;
+    EXPECT_NE(row.find(",converged"), std::string::npos) << row;
+    std::vector<std::string> cells;
+    std::stringstream ss(row);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    ASSERT_GE(cells.size(), 7u);
+    if (std::stod(cells[3]) == 20.0) t20 = std::stod(cells[6]);  // frequency_hz, transmissibility
+  }
+  EXPECT_EQ(rows, 13);
+  // The row at 20 Hz is the library's solution there (both converged to the residual tolerance).
+  hbm::HarmonicBalance hb(io::read_system(file), hbm::Options{7});
   const hbm::Point p = hb.solve(hbm::Excitation::base_displacement(7.5e-5), 20.0);
   ASSERT_TRUE(p.converged());
-  EXPECT_NEAR(t_cli, p.transmissibility(), 1e-9 * p.transmissibility());
-  // H = 3 against shooting: the truncation of the higher harmonics, measured 7e-3.
-  const validation::ShootingResult sh = shoot(sys, hbm::Excitation::base_displacement(7.5e-5), 20.0);
+  EXPECT_NEAR(t20, p.transmissibility(), 1e-7 * p.transmissibility());
+  // The summary's resonance against shooting there: H = 7 truncation, measured 1.5e-3.
+  const auto at = run.out.find("resonance ");
+  ASSERT_NE(at, std::string::npos) << run.out;
+  double f_peak = 0.0, t_peak = 0.0;
+  ASSERT_EQ(std::sscanf(run.out.c_str() + at, "resonance %lf Hz, |T| %lf", &f_peak, &t_peak), 2) << run.out;
+  const validation::ShootingResult sh = shoot(sys, hbm::Excitation::base_displacement(7.5e-5), f_peak);
   ASSERT_TRUE(sh.converged()) << sh.message;
-  EXPECT_NEAR(t_cli, sh.transmissibility(), 2e-2 * sh.transmissibility());
+  std::printf("  wri sweep resonance %.4f Hz |T| %.6f, shooting there %.6f (rel %.2e)\n", f_peak, t_peak,
+              sh.transmissibility(), std::abs(t_peak / sh.transmissibility() - 1.0));
+  EXPECT_NEAR(t_peak, sh.transmissibility(), 5e-3 * sh.transmissibility());
   std::filesystem::remove_all(dir);
 }

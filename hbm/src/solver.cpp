@@ -22,6 +22,9 @@ constexpr double kFloquetTol = 1e-6;
 /// Jenkins elements make the discrete AFT map piecewise smooth with a kink wherever a slip onset
 /// crosses a sample; at N = 256 those kinks showed as spurious fold pairs (26.3889 Hz on
 /// thesis-bilinear at 0.035 mm, 1e-5 Hz apart) and isolated "unstable" points, gone at N = 1024.
+/// Least default N of the generic AFT path.
+constexpr int kGenericMinSamples = 4096;
+
 int default_samples(int h, bool jenkins) {
   int n = jenkins ? 1024 : 256;
   while (n < 16 * (h + 1)) n *= 2;
@@ -29,8 +32,14 @@ int default_samples(int h, bool jenkins) {
 }
 
 int default_samples(int h, const IsolatorModel& model, bool generic) {
-  // The generic path does not know whether the law has corners: it is given the samples of one that does.
-  if (detail::takes_generic_path(model, generic)) return default_samples(h, true);
+  // The generic path does not know whether the law has corners, and free play has more of them than
+  // Jenkins elements (contact, release, inner slip): backlash stalled at 8 of 12 cold points of
+  // tests/test_hbm_generic_law.cpp at N = 1024 and solved all 12 at 4096.
+  if (detail::takes_generic_path(model, generic)) {
+    int n = kGenericMinSamples;
+    while (n < 16 * (h + 1)) n *= 2;
+    return n;
+  }
   const auto* ms = dynamic_cast<const MasingModel*>(&model);
   return default_samples(h, ms && !ms->elements().empty());
 }

@@ -37,19 +37,28 @@
 ///   exponential, split where z crosses 0) or by classical RK4 with 2^k sub-steps chosen per
 ///   evaluation from the largest sample increment, h |dg/dz| <= 0.2 at the yield force (Bouc-Wen
 ///   with n != 1).
+/// - Every other law (free play, a user's HysteresisLaw; every law with Options::generic_aft): the
+///   generic path. From the virgin state, loaded to u_s and up to the sample of the maximum, whole
+///   sampled periods are marched with step() until the sampled force repeats (the change from the
+///   previous period, and its geometric extrapolation, within 1e-12 of the largest force; at most
+///   1000 periods, else PeriodicStateFailed). docs/hbm.md "Which law takes which path".
 ///
 /// Jacobian: the exact derivative of this discrete AFT map, dF/dq = P (df/du) Q, with Q the
 /// synthesis and P the analysis matrix. For a Jenkins element the force at sample j is either
 /// clamped at +-Y (derivative 0) or H_r + k (u_j - u_r) with r the sample where it last left the
 /// limit (its reversal), so df_j/du has a diagonal term and reversal columns. For the smooth laws
 /// the sensitivity of the state is carried along the march and the periodicity condition is
-/// differentiated: dz_0/du = (dPhi_N/du) / (1 - dPhi_N/dz_0). No finite differences are used.
+/// differentiated: dz_0/du = (dPhi_N/du) / (1 - dPhi_N/dz_0). No finite differences are used on
+/// these paths. The generic path has only the law's step(): its (df/du) Q is a central difference
+/// along each basis function (step 1e-5 of half the span of u), 2 n_q further evaluations.
 /// The derivative is undefined only where a slip onset or a reversal moves across a sample,
 /// a set of measure zero.
 ///
 /// Scaling: Newton works on x = q / L and on r / (K_0 L), with K_0 = n k_small(u_s) (the
 /// small-amplitude stiffness, `HysteresisLaw::small_amplitude_stiffness`) and L a displacement
-/// set by the excitation (Y, A / w_0^2 or F / K_0, w_0 = sqrt(K_0 / m)).
+/// set by the excitation (Y, A / w_0^2 or F / K_0, w_0 = sqrt(K_0 / m)). A law with no stiffness
+/// at small amplitude (free play open at u_s) takes K_0 from the first-harmonic storage stiffness
+/// at twice the model's characteristic displacement.
 ///
 /// AFT accuracy: the force of a non-smooth law (Jenkins elements) has corners at slip onset, so
 /// the discrete harmonics converge like 1/N^2 in the number of samples N. For the smooth laws the
@@ -88,7 +97,8 @@ struct Options {
   int harmonics = 1;
   /// N, time samples per period for AFT; 0 chooses the next power of two >= 16 (H + 1), at
   /// least 1024 for laws with Jenkins elements (their AFT map has a kink wherever a slip onset
-  /// crosses a sample) and 256 otherwise (H = 63: 1024 for both; H = 127: 2048).
+  /// crosses a sample), 4096 on the generic path (free play) and 256 otherwise (H = 63: 1024 for
+  /// the specialised paths; H = 127: 2048).
   int samples = 0;
   /// Keep only odd harmonics (no constant term). Allowed only when the law is odd-symmetric and
   /// the preload is zero; then the even harmonics of the steady state vanish by symmetry.
@@ -200,7 +210,10 @@ class HarmonicBalance {
   ///   is linearised as the AFT march, and (dz, dz') is advanced by the trapezoidal rule on the
   ///   sample grid. Stable when max |mu| <= 1 + 1e-6 (an element that never slips is neutral,
   ///   mu = 1). The exponent is ln max|mu| / T, and slip-onset timing is resolved to one sample
-  ///   (docs/hbm.md).
+  ///   (docs/hbm.md). The generic path (docs/hbm.md) has the multipliers of the mechanical states
+  ///   only, by differences of the perturbed march: exact where the law's memory is reset at the
+  ///   maximum every period (Masing, free play around a slipping Masing law), the law-state
+  ///   perturbation left out otherwise.
   /// - A structural loss k''_s has no time-domain law. Hill's method gives harmonic h the dashpot
   ///   k''_s / (h w) with the same loss at h w (exact for the balance Jacobian; for the
   ///   perturbation, exact at exponents whose frequency is h w); the Floquet map gets the dashpot
