@@ -21,6 +21,7 @@
 
 #include "cli_support.hpp"
 #include "wri/core/backlash.hpp"
+#include "wri/core/dahl.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/steady_loop.hpp"
@@ -149,9 +150,9 @@ constexpr double kShootingTol = 2e-4;
 constexpr double kPeakTol = 1e-3;
 /// Generic against specialised path on the same samples: the Masing march is exact in both (the
 /// difference is rounding and Newton's stopping point); Bouc-Wen's step() integrates to
-/// HysteresisLaw::kStepTolerance where the specialised flow is exact (n = 1).
+/// HysteresisLaw::kStepTolerance where the specialised flow is exact (n = 1); Dahl is exact in both.
 constexpr double kMasingPathTol = 1e-8;
-constexpr double kBoucWenPathTol = 1e-6;
+constexpr double kSmoothPathTol = 1e-6;
 /// Finite-difference Jacobian (the solver's step, kGenericFdStep of the half span) against a
 /// central difference of the balance residual with a step of kJacobianStep |z_1|, relative to the
 /// largest entry: measured 2e-13 to 9e-11 at 19-28 Hz. The sampled AFT map is only piecewise
@@ -239,7 +240,8 @@ void expect_paths_agree(const System& sys, const hbm::Excitation& exc, const std
     const hbm::Point a = fast.solve(exc, f), b = generic.solve(exc, f, a.coefficients);
     ASSERT_TRUE(a.converged() && b.converged()) << f;
     double d = 0.0;
-    for (std::size_t i = 0; i < a.coefficients.size(); ++i) d = std::max(d, std::abs(a.coefficients[i] - b.coefficients[i]));
+    for (std::size_t i = 0; i < a.coefficients.size(); ++i)
+      d = std::max(d, std::abs(a.coefficients[i] - b.coefficients[i]));
     const double e = d / a.first_harmonic_amplitude();
     std::printf("  %s %5.1f Hz generic vs specialised: %.2e of |z_1|\n", sys.isolator->kind().c_str(), f, e);
     EXPECT_LE(e, tol) << f << " Hz";
@@ -247,7 +249,8 @@ void expect_paths_agree(const System& sys, const hbm::Excitation& exc, const std
     hbm::Point sa = a, sb = b;
     fast.stability(sa);
     generic.stability(sb);
-    std::printf("    Floquet exponent: specialised %.6g, generic %.6g 1/s\n", sa.max_exponent_real, sb.max_exponent_real);
+    std::printf("    Floquet exponent: specialised %.6g, generic %.6g 1/s\n", sa.max_exponent_real,
+                sb.max_exponent_real);
     EXPECT_EQ(sa.stability, sb.stability) << f << " Hz";
     EXPECT_NE(sb.stability, hbm::Stability::Unknown) << f << " Hz";
   }
@@ -266,11 +269,13 @@ TEST(HbmGenericLaw, UserLawAgreesWithShooting) {
 }
 
 TEST(HbmGenericLaw, BacklashPeakAgreesWithShooting) {
-  expect_peak_agrees_with_shooting(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5), 16.0, 24.0, 0.5, 15, 2048);
+  expect_peak_agrees_with_shooting(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5), 16.0, 24.0, 0.5,
+                                   15, 2048);
 }
 
 TEST(HbmGenericLaw, UserLawPeakAgreesWithShooting) {
-  expect_peak_agrees_with_shooting(user_law_system(), hbm::Excitation::base_displacement(7.5e-5), 16.0, 26.0, 0.5, 7, 1024);
+  expect_peak_agrees_with_shooting(user_law_system(), hbm::Excitation::base_displacement(7.5e-5), 16.0, 26.0, 0.5, 7,
+                                   1024);
 }
 
 TEST(HbmGenericLaw, JacobianMatchesCentralDifferenceOfTheResidual) {
@@ -287,7 +292,14 @@ TEST(HbmGenericLaw, AgreesWithTheMasingPath) {
 
 TEST(HbmGenericLaw, AgreesWithTheBoucWenPath) {
   expect_paths_agree(case_system("bouc-wen-benchmark"), hbm::Excitation::force(2.0), {25.0, 35.0, 45.0}, 7, 512,
-                     kBoucWenPathTol);
+                     kSmoothPathTol);
+}
+
+TEST(HbmGenericLaw, AgreesWithTheDahlPath) {
+  System sys = case_system("thesis-bilinear");
+  sys.isolator = std::make_shared<DahlModel>(5000.0, 0.75, 1.5e-5);
+  sys.viscous_Ns_per_m = 2.0;
+  expect_paths_agree(sys, hbm::Excitation::base_displacement(7.5e-5), {12.0, 20.0, 30.0}, 7, 1024, kSmoothPathTol);
 }
 
 TEST(HbmGenericLaw, ZeroGapIsTheInnerModelsOwnPath) {

@@ -57,7 +57,8 @@ class AftLaw {
 
 /// The generic path (any HysteresisLaw, solver.hpp): a period closes when the largest change of
 /// the sampled force from the previous period, and its geometric extrapolation, are within this
-/// fraction of the largest force; at most kGenericMaxCycles periods from the virgin state.
+/// fraction of the largest force (or the change is rounding, 64 eps of it); at most
+/// kGenericMaxCycles periods from the virgin state.
 constexpr double kGenericLoopClosure = 1e-12;
 constexpr int kGenericMaxCycles = 1000;
 /// Central-difference step of the generic path's Jacobian and monodromy, relative to half the span

@@ -11,7 +11,9 @@
 namespace wri::hbm::detail {
 namespace {
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
+/// A change of the sampled force from one period to the next at this fraction of the largest
+/// force is rounding: the loop is closed.
+constexpr double kRoundingFloor = 64.0 * std::numeric_limits<double>::epsilon();
 constexpr double kPiGeneric = 3.14159265358979323846;
 
 class GenericAft final : public AftLaw {
@@ -72,8 +74,8 @@ class GenericAft final : public AftLaw {
   }
 
   // From the virgin state, loaded to the preload and up to the maximum sample, march whole periods
-  // until the sampled force repeats (periodic_closure() below). f: the force of the last period;
-  // top: the state at the maximum at its end.
+  // until the sampled force repeats to kGenericLoopClosure (aft.hpp). f: the force of the last
+  // period; top: the state at the maximum at its end.
   bool periodic(const double* u, double* f, double* top) {
     int p = 0;
     for (int j = 1; j < m_n; ++j)
@@ -96,14 +98,15 @@ class GenericAft final : public AftLaw {
         m_prev[sj] = fj;
       }
       if (cycle == 0) continue;
-      // Geometric convergence at ratio r leaves an error of about d r / (1 - r) after this cycle.
-      const double r = d / last_d, tol = kGenericLoopClosure * scale;
+      // Geometric convergence at ratio r leaves an error of about d r / (1 - r) after this cycle;
+      // the ratio needs two changes (none yet after the first).
+      const double r = std::isfinite(last_d) ? d / last_d : 1.0, tol = kGenericLoopClosure * scale;
       last_d = d;
       const bool closed = d == 0.0 || (d <= tol && r < 1.0 && d * r / (1.0 - r) <= tol) ||
-                          d <= 8.0 * m_n * kEps * scale;  // the rounding floor of one period
+                          d <= kRoundingFloor * scale;
       if (closed) {
         std::memcpy(f, m_prev.data(), static_cast<std::size_t>(m_n) * sizeof(double));
-        std::memcpy(top, s, m_size * sizeof(double));
+        if (m_size > 0) std::memcpy(top, s, m_size * sizeof(double));
         return true;
       }
     }
@@ -117,17 +120,17 @@ class GenericAft final : public AftLaw {
     const double c1 = 4.0 / (dt * dt), c2 = 4.0 / dt, c3 = 2.0 / dt;
     const int p = m_p;
     double* s = m_pert.data();
-    std::memcpy(s, m_top.data(), m_size * sizeof(double));
+    if (m_size > 0) std::memcpy(s, m_top.data(), m_size * sizeof(double));
     double dz = dz0, dv = dv0;
     const double f_start = m_law.step(s, u[p], u[p] + dz).force;
-    double acc = (-damping * dv - iso * (f_start - m_f_at(p))) / mass;
+    double acc = (-damping * dv - iso * (f_start - force_at(p))) / mass;
     for (int step = 1; step <= m_n; ++step) {
       const int j = (p + step) % m_n, jp = (p + step - 1) % m_n;
-      const double from = u[jp] + dz, f_base = m_f_at(j);
+      const double from = u[jp] + dz, f_base = force_at(j);
       // g(x) = m acc_new + c v_new + n (F(x) - f_base), increasing in x; Newton with the law's
       // tangent, safeguarded by bisection on a bracket.
       auto g_of = [&](double x, double& slope) {
-        std::memcpy(m_trial.data(), s, m_size * sizeof(double));
+        if (m_size > 0) std::memcpy(m_trial.data(), s, m_size * sizeof(double));
         const ForceTangent ft = m_law.step(m_trial.data(), from, u[j] + x);
         const double a_new = c1 * (x - dz) - c2 * dv - acc, v_new = c3 * (x - dz) - dv;
         slope = mass * c1 + damping * c3 + iso * ft.tangent;
@@ -160,7 +163,7 @@ class GenericAft final : public AftLaw {
     end[1] = dv;
   }
 
-  double m_f_at(int j) const noexcept { return m_f[static_cast<std::size_t>(j)]; }
+  double force_at(int j) const noexcept { return m_f[static_cast<std::size_t>(j)]; }
 
   const HysteresisLaw& m_law;
   double m_us, m_floor;

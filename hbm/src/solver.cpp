@@ -33,8 +33,8 @@ int default_samples(int h, bool jenkins) {
 
 int default_samples(int h, const IsolatorModel& model, bool generic) {
   // The generic path does not know whether the law has corners, and free play has more of them than
-  // Jenkins elements (contact, release, inner slip): backlash stalled at 8 of 12 cold points of
-  // tests/test_hbm_generic_law.cpp at N = 1024 and solved all 12 at 4096.
+  // Jenkins elements (contact, release, inner slip): backlash stalled at 6 of 12 cold points at
+  // N = 1024 and solved all 12 at 4096 (docs/hbm.md).
   if (detail::takes_generic_path(model, generic)) {
     int n = kGenericMinSamples;
     while (n < 16 * (h + 1)) n *= 2;
