@@ -143,8 +143,8 @@ hbm::Options options(int h, int n, bool generic = false) {
 double rel(std::complex<double> a, std::complex<double> b) { return std::abs(a - b) / std::abs(b); }
 
 
-/// HBM (H = 15, N = 2048) against shooting at a frequency: |X_1 - X_1,shoot| / |X_1,shoot|. The
-/// HBM truncation and the AFT's O(1/N^2) corners measured 3e-5 to 4e-5.
+/// HBM (H = 15, N = 2048 or 4096) against shooting at a frequency: |X_1 - X_1,shoot| / |X_1,shoot|.
+/// The HBM truncation and the AFT's O(1/N^2) corners measured 3e-5 to 4e-5.
 constexpr double kShootingTol = 2e-4;
 /// The peak of |T| (H = 7 to 15) against shooting at the peak's frequency.
 constexpr double kPeakTol = 1e-3;
@@ -162,8 +162,9 @@ constexpr double kSmoothPathTol = 1e-6;
 constexpr double kJacobianTol = 1e-8;
 constexpr double kJacobianStep = 3e-5;
 
-void expect_agrees_with_shooting(const System& sys, const hbm::Excitation& exc, const std::vector<double>& freqs) {
-  hbm::HarmonicBalance hb(sys, options(15, 2048));
+void expect_agrees_with_shooting(const System& sys, const hbm::Excitation& exc, const std::vector<double>& freqs,
+                                 int samples = 2048) {
+  hbm::HarmonicBalance hb(sys, options(15, samples));
   std::vector<double> guess;
   for (double f : freqs) {
     const hbm::Point p = hb.solve(exc, f, guess);
@@ -261,6 +262,16 @@ void expect_paths_agree(const System& sys, const hbm::Excitation& exc, const std
 TEST(HbmGenericLaw, BacklashAgreesWithShooting) {
   expect_agrees_with_shooting(backlash_system(2e-5), hbm::Excitation::base_displacement(7.5e-5),
                               {16.0, 20.0, 25.0, 30.0, 40.0});
+}
+
+TEST(HbmGenericLaw, PreloadedBacklashAgreesWithShooting) {
+  // Preloaded past the gap (contact at rest, the free play opens under cycling) and within it.
+  for (double u_s : {3e-5, 1e-5}) {
+    System sys = backlash_system(2e-5);
+    sys.preload_m = u_s;
+    // N = 4096, the generic path's default: at 2048 the point at 20 Hz stalled with u_s = 30 um.
+    expect_agrees_with_shooting(sys, hbm::Excitation::base_displacement(7.5e-5), {16.0, 20.0, 25.0, 30.0}, 4096);
+  }
 }
 
 TEST(HbmGenericLaw, UserLawAgreesWithShooting) {
