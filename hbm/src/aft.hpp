@@ -61,8 +61,8 @@ class AftLaw {
 /// kGenericMaxCycles periods from the virgin state.
 constexpr double kGenericLoopClosure = 1e-12;
 constexpr int kGenericMaxCycles = 1000;
-/// Central-difference step of the generic path's Jacobian and monodromy, relative to half the span
-/// of the sampled displacement.
+/// Central-difference step of the generic path's Jacobian, relative to half the span of the sampled
+/// displacement.
 constexpr double kGenericFdStep = 1e-5;
 /// Forward-difference step of the generic path's monodromy, relative to the same scale: small
 /// enough that no sample increment near the maximum changes sign under the perturbation.

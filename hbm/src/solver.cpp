@@ -18,13 +18,12 @@ constexpr double kPi = 3.14159265358979323846;
 /// A Floquet multiplier counts as on the unit circle up to this (neutral memory modes: the
 /// offset of a Jenkins element that never slips is kept exactly, |mu| = 1).
 constexpr double kFloquetTol = 1e-6;
+/// Least default N of the generic AFT path.
+constexpr int kGenericMinSamples = 4096;
 
 /// Jenkins elements make the discrete AFT map piecewise smooth with a kink wherever a slip onset
 /// crosses a sample; at N = 256 those kinks showed as spurious fold pairs (26.3889 Hz on
 /// thesis-bilinear at 0.035 mm, 1e-5 Hz apart) and isolated "unstable" points, gone at N = 1024.
-/// Least default N of the generic AFT path.
-constexpr int kGenericMinSamples = 4096;
-
 int default_samples(int h, bool jenkins) {
   int n = jenkins ? 1024 : 256;
   while (n < 16 * (h + 1)) n *= 2;
