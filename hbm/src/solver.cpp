@@ -18,6 +18,8 @@ constexpr double kPi = 3.14159265358979323846;
 /// A Floquet multiplier counts as on the unit circle up to this (neutral memory modes: the
 /// offset of a Jenkins element that never slips is kept exactly, |mu| = 1).
 constexpr double kFloquetTol = 1e-6;
+/// Least default N of the generic AFT path.
+constexpr int kGenericMinSamples = 4096;
 
 /// Jenkins elements make the discrete AFT map piecewise smooth with a kink wherever a slip onset
 /// crosses a sample; at N = 256 those kinks showed as spurious fold pairs (26.3889 Hz on
@@ -28,7 +30,15 @@ int default_samples(int h, bool jenkins) {
   return n;
 }
 
-int default_samples(int h, const IsolatorModel& model) {
+int default_samples(int h, const IsolatorModel& model, bool generic) {
+  // The generic path does not know whether the law has corners, and free play has more of them than
+  // Jenkins elements (contact, release, inner slip): backlash stalled at 6 of 12 cold points at
+  // N = 1024 and solved all 12 at 4096 (docs/hbm.md).
+  if (detail::takes_generic_path(model, generic)) {
+    int n = kGenericMinSamples;
+    while (n < 16 * (h + 1)) n *= 2;
+    return n;
+  }
   const auto* ms = dynamic_cast<const MasingModel*>(&model);
   return default_samples(h, ms && !ms->elements().empty());
 }
@@ -84,11 +94,11 @@ double Point::first_harmonic_amplitude() const noexcept {
 // ---------------------------------------------------------------------------------------------
 HarmonicBalance::Impl::Impl(const System& s, Options o)
     : system(s), options(o), h(o.harmonics),
-      n(o.samples > 0 ? o.samples : default_samples(o.harmonics, *s.isolator)),
+      n(o.samples > 0 ? o.samples : default_samples(o.harmonics, *s.isolator, o.generic_aft)),
       n_full(2 * o.harmonics + 1), fft(o.harmonics, n) {
   const IsolatorModel& model = *system.isolator;
   const HysteresisLaw* hl = model.hysteresis_law();
-  law = detail::make_aft_law(model, system.preload_m, n);  // throws for tables
+  law = detail::make_aft_law(model, system.preload_m, n, options.generic_aft);  // throws for tables
   iso = system.isolators;
   mass = system.mass_kg;
   damping = system.viscous_Ns_per_m;
@@ -96,6 +106,14 @@ HarmonicBalance::Impl::Impl(const System& s, Options o)
   u_s = system.preload_m;
   f_s = model.static_force(u_s);
   k0 = iso * hl->small_amplitude_stiffness(u_s);
+  free_at_rest = !(k0 > 0.0);
+  if (free_at_rest) {
+    // No stiffness at small amplitude (free play open at the operating point): the scales come from
+    // the first-harmonic storage stiffness at twice the model's characteristic displacement.
+    const double z_ref = 2.0 * model.characteristic_displacement();
+    if (std::isfinite(z_ref) && z_ref > 0.0)
+      k0 = iso * model.complex_stiffness(z_ref, Definition::FirstHarmonic, u_s).k.storage;
+  }
   if (!(std::isfinite(k0) && k0 > 0.0))
     throw std::invalid_argument(fmt::format("the small-amplitude stiffness n k(u_s) must be > 0, got {}", k0));
   w0 = std::sqrt(k0 / mass);
@@ -494,8 +512,11 @@ Point HarmonicBalance::solve(const Excitation& excitation, double frequency_hz, 
   if (initial.size() == static_cast<std::size_t>(s.n_full)) {
     for (int k = 0; k < s.n_q; ++k) x[k] = initial[static_cast<std::size_t>(s.active[static_cast<std::size_t>(k)])] / s.length;
   } else {
+    // Free play open at rest: the isolator carries no force at small amplitude, and the mass moves
+    // freely until the play closes (a start inside the play leaves the mean undetermined).
+    const double k_start = s.free_at_rest ? 0.0 : s.k0;
     const std::complex<double> z = Impl::rhs(excitation, w, s.mass) /
-                                   std::complex<double>(s.k0 - s.mass * w * w, s.damping * w + s.structural);
+                                   std::complex<double>(k_start - s.mass * w * w, s.damping * w + s.structural);
     for (int k = 0; k < s.n_q; ++k) {
       if (s.active[static_cast<std::size_t>(k)] == 1) x[k] = z.real() / s.length;
       if (s.active[static_cast<std::size_t>(k)] == 2) x[k] = -z.imag() / s.length;
@@ -504,6 +525,21 @@ Point HarmonicBalance::solve(const Excitation& excitation, double frequency_hz, 
   double res = 0.0;
   int it = 0;
   PointStatus status = s.newton(x, p, res, it);
+  if (status != PointStatus::Converged && initial.empty() && s.free_at_rest) {
+    // Free play: the linear solution with the reference stiffness (the play closed) is a second start.
+    const std::complex<double> z = Impl::rhs(excitation, w, s.mass) /
+                                   std::complex<double>(s.k0 - s.mass * w * w, s.damping * w + s.structural);
+    Eigen::VectorXd x2 = Eigen::VectorXd::Zero(s.n_q);
+    for (int k = 0; k < s.n_q; ++k) {
+      if (s.active[static_cast<std::size_t>(k)] == 1) x2[k] = z.real() / s.length;
+      if (s.active[static_cast<std::size_t>(k)] == 2) x2[k] = -z.imag() / s.length;
+    }
+    int it2 = 0;
+    double res2 = 0.0;
+    const PointStatus status2 = s.newton(x2, p, res2, it2);
+    it += it2;
+    if (status2 == PointStatus::Converged) x = x2, res = res2, status = status2;
+  }
   if (status != PointStatus::Converged && !initial.empty() && s.options.cold_fallback) {
     // A warm start that stalls (across a steep part of the curve) says nothing about the
     // solution: start again from the linear solution, then by level continuation.
