@@ -75,41 +75,9 @@ class JenkinsCubicLaw final : public IsolatorModel, public HysteresisLaw {
   double m_k1, m_k3, m_k, m_y;
 };
 
-/// The shooting reference measures the change of the law's force over a period against
-/// K_0 Z_s with K_0 the small-amplitude stiffness, which is zero for free play open at rest. This
-/// view of a model forwards every call but reports `k_ref` there, so that shooting has a force
-/// scale; the dynamics (step, force) are those of the model.
-class ShootingView final : public IsolatorModel, public HysteresisLaw {
- public:
-  ShootingView(IsolatorModelPtr model, double k_ref) : m(std::move(model)), law(*m->hysteresis_law()), k_ref(k_ref) {}
-  std::string kind() const override { return m->kind(); }
-  std::unique_ptr<AmplitudeModel> amplitude_model(Definition d, double u_s) const override {
-    return m->amplitude_model(d, u_s);
-  }
-  AmplitudePoint complex_stiffness(double a, Definition d, double u_s) const override {
-    return m->complex_stiffness(a, d, u_s);
-  }
-  const HysteresisLaw* hysteresis_law() const noexcept override { return this; }
-  double static_force(double u) const override { return m->static_force(u); }
-  double characteristic_displacement() const noexcept override { return m->characteristic_displacement(); }
-  std::size_t state_size() const noexcept override { return law.state_size(); }
-  void virgin_state(double* s) const noexcept override { law.virgin_state(s); }
-  ForceTangent step(double* s, double a, double b) const noexcept override { return law.step(s, a, b); }
-  double force(const double* s, double u) const noexcept override { return law.force(s, u); }
-  bool is_odd_symmetric() const noexcept override { return law.is_odd_symmetric(); }
-  double small_amplitude_stiffness(double u_s) const noexcept override {
-    const double k = law.small_amplitude_stiffness(u_s);
-    return k > 0.0 ? k : k_ref;
-  }
-
- private:
-  IsolatorModelPtr m;
-  const HysteresisLaw& law;
-  double k_ref;
-};
-
-validation::ShootingResult shoot(System sys, const hbm::Excitation& e, double f) {
-  sys.isolator = std::make_shared<ShootingView>(sys.isolator, 60000.0);
+// The shooting reference as is: with the free play open at rest it takes its force scale from the
+// first-harmonic stiffness at twice the characteristic displacement, as harmonic balance does.
+validation::ShootingResult shoot(const System& sys, const hbm::Excitation& e, double f) {
   return validation::shoot(sys, e, f);
 }
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/core.h>
+
 #include "wri/core/isolator_model.hpp"
 
 namespace wri::validation {
@@ -315,7 +317,21 @@ ShootingResult shoot(const System& system, const Excitation& excitation, double 
   const double w = 2.0 * M_PI * frequency_hz;
   Integrator I(system, excitation, w, options);
   const HysteresisLaw& law = I.law();
-  const double K0 = system.isolators * law.small_amplitude_stiffness(system.preload_m);
+  double K0 = system.isolators * law.small_amplitude_stiffness(system.preload_m);
+  if (!(K0 > 0.0)) {
+    // No stiffness at small amplitude (free play open at the operating point): the force scale of the
+    // residual and the linear guess come from the first-harmonic storage stiffness at twice the
+    // characteristic displacement, as harmonic balance takes it.
+    const double z_ref = 2.0 * system.isolator->characteristic_displacement();
+    if (std::isfinite(z_ref) && z_ref > 0.0)
+      K0 = system.isolators *
+           system.isolator->complex_stiffness(z_ref, Definition::FirstHarmonic, system.preload_m).k.storage;
+  }
+  if (!(std::isfinite(K0) && K0 > 0.0)) {
+    r.status = ShootingStatus::InvalidArgument;
+    r.message = fmt::format("the small-amplitude stiffness n k(u_s) must be > 0, got {}", K0);
+    return r;
+  }
   const double R = I.rhs_amplitude();
 
   // Start: describing-function amplitude, law loaded monotonically to u_s then to u_s + z0.
