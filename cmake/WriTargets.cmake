@@ -35,3 +35,25 @@ function(wri_add_test_file file)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
   endif()
 endfunction()
+
+# wri_check_independent(TARGETS t...): the solvers share nothing but the model (wri::core), so a
+# cross-check between two of them means something. Configure fails when one of TARGETS links
+# (directly, publicly or privately) another one of them.
+function(wri_check_independent)
+  cmake_parse_arguments(C "" "" "TARGETS" ${ARGN})
+  foreach(t ${C_TARGETS})
+    get_target_property(direct wri_${t} LINK_LIBRARIES)
+    get_target_property(interface wri_${t} INTERFACE_LINK_LIBRARIES)
+    foreach(other ${C_TARGETS})
+      if(NOT other STREQUAL t)
+        foreach(lib IN LISTS direct interface)
+          if(lib MATCHES "(^|[^A-Za-z_])(wri::${other}|wri_${other})([^A-Za-z_]|$)")
+            message(FATAL_ERROR "wri::${t} links wri::${other} (${lib}): the solvers may depend on wri::core only, "
+                                "so that cross-checks between them share nothing but the model. Move what both need "
+                                "into core/.")
+          endif()
+        endforeach()
+      endif()
+    endforeach()
+  endforeach()
+endfunction()

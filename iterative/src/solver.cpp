@@ -77,15 +77,6 @@ bool valid_point(const Excitation& e, double f_hz) noexcept {
 
 }  // namespace
 
-std::string_view to_string(ExcitationKind kind) noexcept {
-  switch (kind) {
-    case ExcitationKind::BaseDisplacement: return "base_displacement";
-    case ExcitationKind::BaseAcceleration: return "base_acceleration";
-    case ExcitationKind::Force: return "force";
-  }
-  return "unknown";
-}
-
 std::string_view to_string(SolutionStatus s) noexcept {
   switch (s) {
     case SolutionStatus::Converged: return "converged";

@@ -29,15 +29,6 @@ std::string cell(double v) {
 
 }  // namespace
 
-const char* to_string(ExcitationKind kind) {
-  switch (kind) {
-    case ExcitationKind::BaseDisplacement: return "base_displacement";
-    case ExcitationKind::BaseAcceleration: return "base_acceleration";
-    case ExcitationKind::Force: return "force";
-  }
-  return "unknown";
-}
-
 std::string describe_level(ExcitationKind kind, double level) {
   switch (kind) {
     case ExcitationKind::BaseDisplacement: return fmt::format("Y = {:.4g} mm", level * 1e3);

@@ -9,7 +9,7 @@
 ///   m z'' + c z' + n [f(u_s + z, history) - f_s] = R(w) cos(w t)
 ///
 /// with f_s = IsolatorModel::static_force(u_s) (the preload's static force, balanced by the
-/// payload's weight) and R(w) = m w^2 Y, m A or F (iterative/excitation.hpp, reused here). The
+/// payload's weight) and R(w) = m w^2 Y, m A or F (wri/core/excitation.hpp, shared by every solver). The
 /// unknowns are the Fourier coefficients q = [a_0, a_1, b_1, ..., a_H, b_H] of z (fourier.hpp
 /// convention, theta = w t). Each harmonic of the residual is
 ///
@@ -76,12 +76,12 @@
 #include <vector>
 
 #include "wri/core/system.hpp"
-#include "wri/iterative/excitation.hpp"
+#include "wri/core/excitation.hpp"
 
 namespace wri::hbm {
 
-using iterative::Excitation;
-using iterative::ExcitationKind;
+using wri::Excitation;
+using wri::ExcitationKind;
 
 struct Curve;                // continuation.hpp
 struct ContinuationOptions;  // continuation.hpp

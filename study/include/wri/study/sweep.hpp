@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "wri/core/excitation.hpp"
 #include "wri/core/system.hpp"
 #include "wri/iterative/solver.hpp"
 #include "wri/iterative/sweep.hpp"
@@ -50,14 +51,10 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 /// Standard gravity for "0.5g" levels [m/s^2].
 constexpr double kStandardGravity = 9.80665;
 
-enum class ExcitationKind {
-  BaseDisplacement,  ///< level Y [m]; response X/Y
-  BaseAcceleration,  ///< level A [m/s^2], Y = A / w^2; response X/Y
-  Force,             ///< level F [N] on the mass; response X/F [m/N]
-};
-
-/// "base_displacement", "base_acceleration", "force" (the CSV `excitation` column).
-const char* to_string(ExcitationKind kind);
+/// The kind of excitation (wri/core/excitation.hpp, every solver's): base displacement Y [m] or
+/// base acceleration A [m/s^2] (response X/Y), or a force F [N] on the mass (response X/F [m/N]);
+/// wri::to_string gives the CSV `excitation` column.
+using wri::ExcitationKind;
 
 /// The excitation levels of one run, in SI.
 struct ExcitationSpec {
