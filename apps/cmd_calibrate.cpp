@@ -182,7 +182,10 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
                    d.groups.size() == 1 ? "" : "s", d.tests.size(), d.tests.size() == 1 ? "" : "s");
   s += fmt::format("- Errors are RMS relative errors of k_dyn and eta (and of the force, relative to its amplitude, for "
                    "time series), on held-out data: {}.\n", r.fold_kind);
-  s += fmt::format("- Noise estimated from the data: at most **{:.4f}** ({}).\n", r.noise, r.noise_method);
+  s += fmt::format("- Noise measured from the data, without a model: **{}** ({}). A model-based estimate, an upper "
+                   "bound only (misfit adds to it): {:.4f} ({}).\n",
+                   std::isfinite(r.noise) ? fmt::format("{:.4f}", r.noise) : std::string("not measurable"),
+                   r.noise_method, r.noise_upper_bound, r.noise_upper_bound_method);
   if (std::isfinite(r.repeatability))
     s += fmt::format("- Repeatability of the sine tests (cycle-to-cycle scatter of the stabilised cycles' k_dyn and "
                      "eta, as the standard error of their means): {:.2g}.\n", r.repeatability);
@@ -191,11 +194,18 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
                    "(k {:.4f}, eta {:.4f}, force/cycle {:.4f}).\n\n",
                    r.baseline.error, r.baseline.error_k, r.baseline.error_eta, r.baseline.error_force, r.final.error,
                    r.final.error_k, r.final.error_eta, r.final.error_force);
-  if (!r.explained())
-    s += fmt::format("**The final model does not explain the data to the noise**: its held-out error {:.4f} is {:.1f} x "
-                     "the noise estimate {:.4f}. Something none of the candidate effects (nor the Masing family) can "
-                     "follow is in the data; use the model with that error in mind.\n\n",
-                     r.final.error, r.final.error / std::max(r.noise, 1e-300), r.noise);
+  if (!r.explained() && std::isfinite(r.noise))
+    s += fmt::format("**Not explained**: the final held-out error {:.4f} is {:.1f} x the measured noise {:.4f} (explained "
+                     "needs at most {}). Something none of the candidate effects (nor the Masing family) can follow is "
+                     "in the data; use the model with that error in mind. Largest remaining misfit: {}.\n\n",
+                     r.final.error, r.final.error / std::max(r.noise, 1e-300), r.noise, kExplainedOverNoise,
+                     r.largest_misfit);
+  else if (!r.explained())
+    s += fmt::format("**Not explained**: {}; whether the final held-out error {:.4f} is noise cannot be said.\n\n",
+                     r.largest_misfit, r.final.error);
+  else
+    s += fmt::format("Explained: the final held-out error {:.4f} is {:.2f} x the measured noise {:.4f} (at most {}).\n\n",
+                     r.final.error, r.final.error / r.noise, r.noise, kExplainedOverNoise);
   s += "## Residual of the baseline against every variable\n\n| variable | statistic |\n|---|---|\n";
   for (const auto& [k, v] : r.diagnostics) s += fmt::format("| {} | {} |\n", k, v);
   s += "\n## Effects added\n\n";
@@ -332,14 +342,15 @@ int run(const CalibrateOptions& o) {
     if (ec) throw InputError(fmt::format("cannot write {}: {}", (dir / f).string(), ec.message()));
   }
   if (!r.explained())
-    fmt::print(stderr, "calibrate: warning: the final model does not explain the data to the noise (held-out error "
-                       "{:.4f} = {:.1f} x the noise {:.4f}); see report.md\n",
-               r.final.error, r.final.error / std::max(r.noise, 1e-300), r.noise);
-  // Every noise estimate is an upper bound (a model's misfit adds to it); the sine tests' own
-  // repeatability says how much of it is measurement noise (near 0 for noise-free loops).
-  fmt::print("baseline error {:.4f}, final error {:.4f}, noise at most {:.4f}{}; effects:", r.baseline.error,
-             r.final.error, r.noise,
-             std::isfinite(r.repeatability) ? fmt::format(" (the sine tests repeat to {:.2g})", r.repeatability) : "");
+    fmt::print(stderr, "calibrate: warning: not explained: the final held-out error {:.4f} is {} the measured noise; "
+                       "largest remaining misfit: {}; see report.md\n",
+               r.final.error,
+               std::isfinite(r.noise) ? fmt::format("{:.1f} x", r.final.error / std::max(r.noise, 1e-300))
+                                      : std::string("not comparable with"),
+               r.largest_misfit);
+  fmt::print("baseline error {:.4f}, final error {:.4f}, measured noise {}; {}; effects:", r.baseline.error,
+             r.final.error, std::isfinite(r.noise) ? fmt::format("{:.4f}", r.noise) : std::string("not measurable"),
+             r.explained() ? "explained" : "not explained");
   for (const auto& e : r.effects) fmt::print(" {}", e.name);
   if (r.effects.empty()) fmt::print(" none");
   fmt::print("\nwrote {}/model.json, baseline.json, summary.json, report.md\n", o.out);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
 #include <stdexcept>
 
@@ -563,6 +564,7 @@ void add_point(const Problem& p, const CalibratedModel& m, const Active& act, co
     const auto& t = p.d.tests[o.test];
     const double rf = force_residual(t, m);
     const double rc = cycle_residual(t, cm, act.on[kCyclic]);
+    if (cv) pr.force_rel_cv = rf;
     sq += rf * rf + rc * rc;
     count += 2;
     sf += rf * rf + rc * rc;
@@ -585,6 +587,11 @@ Evaluation evaluate(const Problem& p, const Active& act, const CalibratedModel& 
     double a = 0, b = 0, c = 0, q = 0;
     int nn = 0, cnt = 0;
     for (std::size_t i = 0; i < n; ++i) add_point(p, all_fit, act, cm, i, q, cnt, a, b, c, nn, ev.res[i], false);
+    if (p.folds == 0)  // nothing can be held out (Problem::fold_kind): the in-sample residuals stand in
+      for (std::size_t i = 0; i < n; ++i) {
+        add_point(p, all_fit, act, cm, i, ev.sq[i], ev.count[i], sk, se, sf, nf, ev.res[i], true);
+        ++np;
+      }
   }
   for (int f = 0; f < p.folds; ++f) {
     std::vector<char> use(n, 1);
@@ -940,7 +947,10 @@ Problem prepare(const DataSet& d, const CalibrationOptions& o) {
   std::vector<int> count(d.groups.size(), 0);
   for (const auto& x : d.points) ++count[x.group];
   const int per_group = *std::max_element(count.begin(), count.end());
-  const int m = o.elements > 0 ? o.elements : std::max(6, std::min(o.max_elements, 3 * per_group));
+  // A loop holds its backbone up to its amplitude: with few tests the basis is set by the loops
+  // (12 elements over the range), not by the number of points.
+  const int m = o.elements > 0 ? o.elements
+                               : std::max(p.any_series ? 12 : 6, std::min(o.max_elements, 3 * per_group));
   p.smoothing = o.smoothing * static_cast<double>(m) * m / 100.0;
   const double lo = o.basis_low * p.a_min, hi = p.a_max;
   for (int j = 0; j < m; ++j) p.basis.push_back(lo * std::pow(hi / lo, m == 1 ? 0.0 : static_cast<double>(j) / (m - 1)));
@@ -964,6 +974,13 @@ Problem prepare(const DataSet& d, const CalibrationOptions& o) {
     p.folds = k;
     p.fold_kind = fmt::format("leave one amplitude group out (every {}th amplitude of each condition; the smallest and "
                               "largest amplitudes always fitted): {} folds", k, k);
+    if (std::none_of(p.fold.begin(), p.fold.end(), [](int f) { return f >= 0; })) {
+      // One or two points per condition (one sine test each): nothing can be held out without
+      // extrapolating, so the error is in-sample and says so.
+      p.folds = 0;
+      p.fold_kind = "in sample: every condition holds at most two points (a single loop each), none can be held out "
+                    "(the error is the fit's own, not a prediction)";
+    }
   }
   return p;
 }
@@ -1118,6 +1135,234 @@ double estimate_noise(const Problem& p, const Evaluation& full_cv, double baseli
   return best->value;
 }
 
+/// Whittaker smoother (Eilers 2003) of y over x with a penalty on the third divided differences
+/// (quadratic trends in ln amplitude pass unpenalised), the smoothing weight chosen by generalised
+/// cross-validation on a grid. Returns the residual sum of squares and its degrees of freedom
+/// n - trace(H); false when fewer than kSmootherPoints points.
+constexpr int kSmootherPoints = 6;
+bool smoother_residual(const std::vector<double>& x, const std::vector<double>& y, double& rss, double& dof) {
+  const int n = static_cast<int>(x.size());
+  if (n < kSmootherPoints) return false;
+  constexpr int kOrder = 3;
+  const double h = (x.back() - x.front()) / (n - 1);
+  if (!(h > 0.0)) return false;
+  // Divided differences of order kOrder, scaled by h^kOrder (dimensionless in the grid spacing).
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n - kOrder, n);
+  for (int i = 0; i + kOrder < n; ++i) {
+    // Newton divided difference over x[i..i+kOrder]: sum_j y_j / prod_{l != j} (x_j - x_l).
+    for (int j = 0; j <= kOrder; ++j) {
+      double prod = 1.0;
+      for (int l = 0; l <= kOrder; ++l)
+        if (l != j) prod *= x[i + j] - x[i + l];
+      D(i, i + j) = std::pow(h, kOrder) / prod;
+    }
+  }
+  const Eigen::MatrixXd P = D.transpose() * D;
+  Eigen::VectorXd yv(n);
+  for (int i = 0; i < n; ++i) yv(i) = y[i];
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= 60; ++k) {
+    const double lam = std::pow(10.0, -4.0 + 0.15 * k);
+    const Eigen::MatrixXd H = (Eigen::MatrixXd::Identity(n, n) + lam * P).inverse();
+    const double tr = H.trace();
+    const double r = (yv - H * yv).squaredNorm();
+    // At least two residual degrees of freedom: a smoother that interpolates says nothing of noise.
+    if (!(n - tr >= 2.0)) continue;
+    const double gcv = n * r / ((n - tr) * (n - tr));
+    if (gcv < best) {
+      best = gcv;
+      rss = r;
+      dof = n - tr;
+    }
+  }
+  return std::isfinite(best);
+}
+
+/// The noise of every point measured from the data without a model (CalibrationResult::noise):
+/// returns the total in the units of the held-out error, or NaN.
+double measured_noise(const Problem& p, std::vector<PointNoise>& out, std::string& method) {
+  const auto& pts = p.d.points;
+  out.assign(pts.size(), {});
+  // Tables: per condition, a smoother of ln k and ln eta over ln amplitude; conditions
+  // with too few amplitudes take the pooled value of the others.
+  double rk = 0, re = 0, dk = 0, de = 0;
+  int table_groups = 0, smoothed_groups = 0, table_points = 0;
+  std::vector<double> gk(p.d.groups.size(), std::numeric_limits<double>::quiet_NaN()), ge = gk;
+  for (std::size_t g = 0; g < p.d.groups.size(); ++g) {
+    std::vector<std::array<double, 3>> v;
+    for (const auto& o : pts)
+      if (o.group == static_cast<int>(g) && o.test < 0)
+        v.push_back({std::log(o.amplitude_m), std::log(o.k_dyn), std::log(std::max(o.loss_factor, 1e-3 * p.eta_floor))});
+    if (v.empty()) continue;
+    ++table_groups;
+    table_points += static_cast<int>(v.size());
+    std::sort(v.begin(), v.end());
+    std::vector<double> x, yk, ye;
+    for (const auto& r : v) {
+      x.push_back(r[0]);
+      yk.push_back(r[1]);
+      ye.push_back(r[2]);
+    }
+    double a, b, c, d;
+    if (smoother_residual(x, yk, a, b) && smoother_residual(x, ye, c, d)) {
+      rk += a;
+      dk += b;
+      re += c;
+      de += d;
+      gk[g] = std::sqrt(a / b);
+      ge[g] = std::sqrt(c / d);
+      ++smoothed_groups;
+    }
+  }
+  const double pooled_k = dk > 0 ? std::sqrt(rk / dk) : std::numeric_limits<double>::quiet_NaN();
+  const double pooled_e = de > 0 ? std::sqrt(re / de) : std::numeric_limits<double>::quiet_NaN();
+  // Sine tests: the force from the cycle-to-cycle scatter (high-pass for one stabilised cycle),
+  // k and eta from the scatter of the stabilised cycles' values.
+  int tests = 0, by_cycles = 0;
+  double sum_sq = 0.0;
+  int sum_count = 0;
+  bool missing = false;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Observation& o = pts[i];
+    PointNoise& n = out[i];
+    if (o.test < 0) {
+      const double k = std::isfinite(gk[o.group]) ? gk[o.group] : pooled_k;
+      const double e = std::isfinite(ge[o.group]) ? ge[o.group] : pooled_e;
+      if (!std::isfinite(k) || !std::isfinite(e)) {
+        missing = true;
+        n.k = n.eta = std::numeric_limits<double>::quiet_NaN();
+        n.estimator = "none (too few amplitudes for a smoother)";
+        continue;
+      }
+      n.k = k;
+      // The error compares eta below the floor in absolute terms (relative to the floor).
+      n.eta = e * std::min(1.0, o.loss_factor / p.eta_floor);
+      n.estimator = std::isfinite(gk[o.group]) ? "smoother of its condition" : "smoother pooled over the other conditions";
+      sum_sq += n.k * n.k + n.eta * n.eta;
+      sum_count += 2;
+      continue;
+    }
+    const loops::TestAnalysis& t = p.d.tests[o.test];
+    ++tests;
+    const int first = std::max(0, t.first_stable_cycle);
+    const int c = static_cast<int>(t.cycles.size()) - first;
+    const double amp = t.force_amplitude_N > 0.0 ? t.force_amplitude_N : 1.0;
+    const double den_e = std::max(t.eta_secant, p.eta_floor);
+    const bool cycles = std::isfinite(t.force_noise_cycles_N);
+    if (cycles) ++by_cycles;
+    n.force = (cycles ? t.force_noise_cycles_N : std::isfinite(t.force_noise_highpass_N) ? t.force_noise_highpass_N : 0.0) /
+              amp;
+    if (c >= 2) {
+      double mk = 0, me = 0;
+      for (int q = first; q < static_cast<int>(t.cycles.size()); ++q) {
+        mk += t.cycles[q].k_secant / c;
+        me += t.cycles[q].eta_secant / c;
+      }
+      double vk = 0, ve = 0;
+      for (int q = first; q < static_cast<int>(t.cycles.size()); ++q) {
+        vk += std::pow(t.cycles[q].k_secant / mk - 1.0, 2);
+        ve += std::pow((t.cycles[q].eta_secant - me) / den_e, 2);
+      }
+      vk /= c - 1;
+      ve /= c - 1;
+      n.k = std::sqrt(vk / c);
+      n.eta = std::sqrt(ve / c);
+      n.cycle = std::sqrt(vk);
+      n.estimator = fmt::format("scatter between its {} stabilised cycles at equal phase", c);
+    } else {
+      n.k = t.k_secant > 0.0 ? t.k_secant_se / t.k_secant : 0.0;
+      n.eta = t.eta_secant_se / den_e;
+      n.cycle = 0.0;
+      n.estimator = cycles ? "one stabilised cycle: force from the scatter between the cycles after the first, k and "
+                             "eta from the tip fits"
+                           : "one cycle: the high-pass part of the force, k and eta from the tip fits";
+    }
+    sum_sq += n.k * n.k + n.eta * n.eta + n.force * n.force + n.cycle * n.cycle;
+    sum_count += 4;
+  }
+  std::vector<std::string> parts;
+  if (tests > 0) {
+    std::vector<double> hp, cy;
+    for (const auto& t : p.d.tests) {
+      if (t.force_amplitude_N > 0.0 && std::isfinite(t.force_noise_highpass_N))
+        hp.push_back(t.force_noise_highpass_N / t.force_amplitude_N);
+      if (t.force_amplitude_N > 0.0 && std::isfinite(t.force_noise_cycles_N))
+        cy.push_back(t.force_noise_cycles_N / t.force_amplitude_N);
+    }
+    std::string s = fmt::format("sine tests ({}): force noise per sample from the scatter between consecutive "
+                                "stabilised cycles at equal phase of the excitation in {} of them (median {:.3g} of "
+                                "the force amplitude; it sees all that does not repeat), from the high-pass part of "
+                                "the force in the {} others (too few cycles); the high-pass part is {:.3g} "
+                                "(median); k and eta from the scatter of the cycles",
+                                tests, by_cycles, cy.empty() ? 0.0 : median(cy), tests - by_cycles,
+                                hp.empty() ? 0.0 : median(hp));
+    if (!cy.empty() && !hp.empty() && median(hp) > 2.0 * median(cy))
+      s += " (the high-pass part exceeds the cycle scatter: content above the excitation's harmonics that repeats "
+           "every cycle, such as rig ringing, which no isolator model follows)";
+    parts.push_back(s);
+  }
+  if (table_groups > 0)
+    parts.push_back(fmt::format("tables ({} points, {} condition{}): a smoother of ln k_dyn and ln eta over ln "
+                                "amplitude per condition (third differences penalised, weight by generalised "
+                                "cross-validation; eta on a log scale because it spans decades), {} of them smoothed: "
+                                "ln k {:.3g}, ln eta {:.3g}",
+                                table_points, table_groups, table_groups == 1 ? "" : "s", smoothed_groups, pooled_k,
+                                pooled_e));
+  method = "measured without a model: ";
+  for (std::size_t i = 0; i < parts.size(); ++i) method += (i ? "; " : "") + parts[i];
+  if (missing) {
+    method += fmt::format("; not measurable: a table condition holds fewer than {} amplitudes and no other condition "
+                          "has enough to pool", kSmootherPoints);
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return sum_count > 0 ? std::sqrt(sum_sq / sum_count) : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// Which part of the final error lies furthest above its measured noise, and where it is worst.
+std::string largest_misfit_of(const Problem& p, const Evaluation& ev, const std::vector<PointNoise>& noise) {
+  double nk = 0, ne = 0, nf = 0;
+  int ck = 0, cf = 0;
+  for (std::size_t i = 0; i < noise.size() && i < p.d.points.size(); ++i) {
+    if (!std::isfinite(noise[i].k)) continue;
+    nk += noise[i].k * noise[i].k;
+    ne += noise[i].eta * noise[i].eta;
+    ++ck;
+    if (p.d.points[i].test >= 0) {
+      nf += noise[i].force * noise[i].force + noise[i].cycle * noise[i].cycle;
+      cf += 2;
+    }
+  }
+  const double sk = ck ? std::sqrt(nk / ck) : 0.0, se = ck ? std::sqrt(ne / ck) : 0.0, sf = cf ? std::sqrt(nf / cf) : 0.0;
+  struct Part {
+    const char* name;
+    double error, noise;
+    int which;
+  };
+  std::vector<Part> parts = {{"k_dyn", ev.ek, sk, 0}, {"loss factor", ev.ee, se, 1}};
+  if (cf) parts.push_back({"force over the stabilised loops", ev.ef, sf, 2});
+  const auto ratio = [](const Part& x) { return x.error / std::max(x.noise, 1e-12); };
+  const Part& w = *std::max_element(parts.begin(), parts.end(),
+                                    [&](const Part& a, const Part& b) { return ratio(a) < ratio(b); });
+  // The point where that part is worst.
+  std::size_t at = 0;
+  double worst = -1.0;
+  for (std::size_t i = 0; i < p.d.points.size() && i < ev.res.size(); ++i) {
+    const auto& r = ev.res[i];
+    const double v = w.which == 0 ? std::abs(r.k_rel_cv) : w.which == 1 ? std::abs(r.eta_rel_cv) : std::abs(r.force_rel_cv);
+    if (w.which == 2 && p.d.points[i].test < 0) continue;
+    if (v > worst) {
+      worst = v;
+      at = i;
+    }
+  }
+  const Observation& o = p.d.points[at];
+  std::string where = fmt::format("{}:{}", o.file, o.line);
+  if (o.test >= 0) where += fmt::format(" (test '{}')", p.d.tests[o.test].test_id);
+  return fmt::format("{}: held-out RMS {:.4f} against a measured noise of {:.4f} ({:.1f} x); worst at {}, amplitude "
+                     "{:.4g} m ({:.4f})",
+                     w.name, w.error, w.noise, ratio(w), where, o.amplitude_m, worst);
+}
+
 ModelReport report_of(const Problem& p, const Active& act, const CalibratedModel& m, const Evaluation& ev,
                       const CycleModel& cm) {
   ModelReport r;
@@ -1214,7 +1459,8 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
   auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
-  if (data.points.size() < 4) throw InputError("calibration needs at least 4 data points");
+  if (data.points.empty() || (data.tests.empty() && data.points.size() < 4))
+    throw InputError("calibration needs at least 4 table rows or one sine test");
   const Problem p = prepare(data, options);
   CalibrationResult out;
   out.fold_kind = p.fold_kind;
@@ -1234,16 +1480,17 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
   const Diagnosis dg = diagnose(p, out.baseline);
   out.diagnostics = dg.rows;
 
-  // Noise from the data (the most flexible model, and a smooth fit).
+  // Noise: measured from the data without a model; the older model-based estimate (an upper bound)
+  // is reported beside it and decides only when the data cannot show the noise.
   {
+    out.noise = measured_noise(p, out.point_noise, out.noise_method);
     Active full;
     std::string why;
     for (int e : {kViscous, kPreload, kAsymmetry, kHardening, kLossFloor, kBacklash, kCyclic})
       if (applicable(p, e, full, why)) full.on[e] = true;
     const CalibratedModel fm = fit(p, all, full, current, options.max_evaluations);
-    out.noise = estimate_noise(p, evaluate(p, full, fm, options.max_evaluations), cur_ev.error, out.noise_method);
-    // The repeatability of the sine tests: every estimate above is an upper bound (misfit adds to
-    // it); the scatter of the stabilised cycles is not, so it says how much of it is noise at all.
+    out.noise_upper_bound = estimate_noise(p, evaluate(p, full, fm, options.max_evaluations), cur_ev.error,
+                                           out.noise_upper_bound_method);
     if (!data.tests.empty()) {
       double s2 = 0.0;
       int n = 0;
@@ -1265,13 +1512,11 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
       }
       if (n > 0) out.repeatability = std::sqrt(s2 / n);
     }
-    if (std::isfinite(out.repeatability) && out.repeatability < out.noise / 3.0)
-      out.noise_method += fmt::format("; the sine tests themselves repeat to {:.2g} (cycle-to-cycle scatter of the "
-                                      "stabilised cycles), so the estimate is model misfit, not measurement noise: "
-                                      "an upper bound",
-                                      out.repeatability);
-    say(fmt::format("noise estimated from the data: {:.4f} ({})", out.noise, out.noise_method));
+    say(fmt::format("noise measured from the data: {:.4f} ({}); model-based upper bound {:.4f}", out.noise,
+                    out.noise_method, out.noise_upper_bound));
   }
+  // The noise the decisions use: the measured one, else the upper bound.
+  const double decision_noise = std::isfinite(out.noise) ? out.noise : out.noise_upper_bound;
 
   // 3-4. Candidates, one at a time, while the held-out error falls by more than noise explains.
   bool decided[kEffects] = {};
@@ -1298,7 +1543,7 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     }
     const Try* best = nullptr;
     for (const auto& t : tries) {
-      const bool ok = accept(cur_ev, t.ev, t.t, out.noise, options) &&
+      const bool ok = accept(cur_ev, t.ev, t.t, decision_noise, options) &&
                       (t.e != kBacklash || plateau_slope_ratio(p, t.m) <= kPlateauSlope);
       if (ok && (!best || t.ev.error < best->ev.error)) best = &t;
     }
@@ -1344,17 +1589,17 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
                                "fitted gap is not a plateau: its stiffness is {:.2f} x k_secant (free play: about 0; "
                                "needs <= {}): the loops turn round softly at reversal, they have no free play",
                                cur_ev.error, ev.error, t, plateau, kPlateauSlope);
-      else if (accept(cur_ev, ev, t, out.noise, options))
+      else if (accept(cur_ev, ev, t, decision_noise, options))
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f}, paired t = {:.2f}: significant, but the round's better "
                                "candidate already took its part, or max_effects was reached", cur_ev.error, ev.error, t);
-      else if (cur_ev.error <= options.noise_margin * out.noise)
+      else if (cur_ev.error <= options.noise_margin * decision_noise)
         r.reason = fmt::format("the held-out error {:.4f} is already at the noise level {:.4f}; with it {:.4f} "
-                               "(paired t = {:.2f})", cur_ev.error, out.noise, ev.error, t);
+                               "(paired t = {:.2f})", cur_ev.error, decision_noise, ev.error, t);
       else
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f} (held-out SSE falls by {:.1f} noise variances, paired t "
                                "= {:.2f}): not more than noise explains (needs {} variances, half of them without the best point, t >= "
                                "{} and a {:.0f} % gain)",
-                               cur_ev.error, ev.error, sse_drop(cur_ev, ev) / (out.noise * out.noise), t,
+                               cur_ev.error, ev.error, sse_drop(cur_ev, ev) / (decision_noise * decision_noise), t,
                                options.chi2_threshold, options.t_threshold, 100 * options.min_relative_gain);
     }
     if (e == kBacklash && std::isfinite(r.error_after)) {
@@ -1365,13 +1610,20 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     out.rejected.push_back(r);
   }
   out.final = report_of(p, act, current, cur_ev, cycle_model(p, all));
+  if (!out.explained()) {
+    out.largest_misfit = std::isfinite(out.noise) ? largest_misfit_of(p, cur_ev, out.point_noise)
+                                                  : "the noise could not be measured from these data (" +
+                                                        out.noise_method + ")";
+  }
   for (const auto& t : data.tests)
     out.conditioning.push_back({t.file, t.test_id, t.first_line, static_cast<int>(t.cycles.size()), t.first_stable_cycle,
                                 t.drift_per_cycle, loops::trend_name(t.trend)});
   return out;
 }
 
-bool CalibrationResult::explained() const noexcept { return final.error <= kExplainedOverNoise * noise; }
+bool CalibrationResult::explained() const noexcept {
+  return std::isfinite(noise) && final.error <= kExplainedOverNoise * noise;
+}
 
 std::string CalibrationResult::summary_json() const {
   nlohmann::json j;
@@ -1387,10 +1639,13 @@ std::string CalibrationResult::summary_json() const {
     x["error_after"] = std::isfinite(r.error_after) ? nlohmann::json(r.error_after) : nlohmann::json(nullptr);
     j["rejected"].push_back(x);
   }
-  j["noise"] = noise;
+  j["noise"] = std::isfinite(noise) ? nlohmann::json(noise) : nlohmann::json(nullptr);
+  j["noise_method"] = noise_method;
+  j["noise_upper_bound"] = noise_upper_bound;
   if (std::isfinite(repeatability)) j["repeatability"] = repeatability;
   // Honest verdict: does the final model explain the data to the noise the data show?
-  j["explained"] = final.error <= kExplainedOverNoise * noise;
+  j["explained"] = explained();
+  if (!explained()) j["largest_misfit"] = largest_misfit;
   if (!conditioning.empty()) {
     nlohmann::json c;
     c["note"] = "cycles counted from 0 at the first upward crossing of the mean displacement; the fit used cycles "

@@ -150,8 +150,11 @@ DataSet load_data(const std::vector<std::string>& files, const loops::AnalysisOp
         throw InputError(fmt::format("{}:{}: amplitude {} m at this condition is also on {}:{}", v[i]->file, v[i]->line,
                                      v[i]->amplitude_m, v[i - 1]->file, v[i - 1]->line));
   }
-  if (d.points.size() < 4)
-    throw InputError(fmt::format("{}: {} data points in all; calibration needs at least 4 (amplitudes x conditions)",
+  // A sine test holds its whole loop (a stabilised Masing loop fixes the backbone up to its
+  // amplitude), so one test is enough; table rows hold two numbers each, so tables alone need 4.
+  if (d.tests.empty() && d.points.size() < 4)
+    throw InputError(fmt::format("{}: {} table rows in all; a calibration from tables alone needs at least 4 "
+                                 "(amplitudes x conditions), or one sine test (time_s,displacement_m,force_N)",
                                  files.front(), d.points.size()));
   return d;
 }

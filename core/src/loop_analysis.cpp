@@ -241,6 +241,62 @@ CycleMetrics cycle_metrics(const TimeSeries& s, const Crossing& a, const Crossin
   return c;
 }
 
+/// Share of the squared differences dropped from the top by the noise estimators (corners, outliers).
+constexpr double kNoiseTrim = 0.05;
+
+/// Mean of the smallest (1 - kNoiseTrim) of `v` (squared, variance-normalised differences),
+/// rescaled so that it estimates the variance of Gaussian noise without bias: for chi-square with
+/// one degree of freedom the mean below its (1 - a) quantile q is P(chi2_3 < q) / (1 - a) times
+/// the variance.
+double trimmed_variance(std::vector<double> v) {
+  if (v.size() < 4) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t keep = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor((1.0 - kNoiseTrim) * v.size())));
+  double s = 0.0;
+  for (std::size_t i = 0; i < keep; ++i) s += v[i];
+  constexpr double q = 3.841458820694124;  // chi2_1 quantile at 0.95 (kNoiseTrim = 0.05)
+  const double p3 = std::erf(std::sqrt(0.5 * q)) - std::sqrt(2.0 * q / kPi) * std::exp(-0.5 * q);
+  return s / static_cast<double>(keep) * (1.0 - kNoiseTrim) / p3;
+}
+
+/// High-pass noise estimate over samples [b0, b1) (see TestAnalysis::force_noise_highpass_N).
+double highpass_noise(const std::vector<double>& t, const std::vector<double>& f, std::size_t b0, std::size_t b1) {
+  std::vector<double> d;
+  for (std::size_t j = b0 + 1; j + 1 < b1; ++j) {
+    const double h = t[j + 1] - t[j - 1];
+    if (!(h > 0.0)) continue;
+    const double w = (t[j + 1] - t[j]) / h;
+    const double e = f[j] - (w * f[j - 1] + (1.0 - w) * f[j + 1]);
+    d.push_back(e * e / (1.0 + w * w + (1.0 - w) * (1.0 - w)));
+  }
+  return std::sqrt(trimmed_variance(std::move(d)));
+}
+
+/// Cycle-to-cycle noise estimate over the cycles [first, cross.size() - 1) (see
+/// TestAnalysis::force_noise_cycles_N): each sample of cycle c against cycle c + 1 at the same
+/// phase, linear interpolation between the bracketing samples (weight w), the difference's
+/// variance 1 + w^2 + (1 - w)^2 times the noise variance divided out.
+double cycle_noise(const TimeSeries& s, const std::vector<Crossing>& cross, int first) {
+  std::vector<double> d;
+  const auto& t = s.time_s;
+  const auto& f = s.force_N;
+  for (std::size_t c = static_cast<std::size_t>(first); c + 2 < cross.size(); ++c) {
+    const double t0 = cross[c].t, p0 = cross[c + 1].t - t0;
+    const double t1 = cross[c + 1].t, p1 = cross[c + 2].t - t1;
+    if (!(p0 > 0.0 && p1 > 0.0)) continue;
+    std::size_t k = cross[c + 1].j > 0 ? cross[c + 1].j - 1 : 0;  // t[k] <= t1
+    for (std::size_t j = cross[c].j; j < cross[c + 1].j; ++j) {
+      const double target = t1 + (t[j] - t0) / p0 * p1;
+      while (k + 1 < t.size() && t[k + 1] <= target) ++k;
+      if (k + 1 >= t.size() || t[k] > target || k + 1 > cross[c + 2].j) break;
+      const double w = (target - t[k]) / (t[k + 1] - t[k]);
+      const double e = f[j] - ((1.0 - w) * f[k] + w * f[k + 1]);
+      d.push_back(e * e / (1.0 + w * w + (1.0 - w) * (1.0 - w)));
+    }
+  }
+  return std::sqrt(trimmed_variance(std::move(d)));
+}
+
 }  // namespace
 
 const char* trend_name(Trend t) noexcept {
@@ -418,6 +474,15 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
   r.stable_time_s.assign(s.time_s.begin() + b0, s.time_s.begin() + b1);
   r.stable_displacement_m.assign(s.displacement_m.begin() + b0, s.displacement_m.begin() + b1);
   r.stable_force_N.assign(s.force_N.begin() + b0, s.force_N.begin() + b1);
+  if (!r.stable_force_N.empty()) {
+    const auto [flo, fhi] = std::minmax_element(r.stable_force_N.begin(), r.stable_force_N.end());
+    r.force_amplitude_N = 0.5 * (*fhi - *flo);
+  }
+  r.force_noise_highpass_N = highpass_noise(s.time_s, s.force_N, b0, b1);
+  // With one stabilised cycle the scatter of the cycles after the first (the start-up transient)
+  // still measures the noise, if slightly high when the loop drifts.
+  if (m >= 2) r.force_noise_cycles_N = cycle_noise(s, cross, first);
+  else if (complete >= 3) r.force_noise_cycles_N = cycle_noise(s, cross, 1);
   return r;
 }
 

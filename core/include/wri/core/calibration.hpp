@@ -123,6 +123,16 @@ struct PointResidual {
   double k_model = 0.0, eta_model = 0.0;
   double k_rel = 0.0, eta_rel = 0.0;        ///< in-sample (model fitted to all data)
   double k_rel_cv = 0.0, eta_rel_cv = 0.0;  ///< held out
+  double force_rel_cv = 0.0;                ///< held out: RMS force error over the stabilised loop / amplitude
+};
+
+/// The noise of one data point measured from the data alone (no model; docs/calibration.md
+/// "Noise"): the RMS residual a perfect model would leave, per part of the error.
+struct PointNoise {
+  double k = 0.0, eta = 0.0;     ///< relative k_dyn, loss factor (relative to max(eta, floor))
+  double force = 0.0;            ///< force per sample / force amplitude (sine tests)
+  double cycle = 0.0;            ///< cycle-by-cycle k scatter (sine tests)
+  std::string estimator;         ///< which estimator gave it
 };
 
 struct ModelReport {
@@ -176,8 +186,23 @@ struct CalibrationResult {
   ModelReport baseline, final;
   std::vector<Effect> effects;
   std::vector<Rejected> rejected;
-  double noise = 0.0;  ///< noise level estimated from the data (relative RMS); an upper bound (misfit adds to it)
+  /// Noise measured from the data without any model, in the units of the held-out error (the RMS
+  /// over the same residuals a perfect model would leave; docs/calibration.md "Noise"): sine tests
+  /// from the scatter between their repeated cycles (or the high-pass part of the force for a
+  /// one-cycle test), tables from a smoother of ln k and ln eta over ln amplitude. Never capped by
+  /// any model's error. NaN when the data cannot show it (a table condition of fewer than 6
+  /// amplitudes and no other to pool with).
+  double noise = std::numeric_limits<double>::quiet_NaN();
   std::string noise_method;
+  std::vector<PointNoise> point_noise;  ///< one per DataSet::points entry
+  /// The older estimate from model fits (the held-out error of the most flexible model, a cubic,
+  /// differences, the baseline's error): an upper bound only, reported, and used by the decisions
+  /// only when `noise` is NaN.
+  double noise_upper_bound = 0.0;
+  std::string noise_upper_bound_method;
+  /// When not explained(): the part of the error (k, eta, force) furthest above its noise and the
+  /// data point where it is worst (file:line, test).
+  std::string largest_misfit;
   /// Sine tests: what the tests themselves show of measurement noise, free of any model's misfit:
   /// the RMS over tests of the standard errors of the means of ln k_dyn and ln eta over the
   /// stabilised cycles (cycle-to-cycle scatter / sqrt(cycles)). Near 0 for noise-free loops; NaN
@@ -189,9 +214,9 @@ struct CalibrationResult {
   /// Residual statistics of the baseline, per variable: name -> description.
   std::vector<std::pair<std::string, std::string>> diagnostics;
   std::vector<TestConditioning> conditioning;  ///< one per sine test (empty for tables only)
-  /// The final held-out error is within kExplainedOverNoise x the noise estimate. When false the
-  /// data hold something none of the effects (or the Masing family) can follow: summary.json
-  /// ("explained": false) and report.md say so.
+  /// The final held-out error is within kExplainedOverNoise x the model-free noise (false when that
+  /// could not be measured). When false the data hold something none of the effects (or the Masing
+  /// family) can follow: summary.json ("explained": false, "largest_misfit") and report.md say so.
   bool explained() const noexcept;
   /// DIR/summary.json (issue 7), plus "noise" and, with sine tests, "conditioning": {"tests":
   /// [...], "drift_per_cycle", "stable_after_cycles"} (the model file cannot carry it: io accepts

@@ -19,6 +19,7 @@
 /// secant stiffness of each half of the loop about the loop centre.
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,20 @@ struct TestAnalysis {
   /// negative by less than 3 of these (noise on an elastic loop) is reported as 0.
   double k_secant_se = 0, eta_secant_se = 0;
   std::vector<double> stable_time_s, stable_displacement_m, stable_force_N;
+  /// Force noise measured from the record alone (no model), standard deviation per sample [N]:
+  ///  - `force_noise_cycles_N`: the scatter between consecutive stabilised cycles at the same phase
+  ///    of the excitation (each sample of cycle c against cycle c + 1 interpolated at the same
+  ///    fraction of its period, the interpolation's share of the variance divided out); NaN with
+  ///    fewer than 2 stabilised cycles. It sees everything that does not repeat from cycle to cycle.
+  ///  - `force_noise_highpass_N`: the high-pass part of the force, each stabilised sample against the
+  ///    straight line through its neighbours in time (Gasser, Sroka and Jennen-Steinmetz 1986); it
+  ///    needs one cycle only, and sees no noise slower than a few samples.
+  /// Both are 5 %-trimmed means of the squared differences (a loop's sharp corners and the rare
+  /// outlier do not count), rescaled so that Gaussian noise is estimated without bias.
+  double force_noise_cycles_N = std::numeric_limits<double>::quiet_NaN();
+  double force_noise_highpass_N = std::numeric_limits<double>::quiet_NaN();
+  /// Half the range of the stabilised force (the scale of the force residual).
+  double force_amplitude_N = 0;
 };
 
 /// Throws wri::InputError (file:line) for a test with too few cycles, no oscillation, NaN etc.
