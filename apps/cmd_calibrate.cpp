@@ -228,11 +228,13 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
          "of the mean displacement. The fit used the stabilised cycles of every test (from the first stable cycle to "
          "the last); model.json is that stabilised loop, which is what the steady-state solvers need. The drift "
          "before it is reported here and in summary.json (`conditioning`), not in the model file (no steady-state "
-         "solver has a cycle count).\n\n| test | file:line | cycles | cycles used | drift per cycle | trend |\n"
-         "|---|---|---|---|---|---|\n";
+         "solver has a cycle count). Partial cycles (a ramp of the amplitude at the start or the end of the record, "
+         "more than 5 % below the largest) are left out before counting.\n\n| test | file:line | cycles | cycles used | "
+         "drift per cycle | trend | partial cycles dropped (start, end) |\n|---|---|---|---|---|---|---|\n";
     for (const auto& c : r.conditioning)
-      s += fmt::format("| {} | {}:{} | {} | {}..{} | {:+.4f} | {} |\n", c.test_id, c.file, c.line, c.cycles,
-                       c.first_stable_cycle, c.cycles - 1, c.drift_per_cycle, c.trend);
+      s += fmt::format("| {} | {}:{} | {} | {}..{} | {:+.4f} | {} | {}, {} |\n", c.test_id, c.file, c.line, c.cycles,
+                       c.first_stable_cycle, c.cycles - 1, c.drift_per_cycle, c.trend, c.dropped_start_cycles,
+                       c.dropped_end_cycles);
   }
   s += "\n## Plots\n\n";
   if (!plot_note.empty()) s += plot_note + "\n";

@@ -325,3 +325,33 @@ TEST(CharacteriseCli, TableFeedsIdentifyAndBadInputFails) {
   EXPECT_EQ(usage.code, 2);
   for (const auto& p : {raw, out, model, bad}) fs::remove(p);
 }
+
+// A rig record ramps its amplitude up at the start and down at the end: those partial cycles are
+// left out (counted), and the full-amplitude cycles give the steady loop's values; the ramp is not
+// taken for cyclic hardening.
+TEST(LoopAnalysis, AmplitudeRampCyclesAreDroppedAndCounted) {
+  const double a = 3.0 * kYield, f = 2.0;
+  const double envelope[] = {0.3, 0.7, 1.0, 1.0, 1.0, 1.0, 0.6, 0.25};
+  const int per = 400;
+  TimeSeries s;
+  s.file = "ramp";
+  for (int c = 0; c < 8; ++c)
+    for (int j = 0; j < per; ++j) {
+      s.time_s.push_back((c * per + j) / (f * per));
+      s.displacement_m.push_back(envelope[c] * a * std::sin(2.0 * kPi * j / per));
+    }
+  s.time_s.push_back(8.0 / f);
+  s.displacement_m.push_back(0.0);
+  s.line.assign(s.time_s.size(), 0);
+  s.force_N = simulate_force(kBilinear, s.time_s, s.displacement_m);
+  const TestAnalysis r = analyse_test(s);
+  EXPECT_GE(r.dropped_start_cycles, 1);
+  EXPECT_GE(r.dropped_end_cycles, 1);
+  EXPECT_EQ(r.trend, Trend::Stable);
+  const ComplexStiffness k = kBilinear.complex_stiffness(a, Definition::Secant).k;
+  for (const auto& c : r.cycles) EXPECT_NEAR(c.amplitude_m, a, 0.05 * a);
+  // The first full cycle still carries the ramp's memory in a Masing law; from the second on the
+  // loop is the steady one.
+  EXPECT_NEAR(r.k_secant / k.storage, 1.0, 1e-3);
+  EXPECT_NEAR(r.eta_secant / k.loss_factor(), 1.0, 1e-2);
+}

@@ -1617,7 +1617,8 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
   }
   for (const auto& t : data.tests)
     out.conditioning.push_back({t.file, t.test_id, t.first_line, static_cast<int>(t.cycles.size()), t.first_stable_cycle,
-                                t.drift_per_cycle, loops::trend_name(t.trend)});
+                                t.drift_per_cycle, loops::trend_name(t.trend), t.dropped_start_cycles,
+                                t.dropped_end_cycles});
   return out;
 }
 
@@ -1656,7 +1657,8 @@ std::string CalibrationResult::summary_json() const {
       c["tests"].push_back({{"file", t.file}, {"test", t.test_id}, {"line", t.line}, {"cycles", t.cycles},
                             {"first_stable_cycle", t.first_stable_cycle},
                             {"cycles_used", {t.first_stable_cycle, t.cycles - 1}},
-                            {"drift_per_cycle", t.drift_per_cycle}, {"trend", t.trend}});
+                            {"drift_per_cycle", t.drift_per_cycle}, {"trend", t.trend},
+                            {"partial_cycles_dropped", {t.dropped_start_cycles, t.dropped_end_cycles}}});
       dr.push_back(t.drift_per_cycle);
       st.push_back(t.first_stable_cycle);
     }

@@ -33,6 +33,9 @@ constexpr double kNoiseSigmas = 3.0;
 /// Absolute loss-factor scale added to |eta| in the stability test, so that nearly elastic loops
 /// (eta ~ 0) do not need agreement to machine precision.
 constexpr double kEtaFloor = 0.01;
+/// A cycle whose amplitude is more than this fraction below the record's largest is a partial
+/// (ramp) cycle.
+constexpr double kFullAmplitude = 0.05;
 /// Cycles that must differ from their successors before a change is called cyclic drift; one
 /// differing start-up cycle is a transient (see analyse_test).
 constexpr int kMinDriftCycles = 2;
@@ -383,7 +386,7 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
       }
     }
   }
-  const int complete = cross.size() >= 2 ? static_cast<int>(cross.size() - 1) : 0;
+  int complete = cross.size() >= 2 ? static_cast<int>(cross.size() - 1) : 0;
   if (complete < std::max(1, opt.min_cycles))
     throw InputError(fmt::format("{}: only {} complete displacement cycle{} (from one upward crossing of the mean "
                                  "displacement to the next); at least {} needed to judge whether the loop is stable",
@@ -404,6 +407,34 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
     r.cycles.push_back(c);
   }
   r.frequency_hz = complete / (cross.back().t - cross.front().t);
+  {
+    // Partial cycles: a rig record often ramps its amplitude up at the start and down at the end.
+    // Only the run of cycles at full amplitude (within kFullAmplitude of the largest) around the
+    // largest is analysed; the others are dropped and counted (when that run still holds the cycles
+    // a test needs).
+    std::size_t top = 0;
+    for (std::size_t i = 1; i < r.cycles.size(); ++i)
+      if (r.cycles[i].amplitude_m > r.cycles[top].amplitude_m) top = i;
+    const double full = (1.0 - kFullAmplitude) * r.cycles[top].amplitude_m;
+    std::size_t r0 = top, r1 = top;
+    while (r0 > 0 && r.cycles[r0 - 1].amplitude_m >= full) --r0;
+    while (r1 + 1 < r.cycles.size() && r.cycles[r1 + 1].amplitude_m >= full) ++r1;
+    const int run = static_cast<int>(r1 - r0 + 1);
+    if (run < complete && run >= std::max(1, opt.min_cycles)) {
+      r.dropped_start_cycles = static_cast<int>(r0);
+      r.dropped_end_cycles = complete - 1 - static_cast<int>(r1);
+      r.cycles = std::vector<CycleMetrics>(r.cycles.begin() + static_cast<std::ptrdiff_t>(r0),
+                                           r.cycles.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
+      for (std::size_t i = 0; i < r.cycles.size(); ++i) r.cycles[i].index = static_cast<int>(i);
+      se_k = std::vector<double>(se_k.begin() + static_cast<std::ptrdiff_t>(r0), se_k.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
+      se_eta = std::vector<double>(se_eta.begin() + static_cast<std::ptrdiff_t>(r0),
+                                   se_eta.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
+      cross = std::vector<Crossing>(cross.begin() + static_cast<std::ptrdiff_t>(r0),
+                                    cross.begin() + static_cast<std::ptrdiff_t>(r1 + 2));
+      complete = run;
+      r.frequency_hz = complete / (cross.back().t - cross.front().t);
+    }
+  }
 
   // Stabilisation: the first cycle from which every consecutive pair agrees in k_secant and
   // eta_secant within the relative tolerance plus the noise allowance.

@@ -180,6 +180,7 @@ struct TestConditioning {
   int first_stable_cycle = 0;   ///< first cycle the fit used
   double drift_per_cycle = 0.0; ///< relative k_secant change per cycle before it
   std::string trend;            ///< "stable", "hardening", "softening"
+  int dropped_start_cycles = 0, dropped_end_cycles = 0;  ///< partial (ramp) cycles left out
 };
 
 struct CalibrationResult {

@@ -60,7 +60,10 @@ struct TestAnalysis {
   std::string file, test_id;
   std::size_t first_line = 0;
   double frequency_hz = 0, amplitude_m = 0, preload_m = 0, mean_force_N = 0;
-  std::vector<CycleMetrics> cycles;
+  std::vector<CycleMetrics> cycles;  ///< the cycles at full amplitude (counted from 0)
+  /// Complete cycles before and after the run at full amplitude (within 5 % of the largest), left
+  /// out as partial: a rig's amplitude ramp at the start and the end of the record.
+  int dropped_start_cycles = 0, dropped_end_cycles = 0;
   int first_stable_cycle = 0;  ///< index into cycles: from here on the loop is stable
   /// Relative change of k_secant per cycle before stabilising; 0 when only the first cycle
   /// differs (the start-up transient of a law with memory, e.g. Bouc-Wen's virgin loading: that
