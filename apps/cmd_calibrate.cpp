@@ -350,9 +350,14 @@ int run(const CalibrateOptions& o) {
                std::isfinite(r.noise) ? fmt::format("{:.1f} x", r.final.error / std::max(r.noise, 1e-300))
                                       : std::string("not comparable with"),
                r.largest_misfit);
-  fmt::print("baseline error {:.4f}, final error {:.4f}, measured noise {}; {}; effects:", r.baseline.error,
-             r.final.error, std::isfinite(r.noise) ? fmt::format("{:.4f}", r.noise) : std::string("not measurable"),
-             r.explained() ? "explained" : "not explained");
+  // The measured noise decides; the model-based estimate is an upper bound only (misfit adds to it),
+  // and the sine tests' own repeatability is printed beside it (near 0 for noise-free loops).
+  fmt::print("baseline error {:.4f}, final error {:.4f}, measured noise {}; {}; model-based noise at most {:.4f}{}; "
+             "effects:",
+             r.baseline.error, r.final.error,
+             std::isfinite(r.noise) ? fmt::format("{:.4f}", r.noise) : std::string("not measurable"),
+             r.explained() ? "explained" : "not explained", r.noise_upper_bound,
+             std::isfinite(r.repeatability) ? fmt::format(" (the sine tests repeat to {:.2g})", r.repeatability) : "");
   for (const auto& e : r.effects) fmt::print(" {}", e.name);
   if (r.effects.empty()) fmt::print(" none");
   fmt::print("\nwrote {}/model.json, baseline.json, summary.json, report.md\n", o.out);
