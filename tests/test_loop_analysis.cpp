@@ -8,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
+#include "wri/core/dahl.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/loop_analysis.hpp"
@@ -31,6 +33,9 @@ const MasingModel kBilinear(20000.0, {{220000.0, 3.0}});
 const double kYield = 3.0 / 220000.0;
 
 double rel(double a, double b) { return std::abs(a / b - 1.0); }
+/// The measured plateau width within this fraction of the free play 2 g (and below it for loops
+/// without free play); 800 samples per cycle, 0 and 1 % force noise.
+constexpr double kPlateauTolerance = 0.25;
 
 std::string temp_file(const std::string& name, const std::string& content) {
   const fs::path p = fs::temp_directory_path() / fmt::format("wri_loops_{}_{}", ::getpid(), name);
@@ -354,4 +359,28 @@ TEST(LoopAnalysis, AmplitudeRampCyclesAreDroppedAndCounted) {
   // loop is the steady one.
   EXPECT_NEAR(r.k_secant / k.storage, 1.0, 1e-3);
   EXPECT_NEAR(r.eta_secant / k.loss_factor(), 1.0, 1e-2);
+}
+
+// The zero-stiffness plateau after reversal, measured without a model: 2 g behind free play of
+// half-width g, 0 for a Masing or Dahl loop (which soften along the branch but never stiffen again).
+// At 1 mm (a/d = 73) the gap sits inside the slipping branch (20 kN/m on both sides): a 5 % force
+// window spans 110 um there, the 40 um plateau is not resolved and reads 0 (a miss, never a false
+// free play).
+TEST(LoopAnalysis, PlateauWidthIsTheFreePlayAndZeroWithoutIt) {
+  const double g = 20e-6;
+  const BacklashModel behind(std::make_shared<MasingModel>(kBilinear), g);
+  const DahlModel dahl(5000.0, 5.0, 0.1e-3);
+  for (double a : {0.1e-3, 0.3e-3, 1e-3}) {
+    for (double noise : {0.0, 0.01}) {
+      const TestAnalysis with = analyse_test(synthesise_sine_test(behind, a, 10.0, 0.0, 5, 800, 0.0, noise, 3));
+      const TestAnalysis without = analyse_test(synthesise_sine_test(kBilinear, a, 10.0, 0.0, 5, 800, 0.0, noise, 3));
+      const TestAnalysis soft = analyse_test(synthesise_sine_test(dahl, a, 10.0, 0.0, 5, 800, 0.0, noise, 3));
+      std::printf("a %.3g noise %.2f: plateau %.4g (2g %.4g), bilinear %.4g, Dahl %.4g\n", a, noise,
+                  with.plateau_width_m, 2 * g, without.plateau_width_m, soft.plateau_width_m);
+      if (a < 1e-3) EXPECT_NEAR(with.plateau_width_m, 2.0 * g, kPlateauTolerance * 2.0 * g) << a << " " << noise;
+      else EXPECT_LT(with.plateau_width_m, (1.0 + kPlateauTolerance) * 2.0 * g) << a << " " << noise;
+      EXPECT_LT(without.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
+      EXPECT_LT(soft.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
+    }
+  }
 }

@@ -64,6 +64,9 @@ struct Problem {
   std::string fold_kind;
   int distinct_frequencies = 0, distinct_preloads = 0;
   bool any_asymmetry = false, any_series = false;
+  /// Half the zero-stiffness plateau width measured on the loops without a model (median over
+  /// the tests of TestAnalysis::plateau_width_m / 2); 0 without loops.
+  double measured_gap = 0.0;
 };
 
 // ------------------------------------------------------------------ parameters <-> model
@@ -426,6 +429,17 @@ CalibratedModel fit(const Problem& p, const std::vector<char>& use, const Active
         best_m = m;
       }
     }
+    // The half-width of the plateau the loops show (measured without a model) is tried as well.
+    if (p.measured_gap > std::exp(a) && p.measured_gap < g_top) {
+      CalibratedModel m;
+      const double lg = std::log(p.measured_gap);
+      const double j = score(lg, m);
+      if (j < best) {
+        best = j;
+        best_lg = lg;
+        best_m = m;
+      }
+    }
     const double h = (b - a) / (n - 1);
     lo = std::max(a, best_lg - h);
     hi = std::min(b, best_lg + h);
@@ -721,8 +735,22 @@ double plateau_slope_ratio(const Problem& p, const CalibratedModel& m) {
 }
 
 /// Free play is refused when the measured force over the fitted gap has a stiffness above this
-/// fraction of the loop's secant stiffness (plateau_slope_ratio).
+/// fraction of the loop's secant stiffness (plateau_slope_ratio), unless the loops themselves
+/// show a zero-stiffness plateau of about the fitted width (free_play_shown).
 constexpr double kPlateauSlope = 0.25;
+/// The plateau the loops show (Problem::measured_gap) agrees with a fitted gap within this factor.
+constexpr double kPlateauAgreement = 2.0;
+
+/// Whether the loops show free play of the fitted gap: the force over the fitted gap is flat
+/// (slope ratio), or the zero-stiffness plateau measured on the loops without a model has about
+/// the fitted width. The slope ratio alone is wrong for friction loops: their k_secant = F_slip / a
+/// is far below the reversal stiffness, so a gap fitted a little off the plateau reads as stiff.
+bool free_play_shown(const Problem& p, const CalibratedModel& m, double& slope) {
+  slope = plateau_slope_ratio(p, m);
+  if (slope <= kPlateauSlope) return true;
+  const double g = m.backlash_gap_m;
+  return g > 0.0 && p.measured_gap >= g / kPlateauAgreement && p.measured_gap <= kPlateauAgreement * g;
+}
 
 // ------------------------------------------------------------------ residual statistics
 struct Corr {
@@ -836,6 +864,13 @@ Diagnosis diagnose(const Problem& p, const ModelReport& base) {
       g.evidence[kBacklash] = fmt::format("fraction of the stabilised loop with |F - F_mid| < {:.0f} % of the force "
                                           "amplitude (the plateau after reversal), data minus baseline: mean {:.4f} "
                                           "(t = {:.2f}, {} tests)", 100 * kBand, me, te, excess.size());
+      std::vector<double> rel;
+      for (const auto& t : p.d.tests)
+        if (t.amplitude_m > 0.0) rel.push_back(t.plateau_width_m / t.amplitude_m);
+      g.evidence[kBacklash] += fmt::format("; zero-stiffness plateau at reversal measured on the loops without a model: "
+                                           "width {:.4g} m (median over {} tests, {:.3f} of the amplitude; free play "
+                                           "of half-width g gives 2 g, a loop without it about 0)",
+                                           2.0 * p.measured_gap, rel.size(), rel.empty() ? 0.0 : median(rel));
       g.rows.push_back({"loop corners (force near reversal)", g.evidence[kBacklash]});
     }
     g.rows.push_back({"force (stabilised loops)", fmt::format("held-out RMS force/cycle error {:.4f}", base.error_force)});
@@ -922,6 +957,11 @@ Problem prepare(const DataSet& d, const CalibrationOptions& o) {
     emax = std::max(emax, x.loss_factor);
     p.any_asymmetry |= std::isfinite(x.asymmetry);
     p.any_series |= x.test >= 0;
+  }
+  {
+    std::vector<double> w;
+    for (const auto& t : d.tests) w.push_back(0.5 * t.plateau_width_m);
+    p.measured_gap = w.empty() ? 0.0 : std::max(0.0, median(w));
   }
   p.k_scale = kmax;
   p.eta_floor = std::max(kEtaFloorFraction * emax, 1e-6);
@@ -1542,9 +1582,10 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
       tries.push_back({e, m, std::move(ev), t});
     }
     const Try* best = nullptr;
+    double slope_unused = 0.0;
     for (const auto& t : tries) {
       const bool ok = accept(cur_ev, t.ev, t.t, decision_noise, options) &&
-                      (t.e != kBacklash || plateau_slope_ratio(p, t.m) <= kPlateauSlope);
+                      (t.e != kBacklash || free_play_shown(p, t.m, slope_unused));
       if (ok && (!best || t.ev.error < best->ev.error)) best = &t;
     }
     if (!best) break;
@@ -1583,12 +1624,15 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
       const Evaluation ev = evaluate(p, a, m, options.max_evaluations);
       const double t = paired_t(cur_ev, ev);
       r.error_after = ev.error;
-      const double plateau = e == kBacklash ? plateau_slope_ratio(p, m) : 0.0;
-      if (plateau > kPlateauSlope)
+      double plateau = 0.0;
+      if (e == kBacklash && !free_play_shown(p, m, plateau))
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f} (paired t = {:.2f}), but the measured force over the "
                                "fitted gap is not a plateau: its stiffness is {:.2f} x k_secant (free play: about 0; "
-                               "needs <= {}): the loops turn round softly at reversal, they have no free play",
-                               cur_ev.error, ev.error, t, plateau, kPlateauSlope);
+                               "needs <= {}), and the zero-stiffness plateau the loops show, {:.4g} m wide, is not "
+                               "the fitted 2 gap = {:.4g} m within a factor {}: the loops turn round softly at "
+                               "reversal, they have no free play of that size",
+                               cur_ev.error, ev.error, t, plateau, kPlateauSlope, 2.0 * p.measured_gap,
+                               2.0 * m.backlash_gap_m, kPlateauAgreement);
       else if (accept(cur_ev, ev, t, decision_noise, options))
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f}, paired t = {:.2f}: significant, but the round's better "
                                "candidate already took its part, or max_effects was reached", cur_ev.error, ev.error, t);
@@ -1618,7 +1662,7 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
   for (const auto& t : data.tests)
     out.conditioning.push_back({t.file, t.test_id, t.first_line, static_cast<int>(t.cycles.size()), t.first_stable_cycle,
                                 t.drift_per_cycle, loops::trend_name(t.trend), t.dropped_start_cycles,
-                                t.dropped_end_cycles});
+                                t.dropped_end_cycles, t.plateau_width_m});
   return out;
 }
 
@@ -1658,7 +1702,8 @@ std::string CalibrationResult::summary_json() const {
                             {"first_stable_cycle", t.first_stable_cycle},
                             {"cycles_used", {t.first_stable_cycle, t.cycles - 1}},
                             {"drift_per_cycle", t.drift_per_cycle}, {"trend", t.trend},
-                            {"partial_cycles_dropped", {t.dropped_start_cycles, t.dropped_end_cycles}}});
+                            {"partial_cycles_dropped", {t.dropped_start_cycles, t.dropped_end_cycles}},
+                            {"plateau_width_m", t.plateau_width_m}});
       dr.push_back(t.drift_per_cycle);
       st.push_back(t.first_stable_cycle);
     }

@@ -300,6 +300,79 @@ double cycle_noise(const TimeSeries& s, const std::vector<Crossing>& cross, int 
   return std::sqrt(trimmed_variance(std::move(d)));
 }
 
+/// Plateau search (TestAnalysis::plateau_width_m): the force window as a fraction of the cycle's
+/// force range, and the fraction of a span within which the force must leave it by a further window.
+constexpr double kPlateauWindow = 0.05;
+constexpr double kPlateauExit = 0.6;
+
+/// The zero-stiffness width of the longest plateau of samples [i0, i1]: a displacement span whose
+/// forces lie within a window of width `window`, counting only forces in [lo, hi] (the middle of
+/// the range, not the slip plateaus), that the branch leaves stiffly: the force moves 1.5 windows
+/// from the span's centre within kPlateauExit of the span's displacement (free play closes onto a
+/// stiffer contact; a branch of constant stiffness needs a whole span for that, one that softens
+/// along the branch, Dahl or Masing, more). The span less the window's share at the exit stiffness
+/// k_e, span - window / k_e, is the plateau: 2 g behind free play of half-width g.
+double dwell_span(const std::vector<double>& u, const std::vector<double>& f, std::size_t i0, std::size_t i1,
+                  double lo, double hi, double window) {
+  double best = 0.0;
+  for (std::size_t i = i0; i <= i1; ++i) {
+    if (f[i] < lo || f[i] > hi) continue;
+    double fmin = f[i], fmax = f[i];
+    std::size_t j = i;
+    while (j + 1 <= i1 && f[j + 1] >= lo && f[j + 1] <= hi && std::max(fmax, f[j + 1]) - std::min(fmin, f[j + 1]) <= window) {
+      ++j;
+      fmin = std::min(fmin, f[j]);
+      fmax = std::max(fmax, f[j]);
+    }
+    const double span = std::abs(u[j] - u[i]);
+    if (!(span > best)) continue;
+    const double centre = 0.5 * (fmin + fmax);
+    for (std::size_t k = j + 1; k <= i1; ++k) {
+      const double du = std::abs(u[k] - u[j]);
+      if (du >= kPlateauExit * span) break;
+      const double df = std::abs(f[k] - centre);
+      if (df > 1.5 * window) {
+        const double k_exit = (df - 0.5 * window) / std::max(du, 1e-300);
+        best = std::max(best, span - window / k_exit);
+        break;
+      }
+    }
+  }
+  return best;
+}
+
+/// TestAnalysis::plateau_width_m over the stabilised cycles.
+double plateau_width(const TimeSeries& s, const std::vector<CycleMetrics>& cycles, int first) {
+  const auto& u = s.displacement_m;
+  const auto& f = s.force_N;
+  std::vector<double> widths;
+  for (std::size_t c = static_cast<std::size_t>(first); c < cycles.size(); ++c) {
+    const std::size_t b = cycles[c].begin, e = std::min(cycles[c].end, u.size() - 1);
+    if (e <= b + 8) continue;
+    std::size_t imax = b, imin = b;
+    for (std::size_t j = b; j <= e; ++j) {
+      if (u[j] > u[imax]) imax = j;
+      if (u[j] < u[imin]) imin = j;
+    }
+    // Robust force range: 5 % and 95 % points of the cycle's forces (ringing peaks do not count).
+    std::vector<double> fs(f.begin() + static_cast<std::ptrdiff_t>(b), f.begin() + static_cast<std::ptrdiff_t>(e) + 1);
+    std::sort(fs.begin(), fs.end());
+    const double p5 = fs[fs.size() / 20], p95 = fs[fs.size() - 1 - fs.size() / 20];
+    const double range = p95 - p5;
+    if (!(range > 0.0)) continue;
+    const double lo = p5 + 0.15 * range, hi = p95 - 0.15 * range;
+    for (const auto& [i0, i1] : {std::pair<std::size_t, std::size_t>{std::min(imax, imin), std::max(imax, imin)},
+                                 std::pair<std::size_t, std::size_t>{std::max(imax, imin), e}}) {
+      if (i1 <= i0 + 4) continue;
+      widths.push_back(dwell_span(u, f, i0, i1, lo, hi, kPlateauWindow * range));
+    }
+  }
+  if (widths.empty()) return 0.0;
+  std::sort(widths.begin(), widths.end());
+  const std::size_t n = widths.size();
+  return n % 2 ? widths[n / 2] : 0.5 * (widths[n / 2 - 1] + widths[n / 2]);
+}
+
 }  // namespace
 
 const char* trend_name(Trend t) noexcept {
@@ -510,6 +583,7 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
     r.force_amplitude_N = 0.5 * (*fhi - *flo);
   }
   r.force_noise_highpass_N = highpass_noise(s.time_s, s.force_N, b0, b1);
+  r.plateau_width_m = plateau_width(s, r.cycles, first);
   // With one stabilised cycle the scatter of the cycles after the first (the start-up transient)
   // still measures the noise, if slightly high when the loop drifts.
   if (m >= 2) r.force_noise_cycles_N = cycle_noise(s, cross, first);

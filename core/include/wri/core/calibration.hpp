@@ -181,6 +181,7 @@ struct TestConditioning {
   double drift_per_cycle = 0.0; ///< relative k_secant change per cycle before it
   std::string trend;            ///< "stable", "hardening", "softening"
   int dropped_start_cycles = 0, dropped_end_cycles = 0;  ///< partial (ramp) cycles left out
+  double plateau_width_m = 0.0;  ///< zero-stiffness plateau at reversal, measured without a model
 };
 
 struct CalibrationResult {

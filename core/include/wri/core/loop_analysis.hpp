@@ -92,6 +92,14 @@ struct TestAnalysis {
   double force_noise_highpass_N = std::numeric_limits<double>::quiet_NaN();
   /// Half the range of the stabilised force (the scale of the force residual).
   double force_amplitude_N = 0;
+  /// Width of the zero-stiffness plateau after reversal, measured without a model [m] (the total
+  /// free play 2 g; about 0 for a loop without one). On each branch of the stabilised cycles
+  /// (reversal to reversal), within the middle of the force range, the longest displacement span
+  /// over which the force stays inside a window of 5 % of the force range and which the branch
+  /// leaves stiffly (a further window within 0.6 of the span), less the window's share at that exit
+  /// stiffness (a contact of stiffness k after a gap of 2 g spans 2 g + window / k). Median over the
+  /// branches.
+  double plateau_width_m = 0;
 };
 
 /// Throws wri::InputError (file:line) for a test with too few cycles, no oscillation, NaN etc.
