@@ -230,12 +230,13 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
          "before it is reported here and in summary.json (`conditioning`), not in the model file (no steady-state "
          "solver has a cycle count). Partial cycles (a ramp of the amplitude at the start or the end of the record, "
          "more than 5 % below the largest) are left out before counting.\n\n| test | file:line | cycles | cycles used | "
-         "drift per cycle | trend | partial cycles dropped (start, end) | zero-stiffness plateau at reversal [mm] |\n"
-         "|---|---|---|---|---|---|---|---|\n";
+         "drift per cycle | trend | partial cycles dropped (start, end) | zero-stiffness plateau at reversal [mm] | "
+         "gaps bridged (rows, first line) |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& c : r.conditioning)
-      s += fmt::format("| {} | {}:{} | {} | {}..{} | {:+.4f} | {} | {}, {} | {:.4g} |\n", c.test_id, c.file, c.line,
+      s += fmt::format("| {} | {}:{} | {} | {}..{} | {:+.4f} | {} | {}, {} | {:.4g} | {} |\n", c.test_id, c.file, c.line,
                        c.cycles, c.first_stable_cycle, c.cycles - 1, c.drift_per_cycle, c.trend, c.dropped_start_cycles,
-                       c.dropped_end_cycles, 1e3 * c.plateau_width_m);
+                       c.dropped_end_cycles, 1e3 * c.plateau_width_m,
+                       c.gap_samples ? fmt::format("{}, line {}", c.gap_samples, c.first_gap_line) : std::string("none"));
   }
   s += "\n## Plots\n\n";
   if (!plot_note.empty()) s += plot_note + "\n";

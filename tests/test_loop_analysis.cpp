@@ -36,6 +36,8 @@ double rel(double a, double b) { return std::abs(a / b - 1.0); }
 /// The measured plateau width within this fraction of the free play 2 g (and below it for loops
 /// without free play); 800 samples per cycle, 0 and 1 % force noise.
 constexpr double kPlateauTolerance = 0.25;
+/// k and eta of a loop with 3 of its 400 samples per cycle missing, against the whole loop.
+constexpr double kGapTolerance = 2e-3;
 
 std::string temp_file(const std::string& name, const std::string& content) {
   const fs::path p = fs::temp_directory_path() / fmt::format("wri_loops_{}_{}", ::getpid(), name);
@@ -382,5 +384,48 @@ TEST(LoopAnalysis, PlateauWidthIsTheFreePlayAndZeroWithoutIt) {
       EXPECT_LT(without.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
       EXPECT_LT(soft.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
     }
+  }
+}
+
+// A record with missing cells (empty or NaN displacement or force): a short gap is bridged and
+// counted, a long one is refused naming its line, other text is refused naming line and column.
+TEST(LoopAnalysis, NanGapsAreBridgedOrRefusedNamingTheLine) {
+  const double a = 3.0 * kYield;
+  const TimeSeries s = synthesise_sine_test(kBilinear, a, 10.0, 0.0, 5, 400);
+  const TestAnalysis clean = analyse_test(s);
+  auto with_gap = [&](std::size_t from, std::size_t count, const std::string& cell) {
+    std::string csv = "time_s,displacement_m,force_N\n";
+    for (std::size_t j = 0; j < s.time_s.size(); ++j) {
+      const bool gap = j >= from && j < from + count;
+      csv += fmt::format("{:.17g},{:.17g},{}\n", s.time_s[j], s.displacement_m[j],
+                         gap ? cell : fmt::format("{:.17g}", s.force_N[j]));
+    }
+    return temp_file(fmt::format("gap_{}_{}.csv", count, cell.empty() ? "empty" : cell), csv);
+  };
+  for (const std::string cell : {"", "nan", "NaN"}) {
+    const auto series = read_time_series(with_gap(901, 3, cell));
+    ASSERT_EQ(series.size(), 1u);
+    EXPECT_EQ(series[0].gap_lines.size(), 3u);
+    EXPECT_EQ(series[0].gap_lines.front(), 903u);  // sample 901 is on line 903 (header is line 1)
+    const TestAnalysis r = analyse_test(series[0]);
+    EXPECT_EQ(r.gap_samples, 3);
+    EXPECT_EQ(r.first_gap_line, 903u);
+    EXPECT_NEAR(r.k_secant / clean.k_secant, 1.0, kGapTolerance);
+    EXPECT_NEAR(r.eta_secant / clean.eta_secant, 1.0, kGapTolerance);
+  }
+  const std::string long_gap = with_gap(901, 30, "nan");
+  try {
+    (void)analyse_test(read_time_series(long_gap)[0]);
+    ADD_FAILURE() << "a 30-sample gap was bridged";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(long_gap + ":933"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("30 samples missing"), std::string::npos) << e.what();
+  }
+  const std::string text = with_gap(901, 1, "oops");
+  try {
+    (void)read_time_series(text);
+    ADD_FAILURE() << "a text cell was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(text + ":903:3"), std::string::npos) << e.what();
   }
 }

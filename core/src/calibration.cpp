@@ -1662,7 +1662,7 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
   for (const auto& t : data.tests)
     out.conditioning.push_back({t.file, t.test_id, t.first_line, static_cast<int>(t.cycles.size()), t.first_stable_cycle,
                                 t.drift_per_cycle, loops::trend_name(t.trend), t.dropped_start_cycles,
-                                t.dropped_end_cycles, t.plateau_width_m});
+                                t.dropped_end_cycles, t.plateau_width_m, t.gap_samples, t.first_gap_line});
   return out;
 }
 
@@ -1703,7 +1703,8 @@ std::string CalibrationResult::summary_json() const {
                             {"cycles_used", {t.first_stable_cycle, t.cycles - 1}},
                             {"drift_per_cycle", t.drift_per_cycle}, {"trend", t.trend},
                             {"partial_cycles_dropped", {t.dropped_start_cycles, t.dropped_end_cycles}},
-                            {"plateau_width_m", t.plateau_width_m}});
+                            {"plateau_width_m", t.plateau_width_m}, {"gap_samples", t.gap_samples},
+                            {"first_gap_line", t.first_gap_line}});
       dr.push_back(t.drift_per_cycle);
       st.push_back(t.first_stable_cycle);
     }

@@ -33,6 +33,8 @@ constexpr double kNoiseSigmas = 3.0;
 /// Absolute loss-factor scale added to |eta| in the stability test, so that nearly elastic loops
 /// (eta ~ 0) do not need agreement to machine precision.
 constexpr double kEtaFloor = 0.01;
+/// Samples missing in a row (a gap in the record) that the cycle integrals bridge.
+constexpr int kMaxGapSamples = 8;
 /// A cycle whose amplitude is more than this fraction below the record's largest is a partial
 /// (ramp) cycle.
 constexpr double kFullAmplitude = 0.05;
@@ -384,7 +386,8 @@ const char* trend_name(Trend t) noexcept {
 }
 
 std::vector<TimeSeries> read_time_series(const std::string& path) {
-  const io::CsvTable t = io::read_csv(path, {"time", "displacement", "force"}, {"time", "displacement", "force"});
+  // Displacement and force may have gaps (empty or NaN cells): read as text where they do not parse.
+  const io::CsvTable t = io::read_csv(path, {"time", "displacement", "force"}, {"time"});
   const auto& time = t.column("time");
   const auto& disp = t.column("displacement");
   const auto& force = t.column("force");
@@ -407,6 +410,25 @@ std::vector<TimeSeries> read_time_series(const std::string& path) {
       out.push_back(std::move(s));
     }
     TimeSeries& s = out[it->second];
+    bool gap = false;
+    for (const io::CsvColumn* c : {&disp, &force}) {
+      const double v = c->values[r];
+      if (std::isfinite(v)) continue;
+      std::string cell = c->text[r];
+      for (auto& ch : cell) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      cell.erase(0, cell.find_first_not_of(" \t"));
+      cell.erase(cell.find_last_not_of(" \t") + 1);
+      if (cell.empty() || cell == "nan" || cell == "-nan" || cell == "na") {
+        gap = true;
+        continue;
+      }
+      throw InputError(fmt::format("{}:{}:{}: column '{}': '{}' is not a finite number (an empty cell or NaN is read "
+                                   "as a gap in the record)", path, t.lines[r], c->index + 1, c->header, c->text[r]));
+    }
+    if (gap) {
+      s.gap_lines.push_back(static_cast<std::size_t>(t.lines[r]));
+      continue;
+    }
     if (!s.time_s.empty() && !(time.values[r] > s.time_s.back()))
       throw InputError(fmt::format("{}:{}:{}: time must increase within a test ({} s after {} s on line {}){}", path,
                                    t.lines[r], time.index + 1, time.values[r], s.time_s.back(), s.line.back(),
@@ -439,6 +461,22 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
     umax = std::max(umax, s.displacement_m[j]);
     uabs = std::max(uabs, std::abs(s.displacement_m[j]));
   }
+  // Gaps (rows left out by read_time_series): a short one is bridged by the cycle integrals; one
+  // longer than kMaxGap of the median period is refused, naming its lines.
+  if (!s.gap_lines.empty() && n >= 2) {
+    std::vector<double> dt;
+    for (std::size_t j = 1; j < n; ++j) dt.push_back(s.time_s[j] - s.time_s[j - 1]);
+    std::vector<double> sorted = dt;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double step = sorted[sorted.size() / 2];
+    for (std::size_t j = 1; j < n; ++j)
+      if (dt[j - 1] > (kMaxGapSamples + 1.5) * step)
+        throw InputError(fmt::format("{}: {} samples missing in a row before this line (a gap in the record from "
+                                     "{:.6g} s to {:.6g} s); gaps of up to {} samples are bridged, a longer one "
+                                     "would distort the loop: split the test there or fill the gap",
+                                     where(s, j, s.time_column), static_cast<long>(std::lround(dt[j - 1] / step)) - 1,
+                                     s.time_s[j - 1], s.time_s[j], kMaxGapSamples));
+  }
   if (!(umax - umin > kFlatRange * uabs) || umax == umin)
     throw InputError(fmt::format("{}: the displacement does not oscillate (constant {} m): not a sine test",
                                  where(s, 0, s.displacement_column), umax));
@@ -470,6 +508,8 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
   r.file = s.file;
   r.test_id = s.test_id;
   r.first_line = s.line.empty() ? 0 : s.line.front();
+  r.gap_samples = static_cast<int>(s.gap_lines.size());
+  r.first_gap_line = s.gap_lines.empty() ? 0 : s.gap_lines.front();
   std::vector<double> se_k(complete), se_eta(complete);
   for (int i = 0; i < complete; ++i) {
     CycleMetrics c = cycle_metrics(s, cross[i], cross[i + 1], i, se_k[i], se_eta[i]);

@@ -182,6 +182,8 @@ struct TestConditioning {
   std::string trend;            ///< "stable", "hardening", "softening"
   int dropped_start_cycles = 0, dropped_end_cycles = 0;  ///< partial (ramp) cycles left out
   double plateau_width_m = 0.0;  ///< zero-stiffness plateau at reversal, measured without a model
+  int gap_samples = 0;           ///< rows with a missing displacement or force, bridged
+  std::size_t first_gap_line = 0;
 };
 
 struct CalibrationResult {

@@ -32,11 +32,16 @@ struct TimeSeries {                 ///< one displacement-controlled sine test
   std::vector<double> time_s, displacement_m, force_N;
   std::vector<std::size_t> line;    ///< source line of each sample (for messages); 0 if synthetic
   int time_column = 0, displacement_column = 0, force_column = 0;  ///< 1-based CSV columns; 0 if none
+  /// Source lines whose displacement or force was missing (an empty cell or NaN: a gap in the
+  /// record); those rows are left out of the samples above.
+  std::vector<std::size_t> gap_lines;
 };
 
 /// Reads `time_s,displacement_m,force_N[,test]` (unit brackets understood, e.g. displacement[mm],
 /// force[kN]); groups rows by test id (in order of first appearance); throws wri::InputError with
-/// file:line:column.
+/// file:line:column. A row whose displacement or force is empty or NaN is a gap: it is left out and
+/// its line kept in TimeSeries::gap_lines (analyse_test bridges short gaps and refuses long ones);
+/// any other text, or an infinite value, is refused.
 std::vector<TimeSeries> read_time_series(const std::string& path);
 
 struct CycleMetrics {
@@ -78,6 +83,9 @@ struct TestAnalysis {
   /// negative by less than 3 of these (noise on an elastic loop) is reported as 0.
   double k_secant_se = 0, eta_secant_se = 0;
   std::vector<double> stable_time_s, stable_displacement_m, stable_force_N;
+  /// Rows left out as gaps (TimeSeries::gap_lines) and the first of their lines (0: none).
+  int gap_samples = 0;
+  std::size_t first_gap_line = 0;
   /// Force noise measured from the record alone (no model), standard deviation per sample [N]:
   ///  - `force_noise_cycles_N`: the scatter between consecutive stabilised cycles at the same phase
   ///    of the excitation (each sample of cycle c against cycle c + 1 interpolated at the same
