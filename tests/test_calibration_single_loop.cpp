@@ -117,4 +117,26 @@ TEST(CalibrationSingleLoop, OneTestPerConditionFitsAndTheCommandSaysItIsInSample
   EXPECT_TRUE(j["noise"].is_number()) << j.dump();
 }
 
+// An elastic loop (a spring, no loss at all): the fit chased the loss factor against a floor of
+// 1e-6, drove every stiffness to 0 and the command failed with "the model has no stiffness at all".
+TEST(CalibrationSingleLoop, AnElasticLoopGivesTheSpring) {
+  const double k = 20000.0;
+  Scratch s("spring");
+  const fs::path file = s.dir / "spring.csv";
+  {
+    std::ofstream f(file);
+    f << "time_s,displacement_m,force_N\n";
+    for (int i = 0; i <= 6 * 200; ++i) {
+      const double t = i / 2000.0, u = 1e-3 * std::sin(2.0 * 3.14159265358979323846 * 10.0 * t);
+      f << fmt::format("{:.9g},{:.9g},{:.9g}\n", t, u, k * u);
+    }
+  }
+  const CalibrationResult r = calibrate(load_data({file.string()}));
+  EXPECT_NEAR(r.final.model.at(1e-3, 10.0, 0.0, Definition::Secant).storage / k, 1.0, kBackboneTolerance);
+  EXPECT_LT(r.final.model.at(1e-3, 10.0, 0.0, Definition::Secant).loss_factor(), 1e-3);
+  const auto run = test::run_wri(fmt::format("calibrate --data {} --out {} --no-plots", file.string(),
+                                             (s.dir / "out").string()));
+  EXPECT_EQ(run.code, 0) << run.err;
+}
+
 }  // namespace

@@ -30,6 +30,9 @@ const char* const kNames[kEffects] = {"viscous", "preload", "asymmetry", "harden
 /// Loss factors below this fraction of the largest measured one are compared in absolute terms
 /// (relative to this floor): a relative error of a loss factor near 0 means nothing.
 constexpr double kEtaFloorFraction = 0.02;
+/// ... and never below this absolute loss factor (a nearly elastic data set: a loss factor of 1e-3
+/// is no damping worth a relative error, and a tinier floor makes the fit chase rounding).
+constexpr double kEtaFloorAbsolute = 1e-3;
 /// Element stiffnesses below this fraction of the largest k_dyn are dropped from the model file.
 constexpr double kNegligibleElement = 1e-9;
 
@@ -964,7 +967,7 @@ Problem prepare(const DataSet& d, const CalibrationOptions& o) {
     p.measured_gap = w.empty() ? 0.0 : std::max(0.0, median(w));
   }
   p.k_scale = kmax;
-  p.eta_floor = std::max(kEtaFloorFraction * emax, 1e-6);
+  p.eta_floor = std::max(kEtaFloorFraction * emax, kEtaFloorAbsolute);
   p.a_min = *std::min_element(amps.begin(), amps.end());
   p.a_max = *std::max_element(amps.begin(), amps.end());
   auto distinct = [](std::vector<double> v, double rel, double abs_tol) {
