@@ -195,16 +195,18 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
                    r.baseline.error, r.baseline.error_k, r.baseline.error_eta, r.baseline.error_force, r.final.error,
                    r.final.error_k, r.final.error_eta, r.final.error_force);
   if (!r.explained() && std::isfinite(r.noise))
-    s += fmt::format("**Not explained**: the final held-out error {:.4f} is {:.1f} x the measured noise {:.4f} (explained "
-                     "needs at most {}). Something none of the candidate effects (nor the Masing family) can follow is "
-                     "in the data; use the model with that error in mind. Largest remaining misfit: {}.\n\n",
+    s += fmt::format("**Not explained**: the final held-out error {:.4f} is {:.1f} x the measured noise {:.4f} "
+                     "(explained needs at most {}). Something none of the candidate effects (nor the Masing family) "
+                     "can follow is in the data; use the model with that error in mind. Largest remaining misfit: "
+                     "{}.\n\n",
                      r.final.error, r.final.error / std::max(r.noise, 1e-300), r.noise, kExplainedOverNoise,
                      r.largest_misfit);
   else if (!r.explained())
     s += fmt::format("**Not explained**: {}; whether the final held-out error {:.4f} is noise cannot be said.\n\n",
                      r.largest_misfit, r.final.error);
   else
-    s += fmt::format("Explained: the final held-out error {:.4f} is {:.2f} x the measured noise {:.4f} (at most {}).\n\n",
+    s += fmt::format("Explained: the final held-out error {:.4f} is {:.2f} x the measured noise {:.4f} (at most "
+                     "{}).\n\n",
                      r.final.error, r.final.error / r.noise, r.noise, kExplainedOverNoise);
   s += "## Residual of the baseline against every variable\n\n| variable | statistic |\n|---|---|\n";
   for (const auto& [k, v] : r.diagnostics) s += fmt::format("| {} | {} |\n", k, v);
@@ -229,14 +231,15 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
          "the last); model.json is that stabilised loop, which is what the steady-state solvers need. The drift "
          "before it is reported here and in summary.json (`conditioning`), not in the model file (no steady-state "
          "solver has a cycle count). Partial cycles (a ramp of the amplitude at the start or the end of the record, "
-         "more than 5 % below the largest) are left out before counting.\n\n| test | file:line | cycles | cycles used | "
-         "drift per cycle | trend | partial cycles dropped (start, end) | zero-stiffness plateau at reversal [mm] | "
-         "gaps bridged (rows, first line) |\n|---|---|---|---|---|---|---|---|---|\n";
+         "more than 5 % below the largest) are left out before counting.\n\n| test | file:line | cycles | "
+         "cycles used | drift per cycle | trend | partial cycles dropped (start, end) | zero-stiffness plateau at "
+         "reversal [mm] | gaps bridged (rows, first line) |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& c : r.conditioning)
-      s += fmt::format("| {} | {}:{} | {} | {}..{} | {:+.4f} | {} | {}, {} | {:.4g} | {} |\n", c.test_id, c.file, c.line,
-                       c.cycles, c.first_stable_cycle, c.cycles - 1, c.drift_per_cycle, c.trend, c.dropped_start_cycles,
-                       c.dropped_end_cycles, 1e3 * c.plateau_width_m,
-                       c.gap_samples ? fmt::format("{}, line {}", c.gap_samples, c.first_gap_line) : std::string("none"));
+      s += fmt::format("| {} | {}:{} | {} | {}..{} | {:+.4f} | {} | {}, {} | {:.4g} | {} |\n", c.test_id, c.file,
+                       c.line, c.cycles, c.first_stable_cycle, c.cycles - 1, c.drift_per_cycle, c.trend,
+                       c.dropped_start_cycles, c.dropped_end_cycles, 1e3 * c.plateau_width_m,
+                       c.gap_samples ? fmt::format("{}, line {}", c.gap_samples, c.first_gap_line)
+                                     : std::string("none"));
   }
   s += "\n## Plots\n\n";
   if (!plot_note.empty()) s += plot_note + "\n";

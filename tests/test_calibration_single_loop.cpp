@@ -89,7 +89,9 @@ TEST(CalibrationSingleLoop, OneSineTestFixesTheBackboneUpToItsAmplitude) {
                 km.loss_factor() / kt.loss_factor() - 1);
     EXPECT_NEAR(fb / tb, 1.0, kBackboneTolerance) << u;
     EXPECT_NEAR(km.storage / kt.storage, 1.0, kBackboneTolerance) << u;
-    if (x >= 0.3) EXPECT_NEAR(km.loss_factor() / kt.loss_factor(), 1.0, kLossTolerance) << u;
+    if (x >= 0.3) {
+      EXPECT_NEAR(km.loss_factor() / kt.loss_factor(), 1.0, kLossTolerance) << u;
+    }
   }
   EXPECT_TRUE(std::isfinite(r.noise));
   std::printf("noise %.4f, final %.4f, effects %zu\n", r.noise, r.final.error, r.effects.size());

@@ -38,6 +38,9 @@ double rel(double a, double b) { return std::abs(a / b - 1.0); }
 constexpr double kPlateauTolerance = 0.25;
 /// k and eta of a loop with 3 of its 400 samples per cycle missing, against the whole loop.
 constexpr double kGapTolerance = 2e-3;
+/// Even-order content against its closed form, relative to g2 a^2 (the half-period shift is
+/// interpolated between samples: 4096 per cycle).
+constexpr double kEvenTolerance = 1e-3;
 
 std::string temp_file(const std::string& name, const std::string& content) {
   const fs::path p = fs::temp_directory_path() / fmt::format("wri_loops_{}_{}", ::getpid(), name);
@@ -379,8 +382,11 @@ TEST(LoopAnalysis, PlateauWidthIsTheFreePlayAndZeroWithoutIt) {
       const TestAnalysis soft = analyse_test(synthesise_sine_test(dahl, a, 10.0, 0.0, 5, 800, 0.0, noise, 3));
       std::printf("a %.3g noise %.2f: plateau %.4g (2g %.4g), bilinear %.4g, Dahl %.4g\n", a, noise,
                   with.plateau_width_m, 2 * g, without.plateau_width_m, soft.plateau_width_m);
-      if (a < 1e-3) EXPECT_NEAR(with.plateau_width_m, 2.0 * g, kPlateauTolerance * 2.0 * g) << a << " " << noise;
-      else EXPECT_LT(with.plateau_width_m, (1.0 + kPlateauTolerance) * 2.0 * g) << a << " " << noise;
+      if (a < 1e-3) {
+        EXPECT_NEAR(with.plateau_width_m, 2.0 * g, kPlateauTolerance * 2.0 * g) << a << " " << noise;
+      } else {
+        EXPECT_LT(with.plateau_width_m, (1.0 + kPlateauTolerance) * 2.0 * g) << a << " " << noise;
+      }
       EXPECT_LT(without.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
       EXPECT_LT(soft.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
     }
@@ -428,4 +434,19 @@ TEST(LoopAnalysis, NanGapsAreBridgedOrRefusedNamingTheLine) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(text + ":903:3"), std::string::npos) << e.what();
   }
+}
+
+// The even-order content of a loop, without a model: 0 for a symmetric (odd) loop; a quadratic
+// spring g2 u^2 driven by u = a sin(w t) gives e(t) = g2 a^2 sin^2(w t): mean g2 a^2 / 2 and RMS
+// beyond it g2 a^2 / (2 sqrt 2), the Masing part cancelling.
+TEST(LoopAnalysis, EvenOrderContentIsTheQuadraticSpring) {
+  const double a = 3.0 * kYield, g2 = 4.0e7;
+  const TestAnalysis sym = analyse_test(synthesise_sine_test(kBilinear, a, 10.0, 0.0, 4, 4096));
+  EXPECT_LT(sym.even_order_rms, kAnalyticTol);
+  EXPECT_LT(std::abs(sym.mean_force_ratio), kAnalyticTol);
+  const MasingModel m(std::array<double, 3>{20000.0, g2, 0.0}, {{220000.0, 3.0}});
+  const TestAnalysis r = analyse_test(synthesise_sine_test(m, a, 10.0, 0.0, 4, 4096));
+  const double amp = r.force_amplitude_N;
+  EXPECT_NEAR(r.mean_force_ratio * amp, 0.5 * g2 * a * a, kEvenTolerance * g2 * a * a);
+  EXPECT_NEAR(r.even_order_rms * amp, g2 * a * a / (2.0 * std::sqrt(2.0)), kEvenTolerance * g2 * a * a);
 }

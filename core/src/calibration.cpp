@@ -870,11 +870,23 @@ Diagnosis diagnose(const Problem& p, const ModelReport& base) {
       std::vector<double> rel;
       for (const auto& t : p.d.tests)
         if (t.amplitude_m > 0.0) rel.push_back(t.plateau_width_m / t.amplitude_m);
-      g.evidence[kBacklash] += fmt::format("; zero-stiffness plateau at reversal measured on the loops without a model: "
-                                           "width {:.4g} m (median over {} tests, {:.3f} of the amplitude; free play "
-                                           "of half-width g gives 2 g, a loop without it about 0)",
+      g.evidence[kBacklash] += fmt::format("; zero-stiffness plateau at reversal measured on the loops without a "
+                                           "model: width {:.4g} m (median over {} tests, {:.3f} of the amplitude; "
+                                           "free play of half-width g gives 2 g, a loop without it about 0)",
                                            2.0 * p.measured_gap, rel.size(), rel.empty() ? 0.0 : median(rel));
       g.rows.push_back({"loop corners (force near reversal)", g.evidence[kBacklash]});
+    }
+    {  // even-order content of the loops themselves (no model): asymmetry, preload, offset
+      std::vector<double> ev, mf;
+      for (const auto& t : p.d.tests) {
+        ev.push_back(t.even_order_rms);
+        mf.push_back(t.mean_force_ratio);
+      }
+      g.rows.push_back({"even-order content (F(t) + F(t + T/2))/2 of the loops",
+                        fmt::format("RMS {:.4f} of the force amplitude beyond its mean, mean {:+.4f} (medians over {} "
+                                    "tests; 0 for a loop symmetric about its centre: tension/compression asymmetry "
+                                    "or a preload's quadratic term shows in the RMS, a static force or a load-cell "
+                                    "offset in the mean)", median(ev), median(mf), ev.size())});
     }
     g.rows.push_back({"force (stabilised loops)", fmt::format("held-out RMS force/cycle error {:.4f}", base.error_force)});
   }
@@ -1235,7 +1247,8 @@ double measured_noise(const Problem& p, std::vector<PointNoise>& out, std::strin
     std::vector<std::array<double, 3>> v;
     for (const auto& o : pts)
       if (o.group == static_cast<int>(g) && o.test < 0)
-        v.push_back({std::log(o.amplitude_m), std::log(o.k_dyn), std::log(std::max(o.loss_factor, 1e-3 * p.eta_floor))});
+        v.push_back({std::log(o.amplitude_m), std::log(o.k_dyn),
+                     std::log(std::max(o.loss_factor, 1e-3 * p.eta_floor))});
     if (v.empty()) continue;
     ++table_groups;
     table_points += static_cast<int>(v.size());
@@ -1280,7 +1293,8 @@ double measured_noise(const Problem& p, std::vector<PointNoise>& out, std::strin
       n.k = k;
       // The error compares eta below the floor in absolute terms (relative to the floor).
       n.eta = e * std::min(1.0, o.loss_factor / p.eta_floor);
-      n.estimator = std::isfinite(gk[o.group]) ? "smoother of its condition" : "smoother pooled over the other conditions";
+      n.estimator = std::isfinite(gk[o.group]) ? "smoother of its condition"
+                                               : "smoother pooled over the other conditions";
       sum_sq += n.k * n.k + n.eta * n.eta;
       sum_count += 2;
       continue;
@@ -1293,8 +1307,8 @@ double measured_noise(const Problem& p, std::vector<PointNoise>& out, std::strin
     const double den_e = std::max(t.eta_secant, p.eta_floor);
     const bool cycles = std::isfinite(t.force_noise_cycles_N);
     if (cycles) ++by_cycles;
-    n.force = (cycles ? t.force_noise_cycles_N : std::isfinite(t.force_noise_highpass_N) ? t.force_noise_highpass_N : 0.0) /
-              amp;
+    const double hp = std::isfinite(t.force_noise_highpass_N) ? t.force_noise_highpass_N : 0.0;
+    n.force = (cycles ? t.force_noise_cycles_N : hp) / amp;
     if (c >= 2) {
       double mk = 0, me = 0;
       for (int q = first; q < static_cast<int>(t.cycles.size()); ++q) {
@@ -1375,7 +1389,8 @@ std::string largest_misfit_of(const Problem& p, const Evaluation& ev, const std:
       cf += 2;
     }
   }
-  const double sk = ck ? std::sqrt(nk / ck) : 0.0, se = ck ? std::sqrt(ne / ck) : 0.0, sf = cf ? std::sqrt(nf / cf) : 0.0;
+  const double sk = ck ? std::sqrt(nk / ck) : 0.0, se = ck ? std::sqrt(ne / ck) : 0.0;
+  const double sf = cf ? std::sqrt(nf / cf) : 0.0;
   struct Part {
     const char* name;
     double error, noise;
@@ -1391,7 +1406,7 @@ std::string largest_misfit_of(const Problem& p, const Evaluation& ev, const std:
   double worst = -1.0;
   for (std::size_t i = 0; i < p.d.points.size() && i < ev.res.size(); ++i) {
     const auto& r = ev.res[i];
-    const double v = w.which == 0 ? std::abs(r.k_rel_cv) : w.which == 1 ? std::abs(r.eta_rel_cv) : std::abs(r.force_rel_cv);
+    const double v = std::abs(w.which == 0 ? r.k_rel_cv : w.which == 1 ? r.eta_rel_cv : r.force_rel_cv);
     if (w.which == 2 && p.d.points[i].test < 0) continue;
     if (v > worst) {
       worst = v;

@@ -256,7 +256,8 @@ constexpr double kNoiseTrim = 0.05;
 double trimmed_variance(std::vector<double> v) {
   if (v.size() < 4) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
-  const std::size_t keep = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor((1.0 - kNoiseTrim) * v.size())));
+  const std::size_t keep =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::floor((1.0 - kNoiseTrim) * v.size())));
   double s = 0.0;
   for (std::size_t i = 0; i < keep; ++i) s += v[i];
   constexpr double q = 3.841458820694124;  // chi2_1 quantile at 0.95 (kNoiseTrim = 0.05)
@@ -307,6 +308,36 @@ double cycle_noise(const TimeSeries& s, const std::vector<Crossing>& cross, int 
 constexpr double kPlateauWindow = 0.05;
 constexpr double kPlateauExit = 0.6;
 
+/// TestAnalysis::even_order_rms: e(t) = (F(t) + F(t + P/2)) / 2 over the stabilised cycles (P the
+/// cycle's period, F interpolated), RMS of e less its mean; the mean of e into `mean_even`.
+double even_part(const TimeSeries& s, const std::vector<Crossing>& cross, int first, double& mean_even) {
+  const auto& t = s.time_s;
+  const auto& f = s.force_N;
+  std::vector<double> e;
+  if (cross.size() < 2) return 0.0;
+  const double t_end = cross.back().t;
+  for (std::size_t c = static_cast<std::size_t>(first); c + 1 < cross.size(); ++c) {
+    const double half = 0.5 * (cross[c + 1].t - cross[c].t);
+    std::size_t k = cross[c].j;
+    for (std::size_t j = cross[c].j; j < cross[c + 1].j; ++j) {
+      const double target = t[j] + half;
+      if (target > t_end) break;
+      while (k + 1 < t.size() && t[k + 1] <= target) ++k;
+      if (k + 1 >= t.size() || t[k] > target) break;
+      const double w = (target - t[k]) / (t[k + 1] - t[k]);
+      e.push_back(0.5 * (f[j] + (1.0 - w) * f[k] + w * f[k + 1]));
+    }
+  }
+  if (e.size() < 4) return 0.0;
+  double m = 0.0;
+  for (double x : e) m += x;
+  m /= static_cast<double>(e.size());
+  double q = 0.0;
+  for (double x : e) q += (x - m) * (x - m);
+  mean_even = m;
+  return std::sqrt(q / static_cast<double>(e.size()));
+}
+
 /// The zero-stiffness width of the longest plateau of samples [i0, i1]: a displacement span whose
 /// forces lie within a window of width `window`, counting only forces in [lo, hi] (the middle of
 /// the range, not the slip plateaus), that the branch leaves stiffly: the force moves 1.5 windows
@@ -321,7 +352,8 @@ double dwell_span(const std::vector<double>& u, const std::vector<double>& f, st
     if (f[i] < lo || f[i] > hi) continue;
     double fmin = f[i], fmax = f[i];
     std::size_t j = i;
-    while (j + 1 <= i1 && f[j + 1] >= lo && f[j + 1] <= hi && std::max(fmax, f[j + 1]) - std::min(fmin, f[j + 1]) <= window) {
+    while (j + 1 <= i1 && f[j + 1] >= lo && f[j + 1] <= hi &&
+           std::max(fmax, f[j + 1]) - std::min(fmin, f[j + 1]) <= window) {
       ++j;
       fmin = std::min(fmin, f[j]);
       fmax = std::max(fmax, f[j]);
@@ -539,7 +571,8 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
       r.cycles = std::vector<CycleMetrics>(r.cycles.begin() + static_cast<std::ptrdiff_t>(r0),
                                            r.cycles.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
       for (std::size_t i = 0; i < r.cycles.size(); ++i) r.cycles[i].index = static_cast<int>(i);
-      se_k = std::vector<double>(se_k.begin() + static_cast<std::ptrdiff_t>(r0), se_k.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
+      se_k = std::vector<double>(se_k.begin() + static_cast<std::ptrdiff_t>(r0),
+                                 se_k.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
       se_eta = std::vector<double>(se_eta.begin() + static_cast<std::ptrdiff_t>(r0),
                                    se_eta.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
       cross = std::vector<Crossing>(cross.begin() + static_cast<std::ptrdiff_t>(r0),
@@ -624,6 +657,14 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
   }
   r.force_noise_highpass_N = highpass_noise(s.time_s, s.force_N, b0, b1);
   r.plateau_width_m = plateau_width(s, r.cycles, first);
+  {
+    double mean_even = 0.0;
+    const double rms = even_part(s, std::vector<Crossing>(cross.begin() + first, cross.end()), 0, mean_even);
+    if (r.force_amplitude_N > 0.0) {
+      r.even_order_rms = rms / r.force_amplitude_N;
+      r.mean_force_ratio = mean_even / r.force_amplitude_N;
+    }
+  }
   // With one stabilised cycle the scatter of the cycles after the first (the start-up transient)
   // still measures the noise, if slightly high when the loop drifts.
   if (m >= 2) r.force_noise_cycles_N = cycle_noise(s, cross, first);

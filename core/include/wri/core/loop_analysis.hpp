@@ -108,6 +108,11 @@ struct TestAnalysis {
   /// stiffness (a contact of stiffness k after a gap of 2 g spans 2 g + window / k). Median over the
   /// branches.
   double plateau_width_m = 0;
+  /// Even-order content of the stabilised force, without a model: e(t) = (F(t) + F(t + P/2)) / 2
+  /// vanishes for a loop symmetric about its centre (odd in the excitation); its RMS less its mean
+  /// (tension/compression asymmetry, a preload's g2 term) and its mean (a preload's static force or
+  /// a load-cell offset), both relative to force_amplitude_N.
+  double even_order_rms = 0, mean_force_ratio = 0;
 };
 
 /// Throws wri::InputError (file:line) for a test with too few cycles, no oscillation, NaN etc.
