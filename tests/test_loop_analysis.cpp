@@ -8,7 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
+#include "wri/core/dahl.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/loop_analysis.hpp"
@@ -31,6 +33,14 @@ const MasingModel kBilinear(20000.0, {{220000.0, 3.0}});
 const double kYield = 3.0 / 220000.0;
 
 double rel(double a, double b) { return std::abs(a / b - 1.0); }
+/// The measured plateau width within this fraction of the free play 2 g (and below it for loops
+/// without free play); 800 samples per cycle, 0 and 1 % force noise.
+constexpr double kPlateauTolerance = 0.25;
+/// k and eta of a loop with 3 of its 400 samples per cycle missing, against the whole loop.
+constexpr double kGapTolerance = 2e-3;
+/// Even-order content against its closed form, relative to g2 a^2 (the half-period shift is
+/// interpolated between samples: 4096 per cycle).
+constexpr double kEvenTolerance = 1e-3;
 
 std::string temp_file(const std::string& name, const std::string& content) {
   const fs::path p = fs::temp_directory_path() / fmt::format("wri_loops_{}_{}", ::getpid(), name);
@@ -324,4 +334,119 @@ TEST(CharacteriseCli, TableFeedsIdentifyAndBadInputFails) {
   const auto usage = wri::test::run_wri(fmt::format("characterise {} --definition tangent", raw));
   EXPECT_EQ(usage.code, 2);
   for (const auto& p : {raw, out, model, bad}) fs::remove(p);
+}
+
+// A rig record ramps its amplitude up at the start and down at the end: those partial cycles are
+// left out (counted), and the full-amplitude cycles give the steady loop's values; the ramp is not
+// taken for cyclic hardening.
+TEST(LoopAnalysis, AmplitudeRampCyclesAreDroppedAndCounted) {
+  const double a = 3.0 * kYield, f = 2.0;
+  const double envelope[] = {0.3, 0.7, 1.0, 1.0, 1.0, 1.0, 0.6, 0.25};
+  const int per = 400;
+  TimeSeries s;
+  s.file = "ramp";
+  for (int c = 0; c < 8; ++c)
+    for (int j = 0; j < per; ++j) {
+      s.time_s.push_back((c * per + j) / (f * per));
+      s.displacement_m.push_back(envelope[c] * a * std::sin(2.0 * kPi * j / per));
+    }
+  s.time_s.push_back(8.0 / f);
+  s.displacement_m.push_back(0.0);
+  s.line.assign(s.time_s.size(), 0);
+  s.force_N = simulate_force(kBilinear, s.time_s, s.displacement_m);
+  const TestAnalysis r = analyse_test(s);
+  EXPECT_GE(r.dropped_start_cycles, 1);
+  EXPECT_GE(r.dropped_end_cycles, 1);
+  EXPECT_EQ(r.trend, Trend::Stable);
+  const ComplexStiffness k = kBilinear.complex_stiffness(a, Definition::Secant).k;
+  for (const auto& c : r.cycles) EXPECT_NEAR(c.amplitude_m, a, 0.05 * a);
+  // The first full cycle still carries the ramp's memory in a Masing law; from the second on the
+  // loop is the steady one.
+  EXPECT_NEAR(r.k_secant / k.storage, 1.0, 1e-3);
+  EXPECT_NEAR(r.eta_secant / k.loss_factor(), 1.0, 1e-2);
+}
+
+// The zero-stiffness plateau after reversal, measured without a model: 2 g behind free play of
+// half-width g, 0 for a Masing or Dahl loop (which soften along the branch but never stiffen again).
+// At 1 mm (a/d = 73) the gap sits inside the slipping branch (20 kN/m on both sides): a 5 % force
+// window spans 110 um there, the 40 um plateau is not resolved and reads 0 (a miss, never a false
+// free play).
+TEST(LoopAnalysis, PlateauWidthIsTheFreePlayAndZeroWithoutIt) {
+  const double g = 20e-6;
+  const BacklashModel behind(std::make_shared<MasingModel>(kBilinear), g);
+  const DahlModel dahl(5000.0, 5.0, 0.1e-3);
+  for (double a : {0.1e-3, 0.3e-3, 1e-3}) {
+    for (double noise : {0.0, 0.01}) {
+      const TestAnalysis with = analyse_test(synthesise_sine_test(behind, a, 10.0, 0.0, 5, 800, 0.0, noise, 3));
+      const TestAnalysis without = analyse_test(synthesise_sine_test(kBilinear, a, 10.0, 0.0, 5, 800, 0.0, noise, 3));
+      const TestAnalysis soft = analyse_test(synthesise_sine_test(dahl, a, 10.0, 0.0, 5, 800, 0.0, noise, 3));
+      std::printf("a %.3g noise %.2f: plateau %.4g (2g %.4g), bilinear %.4g, Dahl %.4g\n", a, noise,
+                  with.plateau_width_m, 2 * g, without.plateau_width_m, soft.plateau_width_m);
+      if (a < 1e-3) {
+        EXPECT_NEAR(with.plateau_width_m, 2.0 * g, kPlateauTolerance * 2.0 * g) << a << " " << noise;
+      } else {
+        EXPECT_LT(with.plateau_width_m, (1.0 + kPlateauTolerance) * 2.0 * g) << a << " " << noise;
+      }
+      EXPECT_LT(without.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
+      EXPECT_LT(soft.plateau_width_m, kPlateauTolerance * 2.0 * g) << a << " " << noise;
+    }
+  }
+}
+
+// A record with missing cells (empty or NaN displacement or force): a short gap is bridged and
+// counted, a long one is refused naming its line, other text is refused naming line and column.
+TEST(LoopAnalysis, NanGapsAreBridgedOrRefusedNamingTheLine) {
+  const double a = 3.0 * kYield;
+  const TimeSeries s = synthesise_sine_test(kBilinear, a, 10.0, 0.0, 5, 400);
+  const TestAnalysis clean = analyse_test(s);
+  auto with_gap = [&](std::size_t from, std::size_t count, const std::string& cell) {
+    std::string csv = "time_s,displacement_m,force_N\n";
+    for (std::size_t j = 0; j < s.time_s.size(); ++j) {
+      const bool gap = j >= from && j < from + count;
+      csv += fmt::format("{:.17g},{:.17g},{}\n", s.time_s[j], s.displacement_m[j],
+                         gap ? cell : fmt::format("{:.17g}", s.force_N[j]));
+    }
+    return temp_file(fmt::format("gap_{}_{}.csv", count, cell.empty() ? "empty" : cell), csv);
+  };
+  for (const std::string cell : {"", "nan", "NaN"}) {
+    const auto series = read_time_series(with_gap(901, 3, cell));
+    ASSERT_EQ(series.size(), 1u);
+    EXPECT_EQ(series[0].gap_lines.size(), 3u);
+    EXPECT_EQ(series[0].gap_lines.front(), 903u);  // sample 901 is on line 903 (header is line 1)
+    const TestAnalysis r = analyse_test(series[0]);
+    EXPECT_EQ(r.gap_samples, 3);
+    EXPECT_EQ(r.first_gap_line, 903u);
+    EXPECT_NEAR(r.k_secant / clean.k_secant, 1.0, kGapTolerance);
+    EXPECT_NEAR(r.eta_secant / clean.eta_secant, 1.0, kGapTolerance);
+  }
+  const std::string long_gap = with_gap(901, 30, "nan");
+  try {
+    (void)analyse_test(read_time_series(long_gap)[0]);
+    ADD_FAILURE() << "a 30-sample gap was bridged";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(long_gap + ":933"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("30 samples missing"), std::string::npos) << e.what();
+  }
+  const std::string text = with_gap(901, 1, "oops");
+  try {
+    (void)read_time_series(text);
+    ADD_FAILURE() << "a text cell was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(text + ":903:3"), std::string::npos) << e.what();
+  }
+}
+
+// The even-order content of a loop, without a model: 0 for a symmetric (odd) loop; a quadratic
+// spring g2 u^2 driven by u = a sin(w t) gives e(t) = g2 a^2 sin^2(w t): mean g2 a^2 / 2 and RMS
+// beyond it g2 a^2 / (2 sqrt 2), the Masing part cancelling.
+TEST(LoopAnalysis, EvenOrderContentIsTheQuadraticSpring) {
+  const double a = 3.0 * kYield, g2 = 4.0e7;
+  const TestAnalysis sym = analyse_test(synthesise_sine_test(kBilinear, a, 10.0, 0.0, 4, 4096));
+  EXPECT_LT(sym.even_order_rms, kAnalyticTol);
+  EXPECT_LT(std::abs(sym.mean_force_ratio), kAnalyticTol);
+  const MasingModel m(std::array<double, 3>{20000.0, g2, 0.0}, {{220000.0, 3.0}});
+  const TestAnalysis r = analyse_test(synthesise_sine_test(m, a, 10.0, 0.0, 4, 4096));
+  const double amp = r.force_amplitude_N;
+  EXPECT_NEAR(r.mean_force_ratio * amp, 0.5 * g2 * a * a, kEvenTolerance * g2 * a * a);
+  EXPECT_NEAR(r.even_order_rms * amp, g2 * a * a / (2.0 * std::sqrt(2.0)), kEvenTolerance * g2 * a * a);
 }

@@ -33,6 +33,11 @@ constexpr double kNoiseSigmas = 3.0;
 /// Absolute loss-factor scale added to |eta| in the stability test, so that nearly elastic loops
 /// (eta ~ 0) do not need agreement to machine precision.
 constexpr double kEtaFloor = 0.01;
+/// Samples missing in a row (a gap in the record) that the cycle integrals bridge.
+constexpr int kMaxGapSamples = 8;
+/// A cycle whose amplitude is more than this fraction below the record's largest is a partial
+/// (ramp) cycle.
+constexpr double kFullAmplitude = 0.05;
 /// Cycles that must differ from their successors before a change is called cyclic drift; one
 /// differing start-up cycle is a transient (see analyse_test).
 constexpr int kMinDriftCycles = 2;
@@ -241,6 +246,167 @@ CycleMetrics cycle_metrics(const TimeSeries& s, const Crossing& a, const Crossin
   return c;
 }
 
+/// Share of the squared differences dropped from the top by the noise estimators (corners, outliers).
+constexpr double kNoiseTrim = 0.05;
+
+/// Mean of the smallest (1 - kNoiseTrim) of `v` (squared, variance-normalised differences),
+/// rescaled so that it estimates the variance of Gaussian noise without bias: for chi-square with
+/// one degree of freedom the mean below its (1 - a) quantile q is P(chi2_3 < q) / (1 - a) times
+/// the variance.
+double trimmed_variance(std::vector<double> v) {
+  if (v.size() < 4) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t keep =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::floor((1.0 - kNoiseTrim) * v.size())));
+  double s = 0.0;
+  for (std::size_t i = 0; i < keep; ++i) s += v[i];
+  constexpr double q = 3.841458820694124;  // chi2_1 quantile at 0.95 (kNoiseTrim = 0.05)
+  const double p3 = std::erf(std::sqrt(0.5 * q)) - std::sqrt(2.0 * q / kPi) * std::exp(-0.5 * q);
+  return s / static_cast<double>(keep) * (1.0 - kNoiseTrim) / p3;
+}
+
+/// High-pass noise estimate over samples [b0, b1) (see TestAnalysis::force_noise_highpass_N).
+double highpass_noise(const std::vector<double>& t, const std::vector<double>& f, std::size_t b0, std::size_t b1) {
+  std::vector<double> d;
+  for (std::size_t j = b0 + 1; j + 1 < b1; ++j) {
+    const double h = t[j + 1] - t[j - 1];
+    if (!(h > 0.0)) continue;
+    const double w = (t[j + 1] - t[j]) / h;
+    const double e = f[j] - (w * f[j - 1] + (1.0 - w) * f[j + 1]);
+    d.push_back(e * e / (1.0 + w * w + (1.0 - w) * (1.0 - w)));
+  }
+  return std::sqrt(trimmed_variance(std::move(d)));
+}
+
+/// Cycle-to-cycle noise estimate over the cycles [first, cross.size() - 1) (see
+/// TestAnalysis::force_noise_cycles_N): each sample of cycle c against cycle c + 1 at the same
+/// phase, linear interpolation between the bracketing samples (weight w), the difference's
+/// variance 1 + w^2 + (1 - w)^2 times the noise variance divided out.
+double cycle_noise(const TimeSeries& s, const std::vector<Crossing>& cross, int first) {
+  std::vector<double> d;
+  const auto& t = s.time_s;
+  const auto& f = s.force_N;
+  for (std::size_t c = static_cast<std::size_t>(first); c + 2 < cross.size(); ++c) {
+    const double t0 = cross[c].t, p0 = cross[c + 1].t - t0;
+    const double t1 = cross[c + 1].t, p1 = cross[c + 2].t - t1;
+    if (!(p0 > 0.0 && p1 > 0.0)) continue;
+    std::size_t k = cross[c + 1].j > 0 ? cross[c + 1].j - 1 : 0;  // t[k] <= t1
+    for (std::size_t j = cross[c].j; j < cross[c + 1].j; ++j) {
+      const double target = t1 + (t[j] - t0) / p0 * p1;
+      while (k + 1 < t.size() && t[k + 1] <= target) ++k;
+      if (k + 1 >= t.size() || t[k] > target || k + 1 > cross[c + 2].j) break;
+      const double w = (target - t[k]) / (t[k + 1] - t[k]);
+      const double e = f[j] - ((1.0 - w) * f[k] + w * f[k + 1]);
+      d.push_back(e * e / (1.0 + w * w + (1.0 - w) * (1.0 - w)));
+    }
+  }
+  return std::sqrt(trimmed_variance(std::move(d)));
+}
+
+/// Plateau search (TestAnalysis::plateau_width_m): the force window as a fraction of the cycle's
+/// force range, and the fraction of a span within which the force must leave it by a further window.
+constexpr double kPlateauWindow = 0.05;
+constexpr double kPlateauExit = 0.6;
+
+/// TestAnalysis::even_order_rms: e(t) = (F(t) + F(t + P/2)) / 2 over the stabilised cycles (P the
+/// cycle's period, F interpolated), RMS of e less its mean; the mean of e into `mean_even`.
+double even_part(const TimeSeries& s, const std::vector<Crossing>& cross, int first, double& mean_even) {
+  const auto& t = s.time_s;
+  const auto& f = s.force_N;
+  std::vector<double> e;
+  if (cross.size() < 2) return 0.0;
+  const double t_end = cross.back().t;
+  for (std::size_t c = static_cast<std::size_t>(first); c + 1 < cross.size(); ++c) {
+    const double half = 0.5 * (cross[c + 1].t - cross[c].t);
+    std::size_t k = cross[c].j;
+    for (std::size_t j = cross[c].j; j < cross[c + 1].j; ++j) {
+      const double target = t[j] + half;
+      if (target > t_end) break;
+      while (k + 1 < t.size() && t[k + 1] <= target) ++k;
+      if (k + 1 >= t.size() || t[k] > target) break;
+      const double w = (target - t[k]) / (t[k + 1] - t[k]);
+      e.push_back(0.5 * (f[j] + (1.0 - w) * f[k] + w * f[k + 1]));
+    }
+  }
+  if (e.size() < 4) return 0.0;
+  double m = 0.0;
+  for (double x : e) m += x;
+  m /= static_cast<double>(e.size());
+  double q = 0.0;
+  for (double x : e) q += (x - m) * (x - m);
+  mean_even = m;
+  return std::sqrt(q / static_cast<double>(e.size()));
+}
+
+/// The zero-stiffness width of the longest plateau of samples [i0, i1]: a displacement span whose
+/// forces lie within a window of width `window`, counting only forces in [lo, hi] (the middle of
+/// the range, not the slip plateaus), that the branch leaves stiffly: the force moves 1.5 windows
+/// from the span's centre within kPlateauExit of the span's displacement (free play closes onto a
+/// stiffer contact; a branch of constant stiffness needs a whole span for that, one that softens
+/// along the branch, Dahl or Masing, more). The span less the window's share at the exit stiffness
+/// k_e, span - window / k_e, is the plateau: 2 g behind free play of half-width g.
+double dwell_span(const std::vector<double>& u, const std::vector<double>& f, std::size_t i0, std::size_t i1,
+                  double lo, double hi, double window) {
+  double best = 0.0;
+  for (std::size_t i = i0; i <= i1; ++i) {
+    if (f[i] < lo || f[i] > hi) continue;
+    double fmin = f[i], fmax = f[i];
+    std::size_t j = i;
+    while (j + 1 <= i1 && f[j + 1] >= lo && f[j + 1] <= hi &&
+           std::max(fmax, f[j + 1]) - std::min(fmin, f[j + 1]) <= window) {
+      ++j;
+      fmin = std::min(fmin, f[j]);
+      fmax = std::max(fmax, f[j]);
+    }
+    const double span = std::abs(u[j] - u[i]);
+    if (!(span > best)) continue;
+    const double centre = 0.5 * (fmin + fmax);
+    for (std::size_t k = j + 1; k <= i1; ++k) {
+      const double du = std::abs(u[k] - u[j]);
+      if (du >= kPlateauExit * span) break;
+      const double df = std::abs(f[k] - centre);
+      if (df > 1.5 * window) {
+        const double k_exit = (df - 0.5 * window) / std::max(du, 1e-300);
+        best = std::max(best, span - window / k_exit);
+        break;
+      }
+    }
+  }
+  return best;
+}
+
+/// TestAnalysis::plateau_width_m over the stabilised cycles.
+double plateau_width(const TimeSeries& s, const std::vector<CycleMetrics>& cycles, int first) {
+  const auto& u = s.displacement_m;
+  const auto& f = s.force_N;
+  std::vector<double> widths;
+  for (std::size_t c = static_cast<std::size_t>(first); c < cycles.size(); ++c) {
+    const std::size_t b = cycles[c].begin, e = std::min(cycles[c].end, u.size() - 1);
+    if (e <= b + 8) continue;
+    std::size_t imax = b, imin = b;
+    for (std::size_t j = b; j <= e; ++j) {
+      if (u[j] > u[imax]) imax = j;
+      if (u[j] < u[imin]) imin = j;
+    }
+    // Robust force range: 5 % and 95 % points of the cycle's forces (ringing peaks do not count).
+    std::vector<double> fs(f.begin() + static_cast<std::ptrdiff_t>(b), f.begin() + static_cast<std::ptrdiff_t>(e) + 1);
+    std::sort(fs.begin(), fs.end());
+    const double p5 = fs[fs.size() / 20], p95 = fs[fs.size() - 1 - fs.size() / 20];
+    const double range = p95 - p5;
+    if (!(range > 0.0)) continue;
+    const double lo = p5 + 0.15 * range, hi = p95 - 0.15 * range;
+    for (const auto& [i0, i1] : {std::pair<std::size_t, std::size_t>{std::min(imax, imin), std::max(imax, imin)},
+                                 std::pair<std::size_t, std::size_t>{std::max(imax, imin), e}}) {
+      if (i1 <= i0 + 4) continue;
+      widths.push_back(dwell_span(u, f, i0, i1, lo, hi, kPlateauWindow * range));
+    }
+  }
+  if (widths.empty()) return 0.0;
+  std::sort(widths.begin(), widths.end());
+  const std::size_t n = widths.size();
+  return n % 2 ? widths[n / 2] : 0.5 * (widths[n / 2 - 1] + widths[n / 2]);
+}
+
 }  // namespace
 
 const char* trend_name(Trend t) noexcept {
@@ -252,7 +418,8 @@ const char* trend_name(Trend t) noexcept {
 }
 
 std::vector<TimeSeries> read_time_series(const std::string& path) {
-  const io::CsvTable t = io::read_csv(path, {"time", "displacement", "force"}, {"time", "displacement", "force"});
+  // Displacement and force may have gaps (empty or NaN cells): read as text where they do not parse.
+  const io::CsvTable t = io::read_csv(path, {"time", "displacement", "force"}, {"time"});
   const auto& time = t.column("time");
   const auto& disp = t.column("displacement");
   const auto& force = t.column("force");
@@ -275,6 +442,25 @@ std::vector<TimeSeries> read_time_series(const std::string& path) {
       out.push_back(std::move(s));
     }
     TimeSeries& s = out[it->second];
+    bool gap = false;
+    for (const io::CsvColumn* c : {&disp, &force}) {
+      const double v = c->values[r];
+      if (std::isfinite(v)) continue;
+      std::string cell = c->text[r];
+      for (auto& ch : cell) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      cell.erase(0, cell.find_first_not_of(" \t"));
+      cell.erase(cell.find_last_not_of(" \t") + 1);
+      if (cell.empty() || cell == "nan" || cell == "-nan" || cell == "na") {
+        gap = true;
+        continue;
+      }
+      throw InputError(fmt::format("{}:{}:{}: column '{}': '{}' is not a finite number (an empty cell or NaN is read "
+                                   "as a gap in the record)", path, t.lines[r], c->index + 1, c->header, c->text[r]));
+    }
+    if (gap) {
+      s.gap_lines.push_back(static_cast<std::size_t>(t.lines[r]));
+      continue;
+    }
     if (!s.time_s.empty() && !(time.values[r] > s.time_s.back()))
       throw InputError(fmt::format("{}:{}:{}: time must increase within a test ({} s after {} s on line {}){}", path,
                                    t.lines[r], time.index + 1, time.values[r], s.time_s.back(), s.line.back(),
@@ -307,6 +493,22 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
     umax = std::max(umax, s.displacement_m[j]);
     uabs = std::max(uabs, std::abs(s.displacement_m[j]));
   }
+  // Gaps (rows left out by read_time_series): a short one is bridged by the cycle integrals; one
+  // longer than kMaxGap of the median period is refused, naming its lines.
+  if (!s.gap_lines.empty() && n >= 2) {
+    std::vector<double> dt;
+    for (std::size_t j = 1; j < n; ++j) dt.push_back(s.time_s[j] - s.time_s[j - 1]);
+    std::vector<double> sorted = dt;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double step = sorted[sorted.size() / 2];
+    for (std::size_t j = 1; j < n; ++j)
+      if (dt[j - 1] > (kMaxGapSamples + 1.5) * step)
+        throw InputError(fmt::format("{}: {} samples missing in a row before this line (a gap in the record from "
+                                     "{:.6g} s to {:.6g} s); gaps of up to {} samples are bridged, a longer one "
+                                     "would distort the loop: split the test there or fill the gap",
+                                     where(s, j, s.time_column), static_cast<long>(std::lround(dt[j - 1] / step)) - 1,
+                                     s.time_s[j - 1], s.time_s[j], kMaxGapSamples));
+  }
   if (!(umax - umin > kFlatRange * uabs) || umax == umin)
     throw InputError(fmt::format("{}: the displacement does not oscillate (constant {} m): not a sine test",
                                  where(s, 0, s.displacement_column), umax));
@@ -327,7 +529,7 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
       }
     }
   }
-  const int complete = cross.size() >= 2 ? static_cast<int>(cross.size() - 1) : 0;
+  int complete = cross.size() >= 2 ? static_cast<int>(cross.size() - 1) : 0;
   if (complete < std::max(1, opt.min_cycles))
     throw InputError(fmt::format("{}: only {} complete displacement cycle{} (from one upward crossing of the mean "
                                  "displacement to the next); at least {} needed to judge whether the loop is stable",
@@ -338,6 +540,8 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
   r.file = s.file;
   r.test_id = s.test_id;
   r.first_line = s.line.empty() ? 0 : s.line.front();
+  r.gap_samples = static_cast<int>(s.gap_lines.size());
+  r.first_gap_line = s.gap_lines.empty() ? 0 : s.gap_lines.front();
   std::vector<double> se_k(complete), se_eta(complete);
   for (int i = 0; i < complete; ++i) {
     CycleMetrics c = cycle_metrics(s, cross[i], cross[i + 1], i, se_k[i], se_eta[i]);
@@ -348,6 +552,35 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
     r.cycles.push_back(c);
   }
   r.frequency_hz = complete / (cross.back().t - cross.front().t);
+  {
+    // Partial cycles: a rig record often ramps its amplitude up at the start and down at the end.
+    // Only the run of cycles at full amplitude (within kFullAmplitude of the largest) around the
+    // largest is analysed; the others are dropped and counted (when that run still holds the cycles
+    // a test needs).
+    std::size_t top = 0;
+    for (std::size_t i = 1; i < r.cycles.size(); ++i)
+      if (r.cycles[i].amplitude_m > r.cycles[top].amplitude_m) top = i;
+    const double full = (1.0 - kFullAmplitude) * r.cycles[top].amplitude_m;
+    std::size_t r0 = top, r1 = top;
+    while (r0 > 0 && r.cycles[r0 - 1].amplitude_m >= full) --r0;
+    while (r1 + 1 < r.cycles.size() && r.cycles[r1 + 1].amplitude_m >= full) ++r1;
+    const int run = static_cast<int>(r1 - r0 + 1);
+    if (run < complete && run >= std::max(1, opt.min_cycles)) {
+      r.dropped_start_cycles = static_cast<int>(r0);
+      r.dropped_end_cycles = complete - 1 - static_cast<int>(r1);
+      r.cycles = std::vector<CycleMetrics>(r.cycles.begin() + static_cast<std::ptrdiff_t>(r0),
+                                           r.cycles.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
+      for (std::size_t i = 0; i < r.cycles.size(); ++i) r.cycles[i].index = static_cast<int>(i);
+      se_k = std::vector<double>(se_k.begin() + static_cast<std::ptrdiff_t>(r0),
+                                 se_k.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
+      se_eta = std::vector<double>(se_eta.begin() + static_cast<std::ptrdiff_t>(r0),
+                                   se_eta.begin() + static_cast<std::ptrdiff_t>(r1 + 1));
+      cross = std::vector<Crossing>(cross.begin() + static_cast<std::ptrdiff_t>(r0),
+                                    cross.begin() + static_cast<std::ptrdiff_t>(r1 + 2));
+      complete = run;
+      r.frequency_hz = complete / (cross.back().t - cross.front().t);
+    }
+  }
 
   // Stabilisation: the first cycle from which every consecutive pair agrees in k_secant and
   // eta_secant within the relative tolerance plus the noise allowance.
@@ -418,6 +651,24 @@ TestAnalysis analyse_test(const TimeSeries& s, const AnalysisOptions& opt) {
   r.stable_time_s.assign(s.time_s.begin() + b0, s.time_s.begin() + b1);
   r.stable_displacement_m.assign(s.displacement_m.begin() + b0, s.displacement_m.begin() + b1);
   r.stable_force_N.assign(s.force_N.begin() + b0, s.force_N.begin() + b1);
+  if (!r.stable_force_N.empty()) {
+    const auto [flo, fhi] = std::minmax_element(r.stable_force_N.begin(), r.stable_force_N.end());
+    r.force_amplitude_N = 0.5 * (*fhi - *flo);
+  }
+  r.force_noise_highpass_N = highpass_noise(s.time_s, s.force_N, b0, b1);
+  r.plateau_width_m = plateau_width(s, r.cycles, first);
+  {
+    double mean_even = 0.0;
+    const double rms = even_part(s, std::vector<Crossing>(cross.begin() + first, cross.end()), 0, mean_even);
+    if (r.force_amplitude_N > 0.0) {
+      r.even_order_rms = rms / r.force_amplitude_N;
+      r.mean_force_ratio = mean_even / r.force_amplitude_N;
+    }
+  }
+  // With one stabilised cycle the scatter of the cycles after the first (the start-up transient)
+  // still measures the noise, if slightly high when the loop drifts.
+  if (m >= 2) r.force_noise_cycles_N = cycle_noise(s, cross, first);
+  else if (complete >= 3) r.force_noise_cycles_N = cycle_noise(s, cross, 1);
   return r;
 }
 

@@ -19,6 +19,7 @@
 /// secant stiffness of each half of the loop about the loop centre.
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -31,11 +32,16 @@ struct TimeSeries {                 ///< one displacement-controlled sine test
   std::vector<double> time_s, displacement_m, force_N;
   std::vector<std::size_t> line;    ///< source line of each sample (for messages); 0 if synthetic
   int time_column = 0, displacement_column = 0, force_column = 0;  ///< 1-based CSV columns; 0 if none
+  /// Source lines whose displacement or force was missing (an empty cell or NaN: a gap in the
+  /// record); those rows are left out of the samples above.
+  std::vector<std::size_t> gap_lines;
 };
 
 /// Reads `time_s,displacement_m,force_N[,test]` (unit brackets understood, e.g. displacement[mm],
 /// force[kN]); groups rows by test id (in order of first appearance); throws wri::InputError with
-/// file:line:column.
+/// file:line:column. A row whose displacement or force is empty or NaN is a gap: it is left out and
+/// its line kept in TimeSeries::gap_lines (analyse_test bridges short gaps and refuses long ones);
+/// any other text, or an infinite value, is refused.
 std::vector<TimeSeries> read_time_series(const std::string& path);
 
 struct CycleMetrics {
@@ -59,7 +65,10 @@ struct TestAnalysis {
   std::string file, test_id;
   std::size_t first_line = 0;
   double frequency_hz = 0, amplitude_m = 0, preload_m = 0, mean_force_N = 0;
-  std::vector<CycleMetrics> cycles;
+  std::vector<CycleMetrics> cycles;  ///< the cycles at full amplitude (counted from 0)
+  /// Complete cycles before and after the run at full amplitude (within 5 % of the largest), left
+  /// out as partial: a rig's amplitude ramp at the start and the end of the record.
+  int dropped_start_cycles = 0, dropped_end_cycles = 0;
   int first_stable_cycle = 0;  ///< index into cycles: from here on the loop is stable
   /// Relative change of k_secant per cycle before stabilising; 0 when only the first cycle
   /// differs (the start-up transient of a law with memory, e.g. Bouc-Wen's virgin loading: that
@@ -74,6 +83,36 @@ struct TestAnalysis {
   /// negative by less than 3 of these (noise on an elastic loop) is reported as 0.
   double k_secant_se = 0, eta_secant_se = 0;
   std::vector<double> stable_time_s, stable_displacement_m, stable_force_N;
+  /// Rows left out as gaps (TimeSeries::gap_lines) and the first of their lines (0: none).
+  int gap_samples = 0;
+  std::size_t first_gap_line = 0;
+  /// Force noise measured from the record alone (no model), standard deviation per sample [N]:
+  ///  - `force_noise_cycles_N`: the scatter between consecutive stabilised cycles at the same phase
+  ///    of the excitation (each sample of cycle c against cycle c + 1 interpolated at the same
+  ///    fraction of its period, the interpolation's share of the variance divided out); NaN with
+  ///    fewer than 2 stabilised cycles. It sees everything that does not repeat from cycle to cycle.
+  ///  - `force_noise_highpass_N`: the high-pass part of the force, each stabilised sample against the
+  ///    straight line through its neighbours in time (Gasser, Sroka and Jennen-Steinmetz 1986); it
+  ///    needs one cycle only, and sees no noise slower than a few samples.
+  /// Both are 5 %-trimmed means of the squared differences (a loop's sharp corners and the rare
+  /// outlier do not count), rescaled so that Gaussian noise is estimated without bias.
+  double force_noise_cycles_N = std::numeric_limits<double>::quiet_NaN();
+  double force_noise_highpass_N = std::numeric_limits<double>::quiet_NaN();
+  /// Half the range of the stabilised force (the scale of the force residual).
+  double force_amplitude_N = 0;
+  /// Width of the zero-stiffness plateau after reversal, measured without a model [m] (the total
+  /// free play 2 g; about 0 for a loop without one). On each branch of the stabilised cycles
+  /// (reversal to reversal), within the middle of the force range, the longest displacement span
+  /// over which the force stays inside a window of 5 % of the force range and which the branch
+  /// leaves stiffly (a further window within 0.6 of the span), less the window's share at that exit
+  /// stiffness (a contact of stiffness k after a gap of 2 g spans 2 g + window / k). Median over the
+  /// branches.
+  double plateau_width_m = 0;
+  /// Even-order content of the stabilised force, without a model: e(t) = (F(t) + F(t + P/2)) / 2
+  /// vanishes for a loop symmetric about its centre (odd in the excitation); its RMS less its mean
+  /// (tension/compression asymmetry, a preload's g2 term) and its mean (a preload's static force or
+  /// a load-cell offset), both relative to force_amplitude_N.
+  double even_order_rms = 0, mean_force_ratio = 0;
 };
 
 /// Throws wri::InputError (file:line) for a test with too few cycles, no oscillation, NaN etc.
