@@ -328,8 +328,7 @@ std::string position_of(const std::string& text, std::size_t byte) {
   return fmt::format("{}:{}", line, col);
 }
 
-json parse_json_file(const std::string& path) {
-  const std::string text = read_text(path);
+json parse_json_text(const std::string& text, const std::string& path) {
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
@@ -351,6 +350,8 @@ json parse_json_file(const std::string& path) {
                                  b == std::string::npos ? what : what.substr(b + 2)));
   }
 }
+
+json parse_json_file(const std::string& path) { return parse_json_text(read_text(path), path); }
 
 }  // namespace
 
@@ -717,6 +718,10 @@ System read_solver_system(const std::string& path) {
 }
 
 IsolatorModelPtr read_isolator(const std::string& path) { return read_system(path).isolator; }
+
+System system_from_text(const std::string& text, const std::string& name, const std::string& base_dir) {
+  return system_from_json(parse_json_text(text, name), name, "", base_dir);
+}
 
 json masing_to_json(const MasingParameters& p) {
   json e = json::array();

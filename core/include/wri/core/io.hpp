@@ -87,6 +87,11 @@ System read_system(const std::string& path);
 /// saying what it is and how to wrap it in a system file.
 System read_solver_system(const std::string& path);
 IsolatorModelPtr read_isolator(const std::string& path);  ///< either kind of file
+/// A system or bare isolator object given as JSON text rather than a file (a script's dictionary):
+/// as read_system, with messages naming `name` where they name the file ("<dict>:1:5: not valid
+/// JSON ...", "<dict>: at isolator.model: ..."); `base_dir` resolves table file names. The system's
+/// name is its "name" key, else empty. Does not call System::validate().
+System system_from_text(const std::string& text, const std::string& name, const std::string& base_dir = ".");
 
 /// The model file of a Masing-family model (what `wri identify` writes).
 nlohmann::json masing_to_json(const MasingParameters& p);
