@@ -1,0 +1,60 @@
+# The Python module `wri` (docs/python.md): the package python/wri with the pybind11 extension
+# wri._wri, laid out in the build folder as python/wri/ so that PYTHONPATH=<build>/python imports it.
+# Needs Debian's pybind11-dev, python3-dev and python3-numpy; the tests python3-pytest.
+
+# The system's interpreter unless one is given (-DPython3_EXECUTABLE=...): Debian's python3 has the
+# packages above; an interpreter earlier on PATH (pyenv, a virtualenv) usually has not.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.7 COMPONENTS Interpreter Development.Module NumPy QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+  set(_why "")
+  if(NOT Python3_Interpreter_FOUND)
+    set(_why "no Python 3 interpreter (apt-get install python3)")
+  elseif(NOT Python3_Development.Module_FOUND)
+    set(_why "no Python headers for ${Python3_EXECUTABLE} (apt-get install python3-dev)")
+  elseif(NOT Python3_NumPy_FOUND)
+    set(_why "no NumPy for ${Python3_EXECUTABLE} (apt-get install python3-numpy)")
+  else()
+    set(_why "no pybind11 (apt-get install pybind11-dev)")
+  endif()
+  if(WRI_BUILD_PYTHON STREQUAL "ON")
+    message(FATAL_ERROR "WRI_BUILD_PYTHON=ON, but the Python module cannot be built: ${_why}")
+  endif()
+  message(STATUS "wri: the Python module is not built: ${_why}")
+  return()
+endif()
+message(STATUS "wri: building the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+
+pybind11_add_module(wri_python src/module.cpp)
+target_link_libraries(wri_python PRIVATE wri::core wri::iterative wri::study fmt::fmt Python3::NumPy)
+set(WRI_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR}/wri)
+set_target_properties(wri_python PROPERTIES OUTPUT_NAME _wri LIBRARY_OUTPUT_DIRECTORY ${WRI_PYTHON_DIR})
+target_compile_options(wri_python PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+file(GLOB WRI_PYTHON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/wri/*.py)
+foreach(f ${WRI_PYTHON_SOURCES})
+  get_filename_component(n ${f} NAME)
+  configure_file(${f} ${WRI_PYTHON_DIR}/${n} COPYONLY)
+endforeach()
+
+# cmake --install: into <prefix>/lib/python3/dist-packages/wri, which is Debian's path for the
+# system's python3 with the prefix /usr; with another prefix, point PYTHONPATH at that folder.
+set(WRI_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Where cmake --install puts the wri Python package (relative to the prefix, or absolute)")
+install(TARGETS wri_python LIBRARY DESTINATION ${WRI_PYTHON_INSTALL_DIR}/wri)
+install(FILES ${WRI_PYTHON_SOURCES} DESTINATION ${WRI_PYTHON_INSTALL_DIR}/wri)
+
+if(WRI_BUILD_TESTS)
+  set(env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "WRI_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+          "PYTHONDONTWRITEBYTECODE=1")
+  if(TARGET wri)
+    list(APPEND env "WRI_BINARY=$<TARGET_FILE:wri>")
+  endif()
+  add_test(NAME test_python
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(test_python PROPERTIES ENVIRONMENT "${env}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endif()

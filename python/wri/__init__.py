@@ -1,0 +1,164 @@
+"""wri: frequency-domain nonlinear response of wire rope isolators, from Python.
+
+Systems come from the model files of the command line (``load``) or from dictionaries with the
+same keys (``system``); ``describe`` gives k'(Z), k''(Z) and eta(Z) of one isolator; ``sweep`` runs
+the sweeps of ``wri sweep`` (same rows, same numbers, same per-level summary); ``Solver`` solves one
+frequency at a time for optimisation loops. Bad input raises ValueError with the message the
+command line prints; a point that did not converge is a status, never a silent NaN. The solves
+release the GIL, so threads (concurrent.futures) run them in parallel. See docs/python.md.
+"""
+
+import enum as _enum
+import json as _json
+import os as _os
+
+import numpy as _np
+
+from ._wri import PointStatus, SolutionStatus, System, grid, point_status_name, solution_status_name
+from . import _wri
+
+__all__ = ["System", "load", "system", "describe", "sweep", "SweepResult", "RowStatus", "Solver",
+           "SolutionStatus", "PointStatus", "grid", "KINDS", "SOLVERS"]
+
+KINDS = ("base_displacement", "base_acceleration", "force")
+SOLVERS = ("iterative", "hbm", "ruzicka", "all")
+STANDARD_GRAVITY = 9.80665  # m/s^2, for levels in g
+
+
+def load(path):
+    """A system file or a bare isolator file (JSON, the formats of the command line)."""
+    return _wri._load(_os.fspath(path))
+
+
+def system(spec, name="<dict>", base_dir="."):
+    """A system (or a bare isolator) from a dict with the keys of a system file, or its JSON text.
+
+    Messages name ``name`` where the command line names the file; ``base_dir`` resolves the file
+    names of measured tables.
+    """
+    text = spec if isinstance(spec, str) else _json.dumps(spec, allow_nan=False)
+    return _wri._from_text(text, name, _os.fspath(base_dir))
+
+
+def _as_system(s):
+    if isinstance(s, System):
+        return s
+    if isinstance(s, dict):
+        return system(s)
+    return load(s)
+
+
+def describe(model, amplitudes, definition="first-harmonic", preload=None):
+    """k'(Z), k''(Z) and eta(Z) of ONE isolator at the amplitudes Z [m], as ``wri describe``.
+
+    ``model``: a System, a path or a dict. Returns a dict of NumPy arrays ``amplitude``,
+    ``storage`` (k' [N/m]), ``loss`` (k'' [N/m]), ``loss_factor`` (eta) and the list ``range``
+    ("inside", or "below-range"/"above-range" outside a measured table's data).
+    """
+    return _wri._describe(_as_system(model), _np.atleast_1d(_np.asarray(amplitudes, dtype=float)),
+                          definition, preload)
+
+
+class RowStatus(_enum.Enum):
+    """What a sweep row is, from its converged, stable and branch columns (the status string says why)."""
+    STABLE = "stable"              # converged solution, stable
+    UNSTABLE = "unstable"          # converged solution, unstable (middle branch of a fold)
+    NOT_CONVERGED = "not_converged"  # a solution was sought but not reached to tolerance
+    NO_SOLUTION = "no_solution"    # no solution at this frequency (branch -1, empty cells in the CSV)
+
+
+class SweepResult:
+    """The rows of a sweep as NumPy arrays (one entry per CSV row) and the per-level reports.
+
+    Arrays: frequency [Hz], level (SI), branch, z [m], transmissibility (|X/Y|, or |X/F| [m/N]),
+    phase [deg], storage [N/m] (n k'), loss_factor, converged, stable, iterations,
+    peak_accel_ratio (harmonic balance; NaN elsewhere), harmonics. Lists: solver, status (the CSV's
+    status column), row_status (RowStatus). ``reports`` (dicts), ``summary`` (the text of
+    ``wri sweep --summary``), ``warnings``, ``csv`` (the bytes ``wri sweep`` writes, when asked).
+    Numbers of rows without a solution are NaN and their row_status says so.
+    """
+
+    _ARRAYS = ("frequency", "level", "branch", "z", "transmissibility", "phase", "storage", "loss_factor",
+               "converged", "stable", "iterations", "peak_accel_ratio", "harmonics")
+
+    def __init__(self, d):
+        for k in self._ARRAYS:
+            setattr(self, k, d[k])
+        self.solver = d["solver"]
+        self.status = d["status"]
+        self.excitation = d["excitation"]
+        self.reports = d["reports"]
+        self.summary = d["summary"]
+        self.warnings = d["warnings"]
+        self.subtitle = d["subtitle"]
+        self.converged_count = d["converged_count"]
+        self.points = d["points"]
+        self.csv = d.get("csv")
+        self.row_status = [
+            RowStatus.NO_SOLUTION if b < 0 else
+            (RowStatus.STABLE if s else RowStatus.UNSTABLE) if c else RowStatus.NOT_CONVERGED
+            for b, c, s in zip(self.branch.tolist(), self.converged.tolist(), self.stable.tolist())]
+
+    def __len__(self):
+        return len(self.frequency)
+
+    def as_dict(self):
+        """Every column as a dict of arrays and lists."""
+        d = {k: getattr(self, k) for k in self._ARRAYS}
+        d.update(solver=self.solver, status=self.status, row_status=self.row_status)
+        return d
+
+    def __repr__(self):
+        return "wri.SweepResult({} rows, {} of {} points converged)".format(len(self), self.converged_count,
+                                                                            self.points)
+
+
+def sweep(system, levels, freq, kind="base_displacement", solver="iterative", harmonics=None, samples=None,
+          odd_only=None, direction=None, threads=1, definition="auto", method="robust", start="previous",
+          relaxation=1.0, step_tolerance=1e-10, max_iterations=500, residual_tolerance=1e-10, z_min=0.0,
+          z_max=0.0, nodes_per_decade=50, csv=False):
+    """A frequency sweep as ``wri sweep`` runs it; returns a SweepResult.
+
+    ``levels``: Y [m], A [m/s^2] (``kind='base_acceleration'``; 0.5 g is ``0.5 * wri.STANDARD_GRAVITY``)
+    or F [N]. ``freq``: ascending frequencies [Hz] (``wri.grid(2, 120, 500, log=True)`` is the
+    command line's ``--freq 2:120:500:log``). ``solver``: 'iterative', 'hbm', 'ruzicka' or 'all';
+    ``harmonics``, ``samples``, ``odd_only`` and ``direction`` ('up', 'down', 'both') steer harmonic
+    balance; the remaining settings are the iterative solver's (the options of ``wri sweep``).
+    ``threads`` gives the same result as 1. ``csv=True`` also keeps the CSV text.
+    """
+    r = _wri._sweep(_as_system(system), _np.atleast_1d(_np.asarray(levels, dtype=float)),
+                    _np.atleast_1d(_np.asarray(freq, dtype=float)), kind, solver, harmonics, samples, odd_only,
+                    direction, int(threads), definition, method, start, float(relaxation), float(step_tolerance),
+                    int(max_iterations), float(residual_tolerance), float(z_min), float(z_max),
+                    int(nodes_per_decade), bool(csv))
+    return SweepResult(r)
+
+
+class Solver:
+    """The iterative solver of one system, built once (tabulates n k*(Z)), solved per frequency.
+
+    ``solve(frequency, level, kind)`` returns a dict: ``status`` (PointStatus) and ``solutions``,
+    a list (sorted by Z) of dicts with z, transmissibility, phase, storage, loss_factor, status
+    (SolutionStatus), converged, stable, residual, iterations, range, slip.
+    ``peak_transmissibility(freq, level, kind)`` returns (largest converged |T| per frequency, NaN
+    where none, PointStatus codes as ints). Thread-safe: one Solver may serve many threads.
+    """
+
+    def __init__(self, system, definition="auto", z_min=0.0, z_max=0.0, nodes_per_decade=50,
+                 residual_tolerance=1e-10, max_evaluations=200):
+        self._s = _wri._Solver(_as_system(system), definition, float(z_min), float(z_max), int(nodes_per_decade),
+                               float(residual_tolerance), int(max_evaluations))
+
+    @property
+    def z_min(self):
+        return self._s.z_min
+
+    @property
+    def z_max(self):
+        return self._s.z_max
+
+    def solve(self, frequency, level, kind="base_displacement"):
+        return self._s.solve(float(frequency), float(level), kind)
+
+    def peak_transmissibility(self, freq, level, kind="base_displacement"):
+        return self._s.peak_transmissibility(_np.atleast_1d(_np.asarray(freq, dtype=float)), float(level), kind)
