@@ -1,0 +1,45 @@
+"""Threads give identical results: wri's own threads (threads=N) and Python threads
+(concurrent.futures) running sweeps and single-frequency solves at the same time."""
+import concurrent.futures as cf
+
+import numpy as np
+
+import wri
+from conftest import CASES
+
+F = wri.grid(5, 100, 200, log=True)
+LEVELS = [0.035e-3, 0.075e-3, 0.3e-3]
+
+
+def same(a, b):
+    assert a.csv == b.csv
+    for k in wri.SweepResult._ARRAYS:
+        assert np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True), k
+    assert a.status == b.status and a.summary == b.summary
+
+
+def test_threads_argument_gives_the_serial_result():
+    s = wri.load(CASES / "typeB-masing23.json")
+    one = wri.sweep(s, LEVELS, F, csv=True)
+    same(one, wri.sweep(s, LEVELS, F, threads=2, csv=True))
+    b = wri.load(CASES / "thesis-bilinear.json")
+    one = wri.sweep(b, LEVELS[:2], F[::4], solver="hbm", harmonics=7, csv=True)
+    same(one, wri.sweep(b, LEVELS[:2], F[::4], solver="hbm", harmonics=7, threads=2, csv=True))
+
+
+def test_python_threads_give_identical_sweeps():
+    s = wri.load(CASES / "typeB-masing23.json")
+    serial = [wri.sweep(s, [y], F, csv=True) for y in LEVELS * 2]
+    with cf.ThreadPoolExecutor(max_workers=4) as ex:
+        parallel = list(ex.map(lambda y: wri.sweep(s, [y], F, csv=True), LEVELS * 2))
+    for a, b in zip(serial, parallel):
+        same(a, b)
+
+
+def test_python_threads_share_one_solver():
+    solver = wri.Solver(CASES / "typeB-masing23.json")
+    serial = [solver.peak_transmissibility(F, y) for y in LEVELS * 2]
+    with cf.ThreadPoolExecutor(max_workers=4) as ex:
+        parallel = list(ex.map(lambda y: solver.peak_transmissibility(F, y), LEVELS * 2))
+    for (ta, sa), (tb, sb) in zip(serial, parallel):
+        assert np.array_equal(ta, tb, equal_nan=True) and np.array_equal(sa, sb)
