@@ -57,4 +57,9 @@ if(WRI_BUILD_TESTS)
   add_test(NAME test_python
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(test_python PROPERTIES ENVIRONMENT "${env}" WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # cmake --install into a scratch prefix, then import wri from there (python/tests/install_and_import.cmake)
+  add_test(NAME test_python_install
+           COMMAND ${CMAKE_COMMAND} -DBIN=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-test
+                   -DPYTHON=${Python3_EXECUTABLE} -DCASE=${PROJECT_SOURCE_DIR}/validation/cases/typeB-masing23.json
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/install_and_import.cmake)
 endif()

@@ -103,7 +103,8 @@ void check_grid(const std::vector<double>& f) {
 std::vector<double> frequency_grid(double a, double b, long n, bool log) {
   if (!(a > 0.0 && b > 0.0 && std::isfinite(a) && std::isfinite(b)))
     throw std::invalid_argument("grid: frequencies must be > 0 Hz");
-  if (n < 1 || n > 10'000'000) throw std::invalid_argument(fmt::format("grid: count must be 1 .. 10000000 (got {})", n));
+  if (n < 1 || n > 10'000'000)
+    throw std::invalid_argument(fmt::format("grid: count must be 1 .. 10000000 (got {})", n));
   if (n == 1 && a != b) throw std::invalid_argument("grid: count 1 needs start = stop");
   std::vector<double> f(static_cast<std::size_t>(n));
   for (long i = 0; i < n; ++i) {
@@ -352,7 +353,10 @@ PYBIND11_MODULE(_wri, m) {
       }, py::arg("text"), py::arg("name"), py::arg("base_dir"));
   m.def("_check_solver_system", &check_solver_system);
 
-  m.def("grid", [](double start, double stop, long count, bool log) { return array_of(frequency_grid(start, stop, count, log)); },
+  m.def("grid",
+        [](double start, double stop, long count, bool log) {
+          return array_of(frequency_grid(start, stop, count, log));
+        },
         py::arg("start"), py::arg("stop"), py::arg("count"), py::arg("log") = false,
         "COUNT frequencies from START to STOP [Hz], exactly as `wri sweep --freq START:STOP:COUNT[:log]`");
 
@@ -465,8 +469,9 @@ PYBIND11_MODULE(_wri, m) {
            },
            py::arg("frequency"), py::arg("level"), py::arg("kind"))
       .def("peak_transmissibility",
-           [](const iterative::IterativeSolver& s, const py::array_t<double, py::array::c_style | py::array::forcecast>& f,
-              double level, const std::string& kind) {
+           [](const iterative::IterativeSolver& s,
+              const py::array_t<double, py::array::c_style | py::array::forcecast>& f, double level,
+              const std::string& kind) {
              const iterative::Excitation e = study::to_iterative(parse_kind(kind), level);
              const std::vector<double> grid = to_vector(f, "freq");
              py::array_t<double> t(static_cast<py::ssize_t>(grid.size()));
