@@ -48,6 +48,19 @@ set(WRI_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
 install(TARGETS wri_python LIBRARY DESTINATION ${WRI_PYTHON_INSTALL_DIR}/wri)
 install(FILES ${WRI_PYTHON_SOURCES} DESTINATION ${WRI_PYTHON_INSTALL_DIR}/wri)
 
+# The cost of a call from Python against the C++ call (Google Benchmark, with the benchmarks).
+if(WRI_BUILD_BENCH AND benchmark_FOUND)
+  find_package(Python3 COMPONENTS Development.Embed QUIET)   # libpython, to embed the interpreter
+endif()
+if(WRI_BUILD_BENCH AND benchmark_FOUND AND TARGET Python3::Python)
+  add_executable(bench_python bench/bench_python.cpp)
+  target_link_libraries(bench_python PRIVATE wri::core wri::iterative pybind11::embed Python3::Python
+                                             benchmark::benchmark)
+  target_compile_definitions(bench_python PRIVATE WRI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  WRI_PYTHON_BUILD_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  add_dependencies(bench_python wri_python)
+endif()
+
 if(WRI_BUILD_TESTS)
   set(env "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "WRI_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
           "PYTHONDONTWRITEBYTECODE=1")
