@@ -2,6 +2,14 @@
 # wri._wri, laid out in the build folder as python/wri/ so that PYTHONPATH=<build>/python imports it.
 # Needs Debian's pybind11-dev, python3-dev and python3-numpy; the tests python3-pytest.
 
+# A sanitized build (CMAKE_CXX_FLAGS with -fsanitize=, .ci/run's build-asan and build-fuzz) would
+# give an extension that an uninstrumented python3 cannot load (the sanitizer runtime must come
+# first): AUTO leaves the module out there; the Release build tests it.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=" AND NOT WRI_BUILD_PYTHON STREQUAL "ON")
+  message(STATUS "wri: the Python module is not built in a sanitized build (-fsanitize= in CMAKE_CXX_FLAGS)")
+  return()
+endif()
+
 # The system's interpreter unless one is given (-DPython3_EXECUTABLE=...): Debian's python3 has the
 # packages above; an interpreter earlier on PATH (pyenv, a virtualenv) usually has not.
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
