@@ -92,3 +92,14 @@ def test_isolator_file_is_not_a_system():
     assert iso.is_isolator
     with pytest.raises(ValueError, match="^iso: is an isolator"):
         wri.sweep(iso, [1e-4], [5.0, 10.0])
+
+
+def test_json_text_syntax_error_names_line_and_column(tmp_path):
+    text = '{"mass_kg": 2,\n "isolators": 4\n "isolator": {}}\n'
+    bad = tmp_path / "bad.json"
+    bad.write_text(text)
+    want = cli_message("sweep", bad, "--base-amplitude", "1e-4", "--freq", "5:100:10")
+    with pytest.raises(ValueError) as e:
+        wri.system(text, name="design 7")
+    assert str(e.value) == want.replace(str(bad), "design 7")
+    assert str(e.value).startswith("design 7:3:")
