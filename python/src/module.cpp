@@ -122,7 +122,7 @@ py::object opt(const std::optional<double>& v) { return v ? py::object(py::float
 py::dict report_dict(const study::LevelReport& r) {
   py::dict d;
   d["solver"] = r.solver;
-  d["kind"] = study::to_string(r.kind);
+  d["kind"] = std::string(wri::to_string(r.kind));
   d["level"] = r.level;
   d["level_text"] = study::describe_level(r.kind, r.level);
   d["frequencies"] = r.frequencies;
@@ -158,7 +158,7 @@ py::dict result_dict(const std::vector<study::SweepRow>& rows, const study::Swee
     for (const SweepRow& r : rows) l.append(r.status);
     return l;
   }();
-  d["excitation"] = rows.empty() ? std::string() : std::string(study::to_string(rows.front().excitation));
+  d["excitation"] = rows.empty() ? std::string() : std::string(wri::to_string(rows.front().excitation));
   d["level"] = column<double>(rows, [](const SweepRow& r) { return r.level; });
   d["frequency"] = column<double>(rows, [](const SweepRow& r) { return r.frequency_hz; });
   d["branch"] = column<int>(rows, [](const SweepRow& r) { return r.branch; });
