@@ -66,7 +66,7 @@ std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.3e}", v) :
 std::string render_markdown(const validation::ValidationReport& r, double seconds) {
   std::string md = "# wri validation report\n\n";
   md += "The three solvers of wri (iterative Table 3.3 on k(Z), eta(Z); multi-harmonic balance; Ruzicka's closed form) "
-        "cross-checked on the canonical cases of DESIGN.md against each other, against the exact time-domain "
+        "cross-checked on the canonical cases of docs/design.md against each other, against the exact time-domain "
         "reference (shooting) and against the analytic formulas. Regenerate with `wri validate" +
         std::string(r.quick ? " --quick" : "") + "`.\n\n";
   const auto failed = r.failed_gated();

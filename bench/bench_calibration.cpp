@@ -1,7 +1,7 @@
 // One calibration fit (issue 9): core's characterisation-table calibration (calibration.hpp,
 // `wri calibrate DATA`) and the system-FRF fit (frf_fit.hpp, `wri calibrate --data --system`), on
 // synthetic data made as tests/test_calibration.cpp and tests/test_frf_fit.cpp make theirs:
-// - table: one type-B isolator (the 23-element Masing model of the type-B backbone, DESIGN.md),
+// - table: one type-B isolator (the 23-element Masing model of the type-B backbone, docs/design.md §typeB-masing23),
 //   secant k_dyn and eta at 12 amplitudes 0.02-2 mm with 1.5 % Gaussian noise; `clean` at one
 //   frequency (the loop tries every effect and adds none), `viscous` at 5, 10, 20, 40 Hz with a
 //   2 N s/m dashpot (one effect found);

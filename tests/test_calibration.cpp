@@ -45,7 +45,7 @@ constexpr double kLossFloorTolerance = 0.3;
 /// The dashpot found within this fraction of the truth's (seeds 1-10: 1.97-2.35 N s/m for 2).
 constexpr double kDashpotTolerance = 0.2;
 
-/// Truth: one type-B isolator (DESIGN.md typeB-masing23): backbone
+/// Truth: one type-B isolator (docs/design.md §typeB-masing23): backbone
 /// F_b = k_slip u + (k_stick - k_slip) u_c (1 - exp(-u/u_c)), 23 Masing elements.
 MasingModel typeb_truth(std::array<double, 3> poly_extra = {0, 0, 0}) {
   const double ks = 60000, kl = 5000, uc = 1e-4;

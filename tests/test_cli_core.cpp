@@ -62,7 +62,7 @@ std::vector<std::vector<double>> parse_csv(const std::string& text, std::string*
 
 }  // namespace
 
-// describe prints the library's describing function (Jenkins formula of DESIGN.md behind it).
+// describe prints the library's describing function (the Jenkins formula of docs/design.md §Jenkins element behind it).
 TEST_F(Cli, DescribeMatchesLibrary) {
   const CliRun r = run_wri("describe " + source("validation/cases/thesis-bilinear.json") + " --amplitudes 1e-5,1e-4,1e-3");
   ASSERT_EQ(r.code, kOk) << r.err;

@@ -1,7 +1,7 @@
 // The fast describing function of the Masing family (core/src/masing.cpp: elements sorted by slip
 // displacement; the elements far past slip, d < a/4, summed in closed form from stored moments;
 // the others in one branch-free loop with a polynomial arctangent, SSE2) against a straightforward
-// element-by-element implementation of DESIGN.md "Formulas" written here, and the two fast paths
+// element-by-element implementation of docs/design.md §Jenkins element written here, and the two fast paths
 // against each other. No timing: speed is measured in bench/bench_core.cpp.
 
 #include <gtest/gtest.h>
@@ -29,7 +29,7 @@ constexpr double kPi = 3.14159265358979323846;
 /// The fast path and the reference agree to this relative error (issue 9: 1e-14).
 constexpr double kRelTol = 1e-14;
 
-/// DESIGN.md element by element, in long double: a <= d: (k, 0); else theta = acos(1 - 2d/a),
+/// docs/design.md §Jenkins element, element by element, in long double: a <= d: (k, 0); else theta = acos(1 - 2d/a),
 /// written as the identical 2 asin(sqrt(d/a)), which stays accurate where acos is ill-conditioned
 /// (a >> d); k' = (k/pi)(theta - sin(2 theta)/2), k'' = 4 Y (a - d)/(pi a^2). Secant: min(k, Y/a)
 /// and E = 4 Y (a - d).

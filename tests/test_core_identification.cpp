@@ -1,4 +1,4 @@
-// Unit tests of Masing identification (Austrell; thesis ch. 5 and §7.3), written from DESIGN.md
+// Unit tests of docs/design.md §Masing identification (Austrell; thesis ch. 5, §7.3), written
 // independently of core/src: backbone <-> Masing parameters round trips (eq. 5.1-5.3, 7.2), the
 // rejection of backbones that are not Masing curves, the typeB-masing23 case, and k_dyn tables.
 
@@ -25,7 +25,7 @@ using wri::MasingModel;
 using wri::MasingParameters;
 
 constexpr double kPi = 3.14159265358979323846;
-/// "Exact" reproduction of break points: DESIGN.md demands 1e-9 relative (rounding is ~1e-15).
+/// "Exact" reproduction of break points (docs/design.md §Masing identification): 1e-9 relative (rounding ~1e-15).
 constexpr double kExact = 1e-9;
 
 MasingModel to_model(const MasingParameters& p) { return MasingModel(p.k_inf, p.elements); }
@@ -36,7 +36,7 @@ std::vector<double> geometric(double first, double last, int count) {
   return u;
 }
 
-// typeB-masing23 (DESIGN.md "Canonical cases"), per isolator [SI].
+// typeB-masing23 (docs/design.md §typeB-masing23), per isolator [SI].
 constexpr double kStick = 60000.0, kSlip = 5000.0, kUc = 0.1e-3;
 double type_b_backbone(double u) { return kSlip * u + (kStick - kSlip) * kUc * (1.0 - std::exp(-u / kUc)); }
 std::vector<BreakPoint> type_b_break_points() {
@@ -161,7 +161,7 @@ TEST(Identification, FallingFinalSegmentIsReported) {
 }
 
 // ------------------------------------------------------------------------------------------
-// typeB-masing23 (DESIGN.md): 24 break points geometric from 0.002 mm to 3 mm on
+// typeB-masing23 (docs/design.md §typeB-masing23): 24 break points geometric from 0.002 mm to 3 mm on
 // F_b(u) = k_slip u + (k_stick - k_slip) u_c (1 - exp(-u/u_c)) give 23 elements.
 TEST(TypeBMasing23, IdentifiedModel) {
   const std::vector<BreakPoint> bp = type_b_break_points();

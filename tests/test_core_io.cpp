@@ -1,5 +1,5 @@
 // Unit tests of core/io (model and system files, CSV data) and of the table model it builds,
-// written from DESIGN.md "Data formats" and io.hpp / input_error.hpp independently of core/src.
+// written from docs/design.md §Data formats and io.hpp / input_error.hpp independently of core/src.
 // Every bad input must raise wri::InputError whose message names the file and the place:
 // "FILE: at json.path: message" for JSON, "FILE:LINE:COL: message" for CSV and JSON syntax.
 
@@ -234,7 +234,7 @@ TEST_F(IoTest, CsvUnitsInBracketsAreConvertedToSi) {
     EXPECT_NEAR(d.points[i].k_dyn_N_per_m, k[i], kTol * k[i]);
     EXPECT_EQ(d.points[i].loss_factor, eta[i]);
   }
-  // The SI suffix form of DESIGN.md gives the same table.
+  // The SI suffix form (docs/design.md §Units in headers) gives the same table.
   const std::string si = write("si.csv", "amplitude_m,k_dyn_N_per_m,loss_factor\n1e-05,60000,0.05\n1e-4,40000,0.2\n1e-3,10000,0.3\n");
   const wri::io::CharacterisationData e = wri::io::read_characterisation(si);
   ASSERT_EQ(e.points.size(), 3u);

@@ -1,5 +1,5 @@
 // Unit tests of the Masing family (Jenkins, bilinear, Masing/Iwan, modified Masing), written
-// from DESIGN.md "Formulas" independently of core/src: closed forms to their printed digits,
+// from docs/design.md §Masing family independently of core/src: closed forms to their printed digits,
 // every analytic describing function against the first harmonic of the model's own time-domain
 // loop, and the time-domain law (step/tangent/force) against its defining piecewise-linear rules.
 
@@ -29,10 +29,10 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 /// Closed forms evaluated two ways agree to a few ulps of the largest term.
 constexpr double kTol = 10.0 * kEps;
-/// DESIGN.md prints its checked values to 5 decimals: half a unit in the last place.
+/// docs/design.md prints its checked values to 5 decimals: half a unit in the last place.
 constexpr double kPrinted5 = 0.5e-5;
 
-/// DESIGN.md "Formulas", written out here independently of jenkins_first_harmonic():
+/// docs/design.md §Jenkins element, written out here independently of jenkins_first_harmonic():
 /// a <= d: (k, 0); else theta = acos(1 - 2d/a), k' = (k/pi)(theta - sin(2 theta)/2),
 /// k'' = 4 Y (a - d) / (pi a^2).
 ComplexStiffness jenkins_reference(double k, double y, double a) {
@@ -42,7 +42,7 @@ ComplexStiffness jenkins_reference(double k, double y, double a) {
   return {(k / kPi) * (theta - std::sin(2.0 * theta) / 2.0), 4.0 * y * (a - d) / (kPi * a * a)};
 }
 
-/// Secant backbone of DESIGN.md: F_b(a) = k_inf a + sum min(k_i a, Y_i).
+/// Secant backbone (docs/design.md §Masing family): F_b(a) = k_inf a + sum min(k_i a, Y_i).
 double backbone_reference(double k_inf, const std::vector<JenkinsElement>& el, double a) {
   double f = k_inf * a;
   for (const auto& e : el) f += std::min(e.k * a, e.slip_force);
@@ -73,9 +73,9 @@ ComplexStiffness brute_force(const wri::HysteresisLaw& law, double z, double u_s
 }
 
 // ------------------------------------------------------------------------------------------
-// Jenkins element closed forms (DESIGN.md).
+// Jenkins element closed forms (docs/design.md §Jenkins element).
 
-// k = 1, Y = 0.3: the four checked (k', k'') pairs of DESIGN.md to their 5 printed digits.
+// k = 1, Y = 0.3: the four checked (k', k'') pairs of docs/design.md §Jenkins element to their 5 printed digits.
 TEST(Jenkins, DesignValuesToFiveDigits) {
   const JenkinsElement e{1.0, 0.3};
   struct Row {
@@ -115,7 +115,7 @@ TEST(Jenkins, EnergyPerCycle) {
   }
 }
 
-// The closed form in the library equals DESIGN.md's, written with sin(2 theta) / 2, across scales.
+// The library's closed form equals docs/design.md §Jenkins element, written with sin(2 theta) / 2, across scales.
 TEST(Jenkins, MatchesDesignFormulaAcrossAmplitudes) {
   const JenkinsElement e{2.2e5, 3.0};
   const double d = e.slip_displacement();

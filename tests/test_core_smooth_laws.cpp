@@ -1,5 +1,5 @@
 // Unit tests of the smooth hysteresis laws: Bouc-Wen (eq. 3.15-3.17), modified Bouc-Wen
-// (eq. 3.18-3.21) and Dahl (eq. 3.11), written from DESIGN.md independently of core/src.
+// (eq. 3.18-3.21) and Dahl (eq. 3.11), written from docs/design.md §Bouc-Wen and §Dahl independently of core/src.
 // Their describing functions have no closed form (Dahl's do: derived below), so they are
 // checked against the brute-force first harmonic of the model's own time-domain loop, converged
 // in the number of samples; Bouc-Wen with a large exponent against the Jenkins closed form.

@@ -29,7 +29,7 @@ constexpr double kHeldOutTolerance = 0.02;
 constexpr double kAddedMassTolerance = 0.05;
 
 /// Per isolator: the type-B-like backbone F = k_slip u + (k_stick - k_slip) u_c (1 - exp(-u/u_c))
-/// (DESIGN.md typeB-masing23) reduced to 4 Masing elements (break points 0.02 .. 1 mm).
+/// (docs/design.md §typeB-masing23) reduced to 4 Masing elements (break points 0.02 .. 1 mm).
 System truth_system(double mass_kg) {
   const double k_stick = 60000.0, k_slip = 5000.0, u_c = 1e-4;
   std::vector<BreakPoint> bb;

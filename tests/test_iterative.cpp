@@ -59,7 +59,7 @@ class LinearModel final : public AmplitudeModel {
   double m_k, m_eta;
 };
 
-/// Thesis-bilinear (DESIGN.md): 4 isolators of k_inf 5000 N/m and one Jenkins element
+/// Thesis-bilinear (docs/design.md §thesis-bilinear): 4 isolators of k_inf 5000 N/m and one Jenkins element
 /// (55 000 N/m, 0.75 N); m = 2.59 kg; K = 20 000 N/m, (N + 1) K = 240 000 N/m in total.
 System thesis_bilinear(double viscous = 0.0) {
   System s;
@@ -71,7 +71,7 @@ System thesis_bilinear(double viscous = 0.0) {
   return s;
 }
 
-/// typeB-masing23 (DESIGN.md): the exponential backbone identified at 24 break points.
+/// typeB-masing23 (docs/design.md §typeB-masing23): the exponential backbone identified at 24 break points.
 System typeb_masing23() {
   const double k_stick = 60000.0, k_slip = 5000.0, u_c = 1e-4;
   std::vector<BreakPoint> bp;

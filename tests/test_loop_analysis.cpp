@@ -28,7 +28,7 @@ constexpr double kPi = 3.14159265358979323846;
 /// integrals err only at the slip corners, O((2 pi / N)^2) with N samples per cycle.
 constexpr int kFineSamples = 8192;
 constexpr double kAnalyticTol = 1e-6;
-/// thesis-bilinear (DESIGN.md): k_inf = 20 kN/m, k_1 = 220 kN/m, Y = 3 N; d = Y/k_1 = 13.6 um.
+/// thesis-bilinear (docs/design.md §thesis-bilinear): k_inf = 20 kN/m, k_1 = 220 kN/m, Y = 3 N; d = Y/k_1 = 13.6 um.
 const MasingModel kBilinear(20000.0, {{220000.0, 3.0}});
 const double kYield = 3.0 / 220000.0;
 
@@ -80,7 +80,7 @@ TEST(LoopAnalysis, BilinearMatchesAnalyticBothDefinitions) {
     EXPECT_EQ(r.trend, Trend::Stable);
     EXPECT_EQ(r.first_stable_cycle, 0);  // Masing loops close after the first reversal
     ASSERT_GE(r.cycles.size(), 3u);
-    // Energy per cycle: 4 Y (a - d) past yield (DESIGN.md "Formulas").
+    // Energy per cycle: 4 Y (a - d) past yield (docs/design.md §Jenkins element).
     EXPECT_NEAR(r.cycles.back().energy_J, jenkins_energy_per_cycle({220000.0, 3.0}, a), 3.0 * a * kAnalyticTol);
   }
 }
@@ -192,7 +192,7 @@ TEST(LoopAnalysis, DriftOverTwoCyclesIsStillCyclicHardening) {
 }
 
 TEST(LoopAnalysis, BoucWenFromRestIsATransientNotHardening) {
-  // Regression: the Noel-Schoukens Bouc-Wen law (DESIGN.md bouc-wen-benchmark) started from rest
+  // Regression: the Noel-Schoukens Bouc-Wen law (docs/design.md §bouc-wen-benchmark) started from rest
   // needs one cycle to forget its virgin loading (cycle 0's k_secant is 0.7 % low at 1 mm), which
   // was reported as cyclic hardening. Nothing drifts here: the trend is stable, no drift is
   // reported, and the first stable cycle is the first from which every cycle agrees with the law's

@@ -86,7 +86,7 @@ struct Case {
   double m, K, N, F, Y;
 };
 
-// thesis-bilinear (DESIGN.md) at several base amplitudes, and two unrelated systems.
+// thesis-bilinear (docs/design.md §thesis-bilinear) at several base amplitudes, and two unrelated systems.
 const std::vector<Case> kCases = {
     {2.59, 20000.0, 11.0, 3.0, 0.075e-3},  // Psi = 2
     {2.59, 20000.0, 11.0, 3.0, 0.2e-3},    // Psi = 0.75, r < 1: unbounded resonance
@@ -234,7 +234,7 @@ TEST(RuzickaClosedForm, ContinuousAtBreakLooseAndLockIn) {
 }
 
 TEST(RuzickaClosedForm, RigidCoulombLimitAsNGrowsWithoutBound) {
-  // N -> infinity: T^2 = [1 + r^2 (1 - 2/beta^2)] / (1 - beta^2)^2 (DESIGN.md), with the band
+  // N -> infinity: T^2 = [1 + r^2 (1 - 2/beta^2)] / (1 - beta^2)^2 (docs/design.md §Ruzicka closed form), with the band
   // starting at beta^2 = r and no lock-in.
   for (double psi : {0.3, 1.2, 3.0})
     for (double beta : {0.9, 1.3, 2.0, 3.5, 8.0}) {

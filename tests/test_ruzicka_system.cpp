@@ -25,7 +25,7 @@ constexpr double kClosedFormTol = 1e3 * kEps;  // same closed form through diffe
 
 double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
 
-// thesis-bilinear (DESIGN.md): totals K = 20 000 N/m, N K = 220 000 N/m, F = 3 N, m = 2.59 kg.
+// thesis-bilinear (docs/design.md §thesis-bilinear): totals K = 20 000 N/m, N K = 220 000 N/m, F = 3 N, m = 2.59 kg.
 wri::System thesis_bilinear(int isolators = 1) {
   wri::System s;
   s.name = "thesis-bilinear";
@@ -48,7 +48,7 @@ TEST(RuzickaSystem, ThesisBilinearParameters) {
   EXPECT_DOUBLE_EQ(solver.parameters().NK_N_per_m, 220000.0);
   EXPECT_DOUBLE_EQ(solver.parameters().F_N, 3.0);
   EXPECT_DOUBLE_EQ(solver.parameters().N(), 11.0);
-  EXPECT_NEAR(solver.natural_frequency_hz(), 13.99, 0.005);  // DESIGN.md, quoted to 0.01 Hz
+  EXPECT_NEAR(solver.natural_frequency_hz(), 13.99, 0.005);  // docs/design.md §thesis-bilinear, quoted to 0.01 Hz
   EXPECT_NEAR(solver.locked_frequency_hz(), 48.45, 0.005);
 }
 

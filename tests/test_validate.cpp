@@ -111,7 +111,7 @@ TEST(ValidationBlocks, ComparisonOfAScaledCurveReportsTheScale) {
   EXPECT_NEAR(c.peak_frequency_rel, 0.0, kClosedFormTol);  // the same vertex: a scale moves no peak
   EXPECT_EQ(c.points_band + c.points_outside, 100);
   EXPECT_GT(c.points_band, 0);
-  // Resonance band: reference |T| > 0.7 of the peak (DESIGN.md).
+  // Resonance band: reference |T| > 0.7 of the peak (docs/design.md §Measuring accuracy).
   const double peak = *std::max_element(exact.value.begin(), exact.value.end());
   int band = 0;
   for (std::size_t i = 0; i < f.size(); ++i) band += i != 3 && exact.value[i] > 0.7 * peak;

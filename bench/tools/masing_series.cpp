@@ -1,5 +1,5 @@
 // Generator of the polynomial behind the Masing describing function's series path
-// (core/src/masing.cpp, kSeriesCoeff): for one Jenkins element at r = d/a, DESIGN.md's
+// (core/src/masing.cpp, kSeriesCoeff): for one Jenkins element at r = d/a (docs/design.md §Jenkins element)
 //   f(r) = theta - sin(theta) cos(theta),  theta = acos(1 - 2r),
 // satisfies df/dr = 8 sqrt(r (1 - r)), so f(r) = r^(3/2) g(r) with the Taylor series
 //   g(r) = 8 sum_j (-1)^j binom(1/2, j) r^j / (j + 3/2)   (radius 1: the singularity is r = 1).

@@ -128,7 +128,7 @@ std::string units_of(Dimension d) {
   return list;
 }
 
-// Suffix units written into the name (DESIGN.md): amplitude_m, k_dyn_N_per_m, frequency_hz ...
+// Suffix units written into the name (docs/design.md §Units in headers): amplitude_m, k_dyn_N_per_m, frequency_hz ...
 constexpr std::pair<const char*, const char*> kSuffixes[] = {
     {"_n_per_m", "n/m"}, {"_n_per_mm", "n/mm"}, {"_m_per_s2", "m/s^2"}, {"_hz", "hz"}, {"_deg", "deg"},
     {"_mm", "mm"},       {"_m", "m"},           {"_n", "n"},            {"_s", "s"},   {"_kg", "kg"},

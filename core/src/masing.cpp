@@ -51,7 +51,7 @@ class MasingAmplitudeModel final : public AmplitudeModel {
 
 // ---- the describing function of many Jenkins elements at once ----------------------------------
 // With r = d/a (0 <= r <= 1 for a slipping element), y = sqrt(r) and x = sqrt(1 - r), the angle of
-// DESIGN.md is theta = acos(1 - 2r) = 2 phi with phi = atan2(y, x) in [0, pi/2], and
+// docs/design.md §Jenkins element is theta = acos(1 - 2r) = 2 phi with phi = atan2(y, x) in [0, pi/2], and
 // sin(2 theta)/2 = sin(theta) cos(theta) = 2 y x (1 - 2r). sqrt(d_i) is stored, so y costs one
 // multiplication; phi is reduced to an octant, phi = base + atan(num / den) with |num / den| <=
 // tan(pi/8), and atan(z) = z (1 + Q(z^2)) is a polynomial accurate to 1.5e-16 relative. In the
@@ -206,7 +206,7 @@ double slipping_energy(const double* d, const double* slip_force, std::size_t m,
 }
 
 // The fast paths use 1/a and a^2; outside this range (and for NaN) the element-by-element form
-// of DESIGN.md runs instead, so extreme amplitudes behave exactly as that form does.
+// of docs/design.md §Jenkins element runs instead, so extreme amplitudes behave exactly as that form does.
 constexpr double kFastMin = 1e-150, kFastMax = 1e150;
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Uses the installed wri: the Jenkins describing function of DESIGN.md at a = 0.6 (k = 1, Y = 0.3)
+// Uses the installed wri: the Jenkins describing function (docs/design.md §Jenkins element) at a = 0.6 (k = 1, Y = 0.3)
 // is k' = 0.5, k'' = 1/pi.
 #include <cmath>
 #include <cstdio>

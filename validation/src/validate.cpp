@@ -31,7 +31,7 @@ constexpr double kGateIterativeHbm1 = 1e-8;   // iterative = HBM(H = 1), relativ
 constexpr double kGateHbmShooting = 2e-3;     // HBM converged = shooting, peak |T|, 0.2 %
 constexpr double kGateRuzickaForm = 1e-12;    // Ruzicka = its own closed form
 constexpr double kClosedForm = 1e-12;         // library value = closed-form formula
-constexpr double kHalfDigit5 = 0.5e-5;        // DESIGN.md quotes 5 decimals: half a unit of the last
+constexpr double kHalfDigit5 = 0.5e-5;        // docs/design.md quotes 5 decimals: half a unit of the last
 // HBM H = 1 on smooth laws (Bouc-Wen): the AFT's loop quadrature converges as 1/N^2; at the default
 // 256 samples it differs from the exact describing function by ~7e-5 in |T| near resonance.
 constexpr int kH1SmoothSamples = 1 << 14;
@@ -289,7 +289,7 @@ class Run {
       local.push_back(c);
       add(std::move(c));
     };
-    // Jenkins element k = 1, Y = 0.3 (DESIGN.md "Formulas").
+    // Jenkins element k = 1, Y = 0.3 (docs/design.md §Jenkins element).
     struct JV { double a, kp, kpp; const char* label; };
     const JV jv[] = {{0.45, 0.70821, 0.28294, "0.45"}, {0.6, 0.5, 1 / kPi, "0.6"},
                      {1.0, 0.25232, 0.26738, "1.0"}, {3.0, 0.05204, 0.11459, "3.0"}};
@@ -298,7 +298,7 @@ class Run {
       const bool exact = v.a == 0.6;  // (0.5, 1/pi) are exact values
       const double err = std::max(std::abs(k.storage - v.kp), std::abs(k.loss - v.kpp));
       push(make_check(fmt::format("oracle.jenkins.a={}", v.label), err, exact ? kClosedForm : kHalfDigit5, true,
-                      fmt::format("Jenkins k = 1, Y = 0.3 at a = {}: max |(k', k'') - ({}, {})| (DESIGN.md; "
+                      fmt::format("Jenkins k = 1, Y = 0.3 at a = {}: max |(k', k'') - ({}, {})| (docs/design.md; "
                                   "threshold half a unit of the quoted digits{})",
                                   v.label, g6(v.kp), g6(v.kpp), exact ? ", exact values: 1e-12" : "")));
     }
@@ -398,11 +398,12 @@ class Run {
       push(make_check("oracle.linear.hbm", worst_relative_error(compare_methods(hb, exact)), 1e-10, true,
                       "linear isolator: HBM H = 3 |X1/Y| against the closed form (Newton residual 1e-10)"));
     }
-    // Case constants quoted in DESIGN.md, evaluated through the library.
+    // Case constants quoted in docs/design.md §Canonical cases, evaluated through the library.
     {
       const ruzicka::Solver rs(m_cases.thesis_bilinear);
       push(make_check("oracle.thesis_bilinear.f0", std::abs(rs.natural_frequency_hz() - 13.99), 0.005, true,
-                      fmt::format("thesis-bilinear all-slipping resonance f0 = {} Hz vs 13.99 Hz (DESIGN.md), |difference| in Hz",
+                      fmt::format("thesis-bilinear all-slipping resonance f0 = {} Hz vs 13.99 Hz (docs/design.md), "
+                                  "|difference| in Hz",
                                   g6(rs.natural_frequency_hz()))));
       push(make_check("oracle.thesis_bilinear.f_inf", std::abs(rs.locked_frequency_hz() - 48.45), 0.005, true,
                       fmt::format("thesis-bilinear all-stuck resonance f_inf = {} Hz vs 48.45 Hz, |difference| in Hz",
@@ -428,7 +429,7 @@ class Run {
     }
     Section s;
     s.heading = "Analytic oracles";
-    s.intro = "Closed-form values quoted in DESIGN.md \"Formulas\" and the case definitions, recomputed through the "
+    s.intro = "Closed-form values quoted in docs/design.md \"Checked values\", recomputed through the "
               "library. Each value is the absolute (or, where marked, relative) difference from the formula or the "
               "quoted number; all of them are gated.";
     s.body = check_table(local);
@@ -778,7 +779,7 @@ class Run {
     s.heading = "Cross-check matrix";
     s.intro = fmt::format("For each case and each pair of methods on the same frequency grid: max and RMS relative error "
                           "of |T| (|X/F| for force) in the resonance band (reference |T| > 0.7 of its peak) and elsewhere, "
-                          "and the errors of the peak value and peak frequency (DESIGN.md \"Measuring accuracy\"), "
+                          "and the errors of the peak value and peak frequency (docs/design.md, Measuring accuracy), "
                           "of the peaks refined between grid points per method (iterative: its sweep summary; HBM: "
                           "golden section; shooting: a parabola through 3 points 0.1 % apart at the HBM peak; "
                           "Ruzicka: its closed-form maximum), or, marked *, of the parabola through the grid's "

@@ -8,7 +8,7 @@
 
 namespace wri {
 
-/// Which meaning a complex stiffness has (DESIGN.md "The shared model interface").
+/// Which meaning a complex stiffness has (docs/design.md §Shared model interface).
 enum class Definition {
   /// Describing function: in-phase and quadrature parts of the first Fourier harmonic of the
   /// restoring force under u = u_s + Z cos(wt), divided by Z. HBM with one harmonic uses these.

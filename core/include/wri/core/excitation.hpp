@@ -1,7 +1,7 @@
 #pragma once
 /// \file excitation.hpp
-/// What drives the system at one frequency, for every solver (DESIGN.md "Base excitation"). All three kinds lead to
-/// the same scalar equation for the amplitude Z of the isolator deflection,
+/// What drives the system at one frequency, for every solver (docs/design.md §Equation of motion).
+/// All three kinds lead to the same scalar equation for the amplitude Z of the isolator deflection,
 ///   |D(w, Z)| Z = R(w),   D(w, Z) = n k'(Z) + j (n k''(Z) + c w) - m w^2,
 /// with the right-hand side R(w) of each kind given below.
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file io.hpp
-/// Reading and writing the DESIGN.md file formats. Every reader validates physics as well as
+/// Reading and writing the file formats of docs/design.md §Data formats. Every reader validates physics as well as
 /// syntax and throws InputError naming the file and the JSON path or CSV line and column.
 
 #include <limits>
@@ -52,7 +52,7 @@ struct CsvTable {
 CsvTable read_csv(const std::string& path, const std::vector<std::string>& required,
                   const std::vector<std::string>& numeric);
 
-/// Characterisation table (DESIGN.md): amplitude, k_dyn, loss_factor [, frequency, preload,
+/// Characterisation table (docs/design.md §Data formats): amplitude, k_dyn, loss_factor [, frequency, preload,
 /// definition]. `select_frequency`/`select_preload` pick one group where the file holds several
 /// (NaN: the file must hold only one).
 struct CharacterisationData {

@@ -1,12 +1,12 @@
 #pragma once
 /// \file loop_analysis.hpp
-/// Raw hysteresis time series of displacement-controlled sine tests (DESIGN.md "Data formats":
+/// Raw hysteresis time series of displacement-controlled sine tests (docs/design.md §Hysteresis time series:
 /// `time_s,displacement_m,force_N[,test]`) -> per-test frequency, amplitude, preload, cycles,
 /// cyclic hardening/softening (§4.1, §6.3) and k_dyn, eta in both definitions over the stabilised
 /// cycles. Also the forward direction: the force of a model driven through a displacement history,
 /// and synthetic sine tests made from a model (for tests and for the calibration loop).
 ///
-/// Definitions (DESIGN.md "The shared model interface", thesis eq. 2.2-2.3, 6.4), per cycle:
+/// Definitions (docs/design.md §Shared model interface, thesis eq. 2.2-2.3, 6.4), per cycle:
 ///  - secant (core Definition::Secant): k = (F(u_max) - F(u_min)) / (u_max - u_min) with the
 ///            forces at the displacement tips (= F_max - F_min for rate-independent Masing loops;
 ///            each tip force from two straight-line fits of F on u either side of the tip, so force

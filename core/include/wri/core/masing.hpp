@@ -4,7 +4,7 @@
 /// a Coulomb slider of slip force Y_i). With a linear spring k_inf it is Masing/Iwan (eq. 3.22-
 /// 3.27); one element gives the bilinear model, and k_inf = 0 with one element a Jenkins element.
 /// With a polynomial spring g1 u + g2 u^2 + g3 u^3 it is the modified Masing model (eq. 3.28).
-/// Describing functions are analytic (DESIGN.md "Formulas").
+/// Describing functions are analytic (docs/design.md §Masing family).
 
 #include <array>
 #include <vector>
@@ -20,7 +20,7 @@ struct JenkinsElement {
   double slip_displacement() const noexcept { return slip_force / k; }  ///< d_i = Y_i / k_i [m]
 };
 
-/// First-harmonic complex stiffness of one Jenkins element at amplitude a (DESIGN.md):
+/// First-harmonic complex stiffness of one Jenkins element at amplitude a (docs/design.md §Jenkins element):
 /// a <= d: (k, 0); else theta = acos(1 - 2d/a), k' = (k/pi)(theta - sin(2 theta)/2),
 /// k'' = 4 Y (a - d) / (pi a^2).
 ComplexStiffness jenkins_first_harmonic(const JenkinsElement& e, double amplitude_m) noexcept;

@@ -1,7 +1,7 @@
 #pragma once
 /// \file system.hpp
 /// A rigid mass on n identical isolators in parallel, with optional viscous damping and a static
-/// preload (DESIGN.md "Base excitation"):  m z'' + c z' + n f(z + u_s, history) = -m y''.
+/// preload (docs/design.md §Equation of motion):  m z'' + c z' + n f(z + u_s, history) = -m y''.
 /// An optional structural (rate-independent) loss k''_s adds j k''_s Z_h to the isolator force of
 /// every harmonic h >= 1 in the frequency domain (thesis §2.7: loss that does not vanish at small
 /// amplitude and does not grow with frequency). It has no time-domain law, so only the

@@ -40,7 +40,7 @@ struct ContinuationOptions {
   std::size_t max_points = 5000;
   /// Stop (CurveStatus::AmplitudeLimit) when |x|, the scaled harmonics' norm (|z| / L: L = Y, A /
   /// w_0^2 or F / K_0), exceeds this: an unbounded resonance (e.g. a friction damper with
-  /// 4 Psi / pi < 1, DESIGN.md Ruzicka).
+  /// 4 Psi / pi < 1, docs/design.md §Ruzicka closed form).
   double max_scaled_amplitude = 1e4;
   bool stability = true;       ///< HarmonicBalance::stability() at every stored point
   bool locate_folds = true;

@@ -3,7 +3,7 @@
 /// Multi-harmonic balance (HBM) of the isolated mass with alternating frequency-time (AFT)
 /// evaluation of the hysteretic restoring force, an analytic Jacobian, and Newton's method.
 ///
-/// Equation (DESIGN.md "Base excitation"), in the isolator deflection z = x - y (base excitation)
+/// Equation (docs/design.md §Equation of motion), in the isolator deflection z = x - y (base excitation)
 /// or z = x (force on the mass, base fixed):
 ///
 ///   m z'' + c z' + n [f(u_s + z, history) - f_s] = R(w) cos(w t)

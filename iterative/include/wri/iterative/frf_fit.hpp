@@ -64,7 +64,7 @@ struct FrfData {
   std::vector<std::string> files;
 };
 
-/// Reads system frequency response files (DESIGN.md "Data formats"):
+/// Reads system frequency response files (docs/design.md §System frequency response):
 /// `frequency_hz,level,transmissibility[,phase_deg]` or `frequency_hz,force_N,accelerance`, units
 /// in the header understood (`level[mm]`, `frequency[kHz]`); a level in an acceleration unit
 /// (`level[g]`, `level[m/s^2]`) or a `base_accel` column instead of `level` is a base acceleration
@@ -123,7 +123,7 @@ std::vector<std::size_t> band_points(const FrfLevel& level, double band_fraction
 struct FitOptions {
   int elements = 5;              ///< Jenkins elements of the fitted Masing model (more over-fits two levels)
   /// Resonance band: the points whose measured value is at least this fraction of the level's
-  /// peak (DESIGN.md "Measuring accuracy": 0.7).
+  /// peak (docs/design.md §Measuring accuracy: 0.7).
   double band_fraction = 0.7;
   int max_evaluations = 6000;    ///< NLopt objective evaluations per fit
   double relative_tolerance = 1e-6;  ///< NLopt ftol_rel

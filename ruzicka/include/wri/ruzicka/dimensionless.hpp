@@ -1,7 +1,7 @@
 #pragma once
 /// \file dimensionless.hpp
 /// Ruzicka's approximate closed-form transmissibility of the elastically coupled Coulomb damper
-/// (thesis §3.3, eq. 3.32-3.35; DESIGN.md "Ruzicka"), in dimensionless form.
+/// (thesis §3.3, eq. 3.32-3.35; docs/design.md §Ruzicka closed form), in dimensionless form.
 ///
 /// The system: a mass m on a primary spring K, in parallel with a branch of spring N K in series
 /// with a Coulomb damper of force F, base-excited by y = a0 cos(w t). Parameters:

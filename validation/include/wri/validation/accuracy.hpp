@@ -1,7 +1,7 @@
 #pragma once
 /// \file accuracy.hpp
-/// How two transmissibility curves on the same frequency grid are compared (DESIGN.md
-/// "Measuring accuracy"): relative error max and RMS, separately in the resonance band
+/// How two transmissibility curves on the same frequency grid are compared (docs/design.md
+/// §Measuring accuracy): relative error max and RMS, separately in the resonance band
 /// (|T_ref| > 0.7 of its peak) and elsewhere, plus peak value and peak frequency errors.
 
 #include <vector>

@@ -2,7 +2,7 @@
 /// \file report.hpp
 /// The validation harness (issue 6): the canonical cases run through every applicable solver
 /// (iterative Table 3.3, harmonic balance, Ruzicka's closed form) and the exact time-domain
-/// reference (shooting), cross-checked, with the analytic oracles of DESIGN.md "Formulas".
+/// reference (shooting), cross-checked, with the analytic oracles of docs/design.md §Checked values.
 ///
 /// The library computes everything a report needs: the numbers, the checks and the DATA of every
 /// figure. It writes no file and prints nothing; `wri validate` (apps/cmd_validate.cpp) renders
@@ -142,7 +142,7 @@ std::vector<double> linear_grid(double from, double to, int count);
 // ---------------------------------------------------------------------------------------------
 // The whole run.
 
-/// The canonical cases of DESIGN.md, read by the caller from validation/cases/.
+/// The canonical cases (docs/design.md §Canonical cases), read by the caller from validation/cases/.
 struct Cases {
   System thesis_bilinear;     ///< thesis-bilinear.json
   System typeB_masing23;      ///< typeB-masing23.json

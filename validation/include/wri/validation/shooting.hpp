@@ -3,7 +3,7 @@
 /// The exact time-domain reference (issue 5): the periodic steady state of the hysteretic ODE
 /// found by shooting, owing nothing to harmonic balance.
 ///
-/// Equation (DESIGN.md "Base excitation"), z = x - y (base) or z = x (force on the mass):
+/// Equation (docs/design.md §Equation of motion), z = x - y (base) or z = x (force on the mass):
 ///
 ///   m z'' + c z' + n [f(u_s + z, history) - f_s] = R(w) cos(w t),   f_s = static_force(u_s),
 ///
