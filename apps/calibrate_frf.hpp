@@ -1,6 +1,6 @@
 #pragma once
-// FRF calibration (issue 8): system frequency responses + the system file -> DIR/model.json,
-// DIR/baseline.json, DIR/summary.json and DIR/report.md with SVG plots (the outputs of issue 7),
+// FRF calibration: system frequency responses + the system file -> DIR/model.json,
+// DIR/baseline.json, DIR/summary.json and DIR/report.md with SVG plots (the outputs of the material calibration),
 // written into a staging folder and renamed into place when complete. `wri calibrate --system`
 // calls this.
 

@@ -1,5 +1,5 @@
-// wri calibrate: measured data -> baseline -> residual -> missing effect -> model (issue 7,
-// docs/calibration.md).
+// wri calibrate: measured data -> baseline -> residual -> missing effect -> model
+// (docs/calibration.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,7 +26,7 @@ using namespace wri::calibration;
 struct CalibrateOptions {
   std::vector<std::string> data;
   std::string out;
-  std::string system;  ///< given: the data are system frequency responses (issue 8)
+  std::string system;  ///< given: the data are system frequency responses
   int max_effects = 5;
   int min_cycles = 3;
   bool no_plots = false;

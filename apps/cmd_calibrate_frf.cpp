@@ -1,5 +1,5 @@
 // run_calibrate_frf (calibrate_frf.hpp), behind `wri calibrate --data F.csv --system S.json --out DIR`:
-// an isolator model from system frequency responses at several levels (issue 8, docs/frf_fit.md).
+// an isolator model from system frequency responses at several levels (docs/frf_fit.md).
 // (A cmd_ file without a Registration of its own: the command is `calibrate`.)
 #include "calibrate_frf.hpp"
 

@@ -1,5 +1,5 @@
-// wri predict: `wri sweep` (iterative solver, robust) with a fitted model (issue 8,
-// docs/frf_fit.md): the isolator, added mass and dashpot of MODEL.json (what `wri calibrate
+// wri predict: `wri sweep` (iterative solver, robust) with a fitted model
+// (docs/frf_fit.md): the isolator, added mass and dashpot of MODEL.json (what `wri calibrate
 // --system` writes) on the mass and isolator count of --system, optionally overlaid with measured
 // curves (--measured) in the CSV and the plot.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// wri validate: the validation report (issue 6). The numbers, checks and figure data come from
+// wri validate: the validation report. The numbers, checks and figure data come from
 // wri::validation::run_validation (validation/report.hpp); this file reads the canonical cases,
 // shows progress, and writes DIR/report.md, DIR/*.svg and DIR/summary.json all at once: they are
 // staged in a temporary folder beside DIR and renamed into place at the end, so DIR is either the

@@ -1,4 +1,4 @@
-// One calibration fit (issue 9): core's characterisation-table calibration (calibration.hpp,
+// One calibration fit: core's characterisation-table calibration (calibration.hpp,
 // `wri calibrate DATA`) and the system-FRF fit (frf_fit.hpp, `wri calibrate --data --system`), on
 // synthetic data made as tests/test_calibration.cpp and tests/test_frf_fit.cpp make theirs:
 // - table: one type-B isolator (the 23-element Masing model of the type-B backbone, docs/design.md §typeB-masing23),

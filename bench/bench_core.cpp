@@ -1,7 +1,7 @@
 // The describing function of every model, per call: AmplitudeModel::at() (what the solvers call)
 // on 256 amplitudes log-spaced over the iterative solver's default grid, 1e-2 to 1e4 times the
 // model's characteristic displacement, and the exact evaluators behind the tables. The counter
-// `per_amplitude` is the time per amplitude in seconds. Goal (issue 9): the 23-element Masing
+// `per_amplitude` is the time per amplitude in seconds. Goal: the 23-element Masing
 // model under 150 ns per amplitude (bench/README.md). Peak memory: `peak_rss_MB` is the process's
 // high-water mark (getrusage) when the benchmark finishes; run one benchmark per process
 // (--benchmark_filter) to attribute it to a single workload.

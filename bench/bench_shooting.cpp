@@ -1,4 +1,4 @@
-// HBM against the time-domain shooting reference on the same frequency points (issue 5 goal: HBM
+// HBM against the time-domain shooting reference on the same frequency points (the goal: HBM
 // at least 50x faster for the same curve at the same accuracy).
 //
 // For each case the HBM continuation curve over 5-100 Hz at H = 15 (default samples, no stability)

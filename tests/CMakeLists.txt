@@ -26,7 +26,7 @@ if(WRI_BUILD_BENCH)
   target_link_libraries(calibration_seeds PRIVATE wri::core fmt::fmt)
 endif()
 
-# libFuzzer targets for the readers and the models (tests/fuzz, issue 10): clang and -DWRI_FUZZ=ON.
+# libFuzzer targets for the readers and the models (tests/fuzz): clang and -DWRI_FUZZ=ON.
 option(WRI_FUZZ "build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 if(WRI_FUZZ)
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")

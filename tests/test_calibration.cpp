@@ -1,4 +1,4 @@
-// wri calibrate (issue 7): synthetic data from a known truth that carries one effect the fitter
+// wri calibrate: synthetic data from a known truth that carries one effect the fitter
 // is not told about; the effect must be named, the held-out error must come down to the noise,
 // clean data must get no effect, bad data a message naming file and line.
 #include <gtest/gtest.h>
@@ -33,7 +33,7 @@ using namespace wri;
 using namespace wri::calibration;
 
 constexpr double kPi = 3.14159265358979323846;
-/// The acceptance of issue 7: final held-out error at most this times the noise level.
+/// The acceptance criterion: final held-out error at most this times the noise level.
 constexpr double kFinalOverNoise = 1.5;
 /// "Clearly larger": the baseline's held-out error at least this times the final one (the
 /// acceptance rule already demands a drop noise cannot explain; over seeds 1-10 of

@@ -26,7 +26,7 @@ using wri::JenkinsElement;
 using wri::MasingModel;
 
 constexpr double kPi = 3.14159265358979323846;
-/// The fast path and the reference agree to this relative error (issue 9: 1e-14).
+/// The fast path and the reference agree to this relative error (1e-14).
 constexpr double kRelTol = 1e-14;
 
 /// docs/design.md §Jenkins element, element by element, in long double: a <= d: (k, 0); else theta = acos(1 - 2d/a),

@@ -1,4 +1,4 @@
-// Identification of an isolator model from system frequency responses (issue 8, frf_fit.hpp).
+// Identification of an isolator model from system frequency responses (frf_fit.hpp).
 // Truths are Masing systems; their responses are synthesised by harmonic balance (H = 5, an
 // independent method from the first-harmonic iterative solver the fit runs through).
 #include <gtest/gtest.h>
@@ -23,9 +23,9 @@ using namespace wri;
 using namespace wri::iterative::frf;
 constexpr double kPi = 3.14159265358979323846;
 
-// Prediction of held-out levels near resonance (issue 8): RMS relative error of |T| over the band.
+// Prediction of held-out levels near resonance: RMS relative error of |T| over the band.
 constexpr double kHeldOutTolerance = 0.02;
-// An undeclared added mass is sized within 5 % (issue 8).
+// An undeclared added mass is sized within 5 %.
 constexpr double kAddedMassTolerance = 0.05;
 
 /// Per isolator: the type-B-like backbone F = k_slip u + (k_stick - k_slip) u_c (1 - exp(-u/u_c))

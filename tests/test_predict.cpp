@@ -1,4 +1,4 @@
-// wri predict and the FRF calibration from the command line (issue 8):
+// wri predict and the FRF calibration from the command line:
 // `wri calibrate --data F.csv --system S.json --out DIR` and wri predict.
 #include <gtest/gtest.h>
 
@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 using namespace wri;
 using wri::test::run_wri;
 
-// Held-out levels predicted near resonance (issue 8).
+// Held-out levels predicted near resonance.
 constexpr double kHeldOutTolerance = 0.02;
 
 struct Workdir {

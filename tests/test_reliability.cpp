@@ -1,4 +1,4 @@
-// Issue 10, reliability: every class of bad input gets a message a person can act on (file, line
+// Reliability: every class of bad input gets a message a person can act on (file, line
 // and column or JSON path, and what was expected), the documented exit code, and no output file;
 // extreme but legal input gives finite results. Each fixed bug has a named regression test here.
 #include <gtest/gtest.h>

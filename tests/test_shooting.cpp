@@ -125,7 +125,7 @@ Agreement compare(const wri::System& sys, const Excitation& ex, const std::vecto
   return a;
 }
 
-constexpr double kAgreement = 2e-3;  // 0.2 % (issue 5)
+constexpr double kAgreement = 2e-3;  // 0.2 %
 
 // Measured: worst 3.1e-6 on |X1/Y|, peak 3.0e-6 (the AFT error of the Jenkins kinks at N = 8192).
 TEST(ShootingVsHbm, ThesisBilinear) {

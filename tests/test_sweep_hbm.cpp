@@ -187,7 +187,7 @@ TEST_F(SweepHbm, DirectionBothGivesEveryRowOfAFold) {
   EXPECT_GE(folded, 4);
 }
 
-// H = 63 (issue 10: harmonic counts up to 63) converges at every grid point.
+// H = 63 (harmonic counts up to 63) converges at every grid point.
 TEST_F(SweepHbm, SixtyThreeHarmonicsConverge) {
   const CliRun r = sweep(bilinear() + " --solver hbm --harmonics 63 --base-amplitude 0.075e-3 --freq 10:40:7");
   ASSERT_EQ(r.code, 0) << r.err;

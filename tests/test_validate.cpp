@@ -1,4 +1,4 @@
-// wri validate (issue 6): the harness's building blocks on cases with a known answer, and the
+// wri validate: the harness's building blocks on cases with a known answer, and the
 // command end to end in --quick mode.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Model validity limits (IsolatorModel::validity_limit, issue 6/10): the amplitude above which a
+// Model validity limits (IsolatorModel::validity_limit): the amplitude above which a
 // law stops meaning anything, the Bouc-Wen table that reaches it, and the iterative solver that
 // never reports a solution above it. Oracles: the Bouc-Wen loading-branch ODE in closed form
 // (n = 1, n = 2) and integrated by the model's own time-domain step; exact steady-loop describing

@@ -1,4 +1,4 @@
-// The calibration loop (issue 7; docs/calibration.md): baseline, residuals, candidate effects,
+// The calibration loop (docs/calibration.md): baseline, residuals, candidate effects,
 // held-out selection.
 #include "wri/core/calibration.hpp"
 

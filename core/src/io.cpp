@@ -662,7 +662,7 @@ System system_from_json(const json& j, const std::string& file, const std::strin
   cx.only_keys(j, where, {"mass_kg", "isolators", "isolator", "viscous_Ns_per_m", "structural_loss_N_per_m",
                           "preload_m", "added_mass_kg"});
   s.mass_kg = cx.number(j, where, "mass_kg", Sign::Positive);
-  // A mass the test set-up adds to the payload (fixture, shaker coupling; issue 8, docs/frf_fit.md):
+  // A mass the test set-up adds to the payload (fixture, shaker coupling; docs/frf_fit.md):
   // the isolators carry mass_kg + added_mass_kg in every solver.
   s.mass_kg += cx.number(j, where, "added_mass_kg", Sign::NonNegative, false, 0.0);
   const double n = cx.number(j, where, "isolators", Sign::Positive, false, 1.0);

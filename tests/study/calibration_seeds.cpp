@@ -1,4 +1,4 @@
-// Seed study for wri calibrate (issue 7): each effect's synthetic case over several noise seeds,
+// Seed study for wri calibrate: each effect's synthetic case over several noise seeds,
 // and truths of other model families the fitter never saw in the tests. Not part of CTest (it
 // takes minutes); the build makes it (target calibration_seeds), run it by hand
 // (docs/calibration.md "Margins over seeds"):

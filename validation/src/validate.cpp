@@ -1,4 +1,4 @@
-// run_validation(): every section of the validation report (issue 6). See report.hpp.
+// run_validation(): every section of the validation report. See report.hpp.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -26,7 +26,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kG = 9.80665;
 
-// Gates (issue 6).
+// Gates.
 constexpr double kGateIterativeHbm1 = 1e-8;   // iterative = HBM(H = 1), relative |T|
 constexpr double kGateHbmShooting = 2e-3;     // HBM converged = shooting, peak |T|, 0.2 %
 constexpr double kGateRuzickaForm = 1e-12;    // Ruzicka = its own closed form

@@ -1,6 +1,6 @@
 #pragma once
 /// \file calibration.hpp
-/// Closing the loop with measured data (issue 7, docs/calibration.md): characterisation tables and
+/// Closing the loop with measured data (docs/calibration.md): characterisation tables and
 /// raw hysteresis time series -> a baseline Masing model (§7.3 identification refined by NLopt least
 /// squares on k_dyn and eta jointly) -> residuals against every variable the data has -> a library
 /// of candidate physical effects, each a model extension with its own parameters and a test
@@ -222,7 +222,7 @@ struct CalibrationResult {
   /// could not be measured). When false the data hold something none of the effects (or the Masing
   /// family) can follow: summary.json ("explained": false, "largest_misfit") and report.md say so.
   bool explained() const noexcept;
-  /// DIR/summary.json (issue 7), plus "noise" and, with sine tests, "conditioning": {"tests":
+  /// DIR/summary.json, plus "noise" and, with sine tests, "conditioning": {"tests":
   /// [...], "drift_per_cycle", "stable_after_cycles"} (the model file cannot carry it: io accepts
   /// only keys some solver uses, and no steady-state solver has a cycle count).
   std::string summary_json() const;

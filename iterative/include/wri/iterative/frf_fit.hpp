@@ -1,6 +1,6 @@
 #pragma once
 /// \file frf_fit.hpp
-/// Learning an isolator model from system-level frequency responses (issue 8, docs/frf_fit.md):
+/// Learning an isolator model from system-level frequency responses (docs/frf_fit.md):
 /// transmissibility |X/Y| at several base displacement levels Y, or driving-point accelerance
 /// |A/F| at several force levels F, of a mass on n identical isolators.
 ///

@@ -1,6 +1,6 @@
 #pragma once
 /// \file report.hpp
-/// The validation harness (issue 6): the canonical cases run through every applicable solver
+/// The validation harness: the canonical cases run through every applicable solver
 /// (iterative Table 3.3, harmonic balance, Ruzicka's closed form) and the exact time-domain
 /// reference (shooting), cross-checked, with the analytic oracles of docs/design.md §Checked values.
 ///

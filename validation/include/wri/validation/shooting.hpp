@@ -1,6 +1,6 @@
 #pragma once
 /// \file shooting.hpp
-/// The exact time-domain reference (issue 5): the periodic steady state of the hysteretic ODE
+/// The exact time-domain reference: the periodic steady state of the hysteretic ODE
 /// found by shooting, owing nothing to harmonic balance.
 ///
 /// Equation (docs/design.md §Equation of motion), z = x - y (base) or z = x (force on the mass):
