@@ -100,6 +100,6 @@ for i in 0 1; do
   summary+=("command $((i + 1)): exit $rc in $((dt / 60)) min $((dt % 60)) s")
   ((rc == 0)) || status=1
 done
-echo "fresh-system-test on Debian $(cat "$root/etc/debian_version") (minbase), commit $(git -C "$top" rev-parse --short HEAD):"
+echo "fresh-system-test on Debian $(cat "$root/etc/debian_version") (minbase), commit $(git -C "$root/root/wri" rev-parse --short HEAD):"
 printf '  %s\n' "${summary[@]}"
 exit $status
