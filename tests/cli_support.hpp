@@ -44,4 +44,12 @@ inline CliRun run_wri(const std::string& args) {
   return r;
 }
 
+/// The whole content of a file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
 }  // namespace wri::test

@@ -20,12 +20,21 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace wri::study;
+using wri::test::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+/// The spec's frequency grid (log-spaced over its band) and the iterative settings it evaluates with.
+std::vector<double> spec_grid(const DesignSpec& spec) {
+  std::vector<double> grid(static_cast<std::size_t>(spec.frequencies));
+  for (int i = 0; i < spec.frequencies; ++i)
+    grid[std::size_t(i)] = spec.f_from * std::pow(spec.f_to / spec.f_from, i / double(spec.frequencies - 1));
+  return grid;
+}
+
+IterativeSettings spec_settings(const DesignSpec& spec) {
+  IterativeSettings settings;
+  settings.definition = wri::Definition::FirstHarmonic;
+  settings.options.nodes_per_decade = spec.nodes_per_decade;
+  return settings;
 }
 
 TEST(StudyDesign, LibraryEqualsWriOptimiseAndItsPeakEqualsASweepOfTheOptimum) {
@@ -47,12 +56,8 @@ TEST(StudyDesign, LibraryEqualsWriOptimiseAndItsPeakEqualsASweepOfTheOptimum) {
 
   // The optimum file swept as wri sweep sweeps it, at the spec's levels and grid.
   const wri::System opt = wri::io::read_solver_system((dir / "opt.json").string());
-  std::vector<double> grid(static_cast<std::size_t>(spec.frequencies));
-  for (int i = 0; i < spec.frequencies; ++i)
-    grid[std::size_t(i)] = spec.f_from * std::pow(spec.f_to / spec.f_from, i / double(spec.frequencies - 1));
-  IterativeSettings settings;
-  settings.definition = wri::Definition::FirstHarmonic;
-  settings.options.nodes_per_decade = spec.nodes_per_decade;
+  const std::vector<double> grid = spec_grid(spec);
+  const IterativeSettings settings = spec_settings(spec);
   RowCollector rows;
   const SweepResult sw =
       sweep_iterative(opt, ExcitationSpec{ExcitationKind::BaseAcceleration, spec.levels_m_per_s2}, grid, settings, rows);
@@ -75,12 +80,8 @@ TEST(StudyDesign, LibraryEqualsWriOptimiseAndItsPeakEqualsASweepOfTheOptimum) {
 TEST(StudyDesign, EachEvaluationIsTheSweepOfItsSystem) {
   if (!std::getenv("WRI_SOURCE_DIR")) GTEST_SKIP() << "WRI_SOURCE_DIR is not set (run through ctest)";
   const DesignSpec spec = read_design_spec(wri::test::source_path("apps/examples/optimise-typeB.json"));
-  std::vector<double> grid(static_cast<std::size_t>(spec.frequencies));
-  for (int i = 0; i < spec.frequencies; ++i)
-    grid[std::size_t(i)] = spec.f_from * std::pow(spec.f_to / spec.f_from, i / double(spec.frequencies - 1));
-  IterativeSettings settings;
-  settings.definition = wri::Definition::FirstHarmonic;
-  settings.options.nodes_per_decade = spec.nodes_per_decade;
+  const std::vector<double> grid = spec_grid(spec);
+  const IterativeSettings settings = spec_settings(spec);
   constexpr double kSame = 1e-13;
   int compared = 0;
   for (int n : {2, 8})

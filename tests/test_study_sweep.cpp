@@ -19,13 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace wri::study;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using wri::test::slurp;
 
 std::vector<double> log_grid(double a, double b, int n) {
   std::vector<double> f(static_cast<std::size_t>(n));
