@@ -1,6 +1,7 @@
 #pragma once
 // Running the built wri program from a test: WRI_BINARY and WRI_SOURCE_DIR are set by CTest
 // (cmake/WriTargets.cmake).
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -43,6 +44,26 @@ inline CliRun run_wri(const std::string& args) {
   std::filesystem::remove(err);
   return r;
 }
+
+/// A scratch folder for one test, removed with everything in it at the end of the scope; unique per
+/// test (suite, name), `name` and process, so tests running in parallel never share one.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const std::string test = info ? std::string(info->test_suite_name()) + "_" + info->name() : "test";
+    dir = std::filesystem::temp_directory_path() / ("wri_" + test + "_" + name + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  std::filesystem::path dir;
+};
 
 /// The whole content of a file ("" when it cannot be read).
 inline std::string slurp(const std::filesystem::path& path) {

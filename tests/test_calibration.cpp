@@ -105,18 +105,7 @@ std::string write_table(const fs::path& dir, const std::string& name, const Trut
   return file.string();
 }
 
-struct Scratch {
-  fs::path dir;
-  explicit Scratch(const std::string& name) {
-    dir = fs::temp_directory_path() / fmt::format("wri_calib_{}_{}", name, ::getpid());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using Scratch = wri::test::ScratchDir;
 
 std::vector<std::string> names_of(const CalibrationResult& r) {
   std::vector<std::string> n;

@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "calibration_support.hpp"
+#include "cli_support.hpp"
 #include "wri/core/calibration.hpp"
 #include "wri/core/identification.hpp"
 #include "wri/core/loop_analysis.hpp"
@@ -35,35 +37,13 @@ constexpr double kForceNoiseFactor = 1.15;
 /// measured 0.58-0.98).
 constexpr double kTableNoiseFactor = 1.8;
 
-/// A Masing isolator of another family than the project's generator: a tanh backbone
-/// F = k_inf u + F_y tanh(u / u_y) through `elements` elements from 1 um to 4 mm. With 23 of them
-/// the loss factor of the smallest amplitudes (5-20 um, a few elements slipped) is not smooth in
-/// ln amplitude: a smoother reads that roughness, 2.5 % of ln eta, as noise (docs/calibration.md),
-/// so the table test uses a smooth backbone (400 elements).
-MasingModel tanh_truth(int elements = 23) {
-  const double k_inf = 2000.0, fy = 10.0, uy = 2e-4;
-  std::vector<BreakPoint> bp;
-  for (int i = 0; i <= elements; ++i) {
-    const double u = 1e-6 * std::pow(4e-3 / 1e-6, i / static_cast<double>(elements));
-    bp.push_back({u, k_inf * u + fy * std::tanh(u / uy)});
-  }
-  const auto r = masing_from_backbone(bp);
-  EXPECT_EQ(r.status, IdentificationStatus::Ok) << r.message;
-  return MasingModel(r.parameters.k_inf, r.parameters.elements);
-}
+/// A Masing isolator of another family than the project's generator (calibration_support.hpp). With
+/// 23 elements the loss factor of the smallest amplitudes (5-20 um, a few elements slipped) is not
+/// smooth in ln amplitude: a smoother reads that roughness, 2.5 % of ln eta, as noise
+/// (docs/calibration.md), so the table test uses a smooth backbone (400 elements).
+using wri::test::tanh_truth;
 
-struct Scratch {
-  fs::path dir;
-  explicit Scratch(const std::string& name) {
-    dir = fs::temp_directory_path() / fmt::format("wri_calnoise_{}_{}", name, ::getpid());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using Scratch = wri::test::ScratchDir;
 
 /// Injected force noise: sigma = noise x half the range of the clean force (synthesise_sine_test).
 double clean_half_range(const MasingModel& m, double a) {

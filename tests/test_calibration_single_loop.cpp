@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "calibration_support.hpp"
 #include "cli_support.hpp"
 #include "wri/core/calibration.hpp"
 #include "wri/core/identification.hpp"
@@ -32,32 +33,10 @@ constexpr double kBackboneTolerance = 0.02;
 /// within 1.3 %; at 0.2 x the loss factor is 18 % low: it comes from the corners only).
 constexpr double kLossTolerance = 0.03;
 
-/// A tanh backbone F = k_inf u + F_y tanh(u / u_y) through 23 Masing elements (not the project's
-/// generator family).
-MasingModel tanh_truth() {
-  const double k_inf = 2000.0, fy = 10.0, uy = 2e-4;
-  std::vector<BreakPoint> bp;
-  for (int i = 0; i <= 23; ++i) {
-    const double u = 1e-6 * std::pow(4e-3 / 1e-6, i / 23.0);
-    bp.push_back({u, k_inf * u + fy * std::tanh(u / uy)});
-  }
-  const auto r = masing_from_backbone(bp);
-  EXPECT_EQ(r.status, IdentificationStatus::Ok) << r.message;
-  return MasingModel(r.parameters.k_inf, r.parameters.elements);
-}
+/// A tanh backbone through 23 Masing elements (not the project's generator family).
+using wri::test::tanh_truth;
 
-struct Scratch {
-  fs::path dir;
-  explicit Scratch(const std::string& name) {
-    dir = fs::temp_directory_path() / fmt::format("wri_single_{}_{}", name, ::getpid());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using Scratch = wri::test::ScratchDir;
 
 void append_test(std::ofstream& f, const loops::TimeSeries& ts, const std::string& id) {
   for (std::size_t i = 0; i < ts.time_s.size(); ++i)
