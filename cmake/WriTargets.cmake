@@ -17,12 +17,49 @@ function(wri_add_module)
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endfunction()
 
-# wri_add_test_file(file.cpp LIBS ...): one executable and one CTest entry per test file.
+# wri_test_modules(file OUT): the wri modules whose public headers `file` includes ("wri/<module>/..."),
+# directly or through a header of its own folder ("name.hpp", one level deep).
+function(wri_test_modules file out)
+  get_filename_component(dir ${file} DIRECTORY)
+  file(STRINGS ${file} lines REGEX "^#include \"")
+  set(modules "")
+  foreach(line ${lines})
+    if(line MATCHES "^#include \"wri/([a-z_]+)/")
+      list(APPEND modules ${CMAKE_MATCH_1})
+    elseif(line MATCHES "^#include \"([A-Za-z0-9_]+\\.hpp)\"" AND EXISTS ${dir}/${CMAKE_MATCH_1})
+      file(STRINGS ${dir}/${CMAKE_MATCH_1} local REGEX "^#include \"wri/")
+      foreach(l ${local})
+        if(l MATCHES "^#include \"wri/([a-z_]+)/")
+          list(APPEND modules ${CMAKE_MATCH_1})
+        endif()
+      endforeach()
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES modules)
+  set(${out} ${modules} PARENT_SCOPE)
+endfunction()
+
+# wri_add_test_file(file.cpp [LIBS ...] [SOLVERS s...]): one executable and one CTest entry per test
+# file. It links the wri modules it includes (wri_test_modules) and LIBS, nothing else, so a unit test
+# of one module compiles against that module alone. A test named test_<solver>... for one of SOLVERS
+# may include no other solver's headers: configure fails, naming the header's module.
 function(wri_add_test_file file)
-  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "" "LIBS;LABELS;SOLVERS" ${ARGN})
   get_filename_component(name ${file} NAME_WE)
+  wri_test_modules(${file} modules)
+  foreach(solver ${T_SOLVERS})
+    if(name MATCHES "^test_${solver}($|_)")
+      foreach(m ${modules})
+        if(NOT m STREQUAL solver AND m IN_LIST T_SOLVERS)
+          message(FATAL_ERROR "${file} tests wri::${solver} and includes wri/${m}/ headers: a solver's unit tests "
+                              "use that solver and wri::core only (cross-checks belong in validation tests).")
+        endif()
+      endforeach()
+    endif()
+  endforeach()
+  list(TRANSFORM modules PREPEND "wri::")
   add_executable(${name} ${file})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${modules} ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
   add_test(NAME ${name} COMMAND ${name})
   set(env "WRI_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
