@@ -12,6 +12,7 @@
 #include <string>
 
 #include "cli_support.hpp"
+#include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/study/design.hpp"
 #include "wri/study/sweep.hpp"
@@ -102,6 +103,60 @@ TEST(StudyDesign, EachEvaluationIsTheSweepOfItsSystem) {
         ++compared;
       }
   EXPECT_GE(compared, 6);
+}
+
+/// A small design problem as JSON text: the catalogue named by its absolute path.
+std::string small_spec_text() {
+  return "{\"isolator\": \"" + wri::test::source_path("apps/examples/typeB-hardening.json") +
+         "\", \"mass_kg\": 2.59, \"isolator_counts\": [3, 4], \"scale\": [0.3, 3.0], \"preload_N\": [0, 30], "
+         "\"band_hz\": [5, 200], \"frequencies\": 40, \"base_accel_g\": [0.25, 1.0], \"sag_max_m\": 1e-3, "
+         "\"isolation_onset_max_hz\": 80, \"max_evaluations\": 10, \"scan\": [4, 2]}";
+}
+
+// The spec from text is the spec from the file; progress sees every evaluation against the budget.
+TEST(StudyDesign, SpecFromTextAndProgressPerEvaluation) {
+  if (!std::getenv("WRI_SOURCE_DIR")) GTEST_SKIP() << "WRI_SOURCE_DIR is not set (run through ctest)";
+  const fs::path dir = fs::temp_directory_path() / ("wri_study_design_text_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "spec.json") << small_spec_text();
+  const DesignSpec from_file = read_design_spec((dir / "spec.json").string());
+  const DesignSpec from_text = design_spec_from_text(small_spec_text(), (dir / "spec.json").string(), ".");
+  std::vector<std::size_t> done;
+  const DesignResult a = optimise_design(from_file);
+  const DesignResult b = optimise_design(from_text, {}, [&](std::size_t d, std::size_t total) {
+    EXPECT_EQ(total, design_evaluation_budget(from_text));
+    done.push_back(d);
+  });
+  EXPECT_EQ(design_history_csv(a.history, from_file), design_history_csv(b.history, from_text));
+  ASSERT_EQ(done.size(), b.history.size());
+  for (std::size_t i = 0; i < done.size(); ++i) EXPECT_EQ(done[i], i + 1);
+  EXPECT_LE(b.history.size(), design_evaluation_budget(from_text));
+  // a bad spec names the given name where a file's message names the file
+  try {
+    design_spec_from_text("{\"mass_kg\": 1}", "design 7", ".");
+    ADD_FAILURE() << "a spec without an isolator was accepted";
+  } catch (const wri::InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("design 7: ", 0), 0u) << e.what();
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+}
+
+// What the progress callback throws stops the run and reaches the caller, in the scan and inside
+// COBYLA (NLopt would otherwise turn it into "NLopt failed" and go on with the next count).
+TEST(StudyDesign, AnExceptionFromProgressStopsTheRun) {
+  if (!std::getenv("WRI_SOURCE_DIR")) GTEST_SKIP() << "WRI_SOURCE_DIR is not set (run through ctest)";
+  const DesignSpec spec = design_spec_from_text(small_spec_text(), "<text>", ".");
+  struct Stop {};
+  for (std::size_t at : {std::size_t{3}, std::size_t{11}}) {  // the scan has 8 points per count
+    std::size_t calls = 0;
+    EXPECT_THROW(optimise_design(spec, {}, [&](std::size_t d, std::size_t) {
+                   ++calls;
+                   if (d == at) throw Stop{};
+                 }),
+                 Stop);
+    EXPECT_EQ(calls, at);
+  }
 }
 
 }  // namespace

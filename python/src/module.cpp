@@ -1,14 +1,18 @@
 // The Python module `wri` (package python/wri, extension wri._wri): systems from files or JSON
 // text, the describing function at amplitudes, the sweeps of wri/study/sweep.hpp and the
-// single-frequency iterative solve, with NumPy arrays out. Bad input raises ValueError with the
-// message the command line prints; the GIL is released inside every solve.
+// single-frequency iterative solve, and the design problem of wri/study/design.hpp, with NumPy arrays
+// out. Bad input raises ValueError with the message the command line prints; the GIL is released
+// inside every solve; long calls report to a Python progress callback, which can stop them.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -20,6 +24,7 @@
 #include "wri/core/io.hpp"
 #include "wri/core/table_model.hpp"
 #include "wri/iterative/solver.hpp"
+#include "wri/study/design.hpp"
 #include "wri/study/sweep.hpp"
 
 namespace py = pybind11;
@@ -28,6 +33,76 @@ using namespace wri;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// A Python progress callback fn(done, total) behind the library's ProgressFn: called with the GIL
+/// held, from one thread at a time, at most every `interval` seconds (the first after `interval`),
+/// and by finish() once with done == total. What the callback raises stops the run: the library
+/// sees a Stopped exception from every later step, and rethrow() raises the callback's exception.
+class PyProgress {
+ public:
+  struct Stopped : std::exception {
+    const char* what() const noexcept override { return "stopped by the progress callback"; }
+  };
+  PyProgress(py::object fn, double interval) : m_fn(std::move(fn)), m_interval(interval) {
+    if (!m_fn.is_none() && !PyCallable_Check(m_fn.ptr()))
+      throw std::invalid_argument("progress: expected a callable progress(done, total) or None");
+    if (!(interval >= 0.0 && std::isfinite(interval)))
+      throw std::invalid_argument(fmt::format("progress_interval: must be a finite number >= 0 [s], got {}", interval));
+  }
+  /// The library's callback (empty without a Python callable).
+  study::ProgressFn callback() {
+    if (m_fn.is_none()) return {};
+    return [this](std::size_t done, std::size_t total) { step(done, total); };
+  }
+  /// After the run, GIL held: the callback's exception, if it raised one.
+  void rethrow() const {
+    if (m_error) std::rethrow_exception(m_error);
+  }
+  /// After a complete run, GIL held: the last call, (total, total), unless it was the last one made.
+  void finish(std::size_t total) {
+    if (m_fn.is_none() || (m_calls > 0 && m_last_done == total && m_last_total == total)) return;
+    m_fn(total, total);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void step(std::size_t done, std::size_t total) {
+    std::lock_guard<std::mutex> lock(m_mutex);
+    if (m_error) throw Stopped();
+    const Clock::time_point now = Clock::now();
+    if (std::chrono::duration<double>(now - m_last).count() < m_interval) return;
+    m_last = now;
+    m_last_done = done, m_last_total = total;
+    ++m_calls;
+    py::gil_scoped_acquire gil;
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C, when this is the main thread
+      m_fn(done, total);
+    } catch (py::error_already_set&) {
+      m_error = std::current_exception();
+      throw Stopped();
+    }
+  }
+  py::object m_fn;
+  double m_interval;
+  std::mutex m_mutex;
+  Clock::time_point m_last = Clock::now();
+  std::size_t m_last_done = 0, m_last_total = 0, m_calls = 0;
+  std::exception_ptr m_error;
+};
+
+/// Runs `work` with the GIL released and `progress` reporting; raises what the callback raised.
+template <class Work>
+void run_with_progress(PyProgress& progress, const Work& work) {
+  try {
+    py::gil_scoped_release release;
+    work(progress.callback());
+  } catch (...) {
+    progress.rethrow();  // the callback's exception first: it stopped the run
+    throw;
+  }
+  progress.rethrow();
+}
 
 /// A system as Python holds it: the library's System and where it came from (a path or "<dict>"),
 /// which messages name as the command line names the file.
@@ -195,7 +270,7 @@ struct SweepArgs {
 };
 
 py::dict run_sweep(const PySystem& ps, const std::vector<double>& levels, const std::vector<double>& grid,
-                   const SweepArgs& a, bool keep_csv) {
+                   const SweepArgs& a, bool keep_csv, PyProgress& progress) {
   const bool hbm = a.solver == "hbm", all = a.solver == "all";
   if (a.solver != "iterative" && a.solver != "ruzicka" && !hbm && !all)
     throw std::invalid_argument(
@@ -242,14 +317,14 @@ py::dict run_sweep(const PySystem& ps, const std::vector<double>& levels, const 
   s.threads = a.threads;
   study::RowCollector sink;
   study::SweepResult res;
-  {
-    py::gil_scoped_release release;
+  run_with_progress(progress, [&](const study::ProgressFn& p) {
     const System& sys = ps.system;
-    res = all   ? study::sweep_all(sys, spec, grid, s, h, a.threads, sink)
-          : hbm ? study::sweep_hbm(sys, spec, grid, h, a.threads, &sink)
-          : a.solver == "ruzicka" ? study::sweep_ruzicka(sys, spec, grid, a.threads, sink)
-                                  : study::sweep_iterative(sys, spec, grid, s, sink);
-  }
+    res = all   ? study::sweep_all(sys, spec, grid, s, h, a.threads, sink, p)
+          : hbm ? study::sweep_hbm(sys, spec, grid, h, a.threads, &sink, p)
+          : a.solver == "ruzicka" ? study::sweep_ruzicka(sys, spec, grid, a.threads, sink, p)
+                                  : study::sweep_iterative(sys, spec, grid, s, sink, p);
+  });
+  progress.finish(levels.size() * grid.size());
   py::dict d = result_dict(sink.rows, res, hbm || all);
   if (keep_csv) {
     std::string csv;
@@ -289,6 +364,44 @@ py::dict solution_dict(const iterative::Solution& x) {
   d["range"] = std::string(to_string(x.range));
   d["slip"] = std::string(iterative::to_string(x.slip));
   return d;
+}
+
+/// A design spec as Python holds it (shared by the results that refer to it).
+struct PyDesignSpec {
+  std::shared_ptr<const study::DesignSpec> spec;
+  std::string source;
+};
+
+/// One evaluated design and whether it meets the spec's constraints.
+struct PyDesignEvaluation {
+  study::DesignEvaluation e;
+  bool feasible = false;
+};
+
+PyDesignEvaluation evaluation_of(const study::DesignEvaluation& e, const study::DesignSpec& s) {
+  return PyDesignEvaluation{e, e.feasible(s)};
+}
+
+struct PyCountOutcome {
+  study::CountOutcome c;
+  bool feasible = false;  ///< of c.best against the spec
+};
+
+struct PyDesignResult {
+  study::DesignResult r;
+  std::shared_ptr<const study::DesignSpec> spec;
+  std::string source;
+};
+
+/// The arguments of one design, checked as the spec's box would check them.
+void check_design(const study::DesignSpec& s, int n, double scale, double preload_N) {
+  if (n < 1 || n > 1000)
+    throw std::invalid_argument(fmt::format("isolators: must be a whole number in [1, 1000], got {}", n));
+  if (!(std::isfinite(scale) && scale > 0.0))
+    throw std::invalid_argument(fmt::format("scale: must be a finite number > 0, got {}", scale));
+  if (!(std::isfinite(preload_N) && preload_N >= 0.0))
+    throw std::invalid_argument(fmt::format("preload_N: must be a finite number >= 0 [N], got {}", preload_N));
+  (void)s;
 }
 
 }  // namespace
@@ -410,7 +523,8 @@ PYBIND11_MODULE(_wri, m) {
            std::optional<bool> odd_only, std::optional<std::string> direction, int threads,
            const std::string& definition, const std::string& method, const std::string& start, double relaxation,
            double step_tolerance, int max_iterations, double residual_tolerance, double z_min, double z_max,
-           int nodes_per_decade, bool csv) {
+           int nodes_per_decade, bool csv, py::object progress_fn, double progress_interval) {
+          PyProgress progress(std::move(progress_fn), progress_interval);
           check_solver_system(ps);
           SweepArgs a;
           a.kind = kind, a.solver = solver, a.definition = definition, a.method = method, a.start = start;
@@ -423,13 +537,14 @@ PYBIND11_MODULE(_wri, m) {
           a.options.z_min_m = z_min;
           a.options.z_max_m = z_max;
           a.options.nodes_per_decade = nodes_per_decade;
-          return run_sweep(ps, to_vector(levels, "levels"), to_vector(freq, "freq"), a, csv);
+          return run_sweep(ps, to_vector(levels, "levels"), to_vector(freq, "freq"), a, csv, progress);
         },
         py::arg("system"), py::arg("levels"), py::arg("freq"), py::arg("kind"), py::arg("solver"),
         py::arg("harmonics"), py::arg("samples"), py::arg("odd_only"), py::arg("direction"), py::arg("threads"),
         py::arg("definition"), py::arg("method"), py::arg("start"), py::arg("relaxation"),
         py::arg("step_tolerance"), py::arg("max_iterations"), py::arg("residual_tolerance"), py::arg("z_min"),
-        py::arg("z_max"), py::arg("nodes_per_decade"), py::arg("csv"));
+        py::arg("z_max"), py::arg("nodes_per_decade"), py::arg("csv"), py::arg("progress"),
+        py::arg("progress_interval"));
 
   py::class_<iterative::IterativeSolver, std::shared_ptr<iterative::IterativeSolver>>(
       m, "_Solver", "The iterative solver of one system (built once; solve() per frequency)")
@@ -492,4 +607,166 @@ PYBIND11_MODULE(_wri, m) {
              return py::make_tuple(t, status);
            },
            py::arg("freq"), py::arg("level"), py::arg("kind"));
+
+  // --- the design problem (wri/study/design.hpp, wri optimise) ---
+  py::enum_<study::DesignStatus>(m, "DesignStatus", "How the design problem ended")
+      .value("OPTIMUM", study::DesignStatus::Optimum)
+      .value("NO_FEASIBLE_DESIGN", study::DesignStatus::NoFeasibleDesign);
+
+  py::class_<PyDesignSpec>(m, "DesignSpec", "The design problem of wri optimise, from a spec file or a dict")
+      .def_property_readonly("name", [](const PyDesignSpec& p) { return p.spec->name; })
+      .def_property_readonly("source", [](const PyDesignSpec& p) { return p.source; })
+      .def_property_readonly("catalogue_path", [](const PyDesignSpec& p) { return p.spec->catalogue_path; })
+      .def_property_readonly("catalogue_model", [](const PyDesignSpec& p) { return p.spec->catalogue->kind(); })
+      .def_property_readonly("mass_kg", [](const PyDesignSpec& p) { return p.spec->mass_kg; })
+      .def_property_readonly("viscous_Ns_per_m", [](const PyDesignSpec& p) { return p.spec->viscous; })
+      .def_property_readonly("gravity_m_per_s2", [](const PyDesignSpec& p) { return p.spec->gravity; })
+      .def_property_readonly("isolator_counts", [](const PyDesignSpec& p) { return p.spec->counts; })
+      .def_property_readonly("scale",
+                             [](const PyDesignSpec& p) { return py::make_tuple(p.spec->scale_min, p.spec->scale_max); })
+      .def_property_readonly("preload_N",
+                             [](const PyDesignSpec& p) {
+                               return py::make_tuple(p.spec->preload_min, p.spec->preload_max);
+                             })
+      .def_property_readonly("band_hz",
+                             [](const PyDesignSpec& p) { return py::make_tuple(p.spec->f_from, p.spec->f_to); })
+      .def_property_readonly("frequencies", [](const PyDesignSpec& p) { return p.spec->frequencies; })
+      .def_property_readonly("base_accel_m_per_s2",
+                             [](const PyDesignSpec& p) { return array_of(p.spec->levels_m_per_s2); })
+      .def_property_readonly("sag_max_m", [](const PyDesignSpec& p) { return p.spec->sag_max; })
+      .def_property_readonly("isolation_onset_max_hz", [](const PyDesignSpec& p) { return p.spec->onset_max_hz; })
+      .def_property_readonly("max_evaluations", [](const PyDesignSpec& p) { return p.spec->max_evaluations; })
+      .def_property_readonly("scan",
+                             [](const PyDesignSpec& p) {
+                               return py::make_tuple(p.spec->scan_scales, p.spec->scan_preloads);
+                             })
+      .def_property_readonly("nodes_per_decade", [](const PyDesignSpec& p) { return p.spec->nodes_per_decade; })
+      .def_property_readonly("evaluation_budget",
+                             [](const PyDesignSpec& p) { return study::design_evaluation_budget(*p.spec); })
+      .def("static_deflection",
+           [](const PyDesignSpec& p, int n, double scale, double preload_N) {
+             check_design(*p.spec, n, scale, preload_N);
+             const MasingModel m = study::scaled_model(*p.spec->catalogue, scale);
+             return study::static_deflection(m, n, p.spec->mass_kg * p.spec->gravity + preload_N);
+           },
+           py::arg("isolators"), py::arg("scale"), py::arg("preload_N") = 0.0,
+           "u_s [m] with n F_b(u_s) = m g + P for the scaled catalogue isolator (inf: never carried)")
+      .def("system",
+           [](const PyDesignSpec& p, int n, double scale, double preload_N) {
+             check_design(*p.spec, n, scale, preload_N);
+             double sag = 0.0;
+             return std::make_shared<PySystem>(
+                 PySystem{study::design_system(*p.spec, n, scale, preload_N, sag), p.source});
+           },
+           py::arg("isolators"), py::arg("scale"), py::arg("preload_N") = 0.0,
+           "The System of one design (its preload the static deflection under weight + P), for sweep() and Solver")
+      .def("__repr__", [](const PyDesignSpec& p) {
+        return fmt::format("wri.DesignSpec('{}': {} kg, counts {}, scale {}..{}, preload {}..{} N, from {})",
+                           p.spec->name, p.spec->mass_kg, py::str(py::cast(p.spec->counts)).cast<std::string>(),
+                           p.spec->scale_min, p.spec->scale_max, p.spec->preload_min, p.spec->preload_max, p.source);
+      });
+
+  m.def("_design_spec_load", [](const std::string& path) {
+        py::gil_scoped_release release;
+        return PyDesignSpec{std::make_shared<const study::DesignSpec>(study::read_design_spec(path)), path};
+      }, py::arg("path"));
+  m.def("_design_spec_from_text", [](const std::string& text, const std::string& name, const std::string& base_dir) {
+        py::gil_scoped_release release;
+        return PyDesignSpec{
+            std::make_shared<const study::DesignSpec>(study::design_spec_from_text(text, name, base_dir)), name};
+      }, py::arg("text"), py::arg("name"), py::arg("base_dir"));
+
+  py::class_<PyDesignEvaluation>(m, "DesignEvaluation", "One design evaluated (sag, isolation onset, peak |T|)")
+      .def_property_readonly("isolators", [](const PyDesignEvaluation& p) { return p.e.isolators; })
+      .def_property_readonly("scale", [](const PyDesignEvaluation& p) { return p.e.scale; })
+      .def_property_readonly("preload_N", [](const PyDesignEvaluation& p) { return p.e.preload_N; })
+      .def_property_readonly("sag_m", [](const PyDesignEvaluation& p) { return p.e.sag_m; })
+      .def_property_readonly("onset_hz", [](const PyDesignEvaluation& p) { return p.e.onset_hz; })
+      .def_property_readonly("peak", [](const PyDesignEvaluation& p) { return p.e.peak; })
+      .def_property_readonly("peak_hz",
+                             [](const PyDesignEvaluation& p) { return std::isfinite(p.e.peak) ? p.e.peak_hz : kNaN; })
+      .def_property_readonly("peak_level_m_per_s2",
+                             [](const PyDesignEvaluation& p) {
+                               return std::isfinite(p.e.peak) ? p.e.peak_level : kNaN;
+                             })
+      .def_property_readonly("phase", [](const PyDesignEvaluation& p) { return p.e.phase; })
+      .def_property_readonly("feasible", [](const PyDesignEvaluation& p) { return p.feasible; })
+      .def_property_readonly("bounded", [](const PyDesignEvaluation& p) { return std::isfinite(p.e.peak); })
+      .def_property_readonly("objective", [](const PyDesignEvaluation& p) { return p.e.objective(); })
+      .def("__repr__", [](const PyDesignEvaluation& p) {
+        return fmt::format("wri.DesignEvaluation(n={}, scale={:.6g}, preload_N={:.6g}: peak |T| {:.6g}, sag {:.4g} mm, "
+                           "onset {:.4g} Hz, {})",
+                           p.e.isolators, p.e.scale, p.e.preload_N, p.e.peak, p.e.sag_m * 1e3, p.e.onset_hz,
+                           p.feasible ? "feasible" : "infeasible");
+      });
+
+  py::class_<PyCountOutcome>(m, "CountOutcome", "The best design of one isolator count and how COBYLA ended")
+      .def_property_readonly("isolators", [](const PyCountOutcome& p) { return p.c.isolators; })
+      .def_property_readonly("feasible", [](const PyCountOutcome& p) { return p.c.feasible; })
+      .def_property_readonly("best", [](const PyCountOutcome& p) -> py::object {
+        return p.c.feasible ? py::cast(PyDesignEvaluation{p.c.best, p.feasible}) : py::object(py::none());
+      })
+      .def_property_readonly("optimiser", [](const PyCountOutcome& p) { return p.c.optimiser; })
+      .def("__repr__", [](const PyCountOutcome& p) {
+        return p.c.feasible ? fmt::format("wri.CountOutcome(n={}: peak |T| {:.6g}; COBYLA: {})", p.c.isolators,
+                                          p.c.best.peak, p.c.optimiser)
+                            : fmt::format("wri.CountOutcome(n={}: no feasible design; COBYLA: {})", p.c.isolators,
+                                          p.c.optimiser);
+      });
+
+  py::class_<PyDesignResult>(m, "DesignResult", "The outcome of optimise(): status, optimum, per count, history")
+      .def_property_readonly("status", [](const PyDesignResult& p) { return p.r.status; })
+      .def_property_readonly("best", [](const PyDesignResult& p) -> py::object {
+        return p.r.status == study::DesignStatus::Optimum ? py::cast(evaluation_of(p.r.best, *p.spec))
+                                                          : py::object(py::none());
+      })
+      .def_property_readonly("counts", [](const PyDesignResult& p) {
+        py::list l;
+        for (const study::CountOutcome& c : p.r.counts) l.append(PyCountOutcome{c, c.best.feasible(*p.spec)});
+        return l;
+      })
+      .def_property_readonly("history", [](const PyDesignResult& p) {
+        py::list l;
+        for (const study::DesignEvaluation& e : p.r.history) l.append(evaluation_of(e, *p.spec));
+        return l;
+      })
+      .def_property_readonly("evaluations", [](const PyDesignResult& p) { return p.r.history.size(); })
+      .def_property_readonly("history_csv",
+                             [](const PyDesignResult& p) { return study::design_history_csv(p.r.history, *p.spec); })
+      .def("optimum_json",
+           [](const PyDesignResult& p, const std::string& spec_file) -> py::object {
+             if (p.r.status != study::DesignStatus::Optimum) return py::none();
+             return py::str(study::optimum_system_json(*p.spec, spec_file, p.r.best).dump(2) + "\n");
+           },
+           py::arg("spec_file"))
+      .def("optimum_system", [](const PyDesignResult& p) -> py::object {
+        if (p.r.status != study::DesignStatus::Optimum) return py::none();
+        double sag = 0.0;
+        return py::cast(std::make_shared<PySystem>(
+            PySystem{study::design_system(*p.spec, p.r.best.isolators, p.r.best.scale, p.r.best.preload_N, sag),
+                     p.source}));
+      });
+
+  m.def("_evaluate_design",
+        [](const PyDesignSpec& p, int n, double scale, double preload_N) {
+          check_design(*p.spec, n, scale, preload_N);
+          study::DesignEvaluation e;
+          {
+            py::gil_scoped_release release;
+            e = study::evaluate_design(*p.spec, n, scale, preload_N);
+          }
+          return evaluation_of(e, *p.spec);
+        },
+        py::arg("spec"), py::arg("isolators"), py::arg("scale"), py::arg("preload_N"));
+
+  m.def("_optimise",
+        [](const PyDesignSpec& p, py::object progress_fn, double progress_interval) {
+          PyProgress progress(std::move(progress_fn), progress_interval);
+          PyDesignResult out{{}, p.spec, p.source};
+          run_with_progress(progress,
+                            [&](const study::ProgressFn& fn) { out.r = study::optimise_design(*p.spec, {}, fn); });
+          progress.finish(out.r.history.size());
+          return out;
+        },
+        py::arg("spec"), py::arg("progress"), py::arg("progress_interval"));
 }

@@ -14,11 +14,13 @@ import os as _os
 
 import numpy as _np
 
-from ._wri import PointStatus, SolutionStatus, System, grid, point_status_name, solution_status_name
+from ._wri import (CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, PointStatus,
+                   SolutionStatus, System, grid, point_status_name, solution_status_name)
 from . import _wri
 
 __all__ = ["System", "load", "system", "describe", "sweep", "SweepResult", "RowStatus", "Solver",
-           "SolutionStatus", "PointStatus", "grid", "KINDS", "SOLVERS"]
+           "SolutionStatus", "PointStatus", "grid", "KINDS", "SOLVERS", "design_spec", "evaluate_design", "optimise",
+           "DesignSpec", "DesignEvaluation", "DesignResult", "DesignStatus", "CountOutcome"]
 
 KINDS = ("base_displacement", "base_acceleration", "force")
 SOLVERS = ("iterative", "hbm", "ruzicka", "all")
@@ -116,7 +118,7 @@ class SweepResult:
 def sweep(system, levels, freq, kind="base_displacement", solver="iterative", harmonics=None, samples=None,
           odd_only=None, direction=None, threads=1, definition="auto", method="robust", start="previous",
           relaxation=1.0, step_tolerance=1e-10, max_iterations=500, residual_tolerance=1e-10, z_min=0.0,
-          z_max=0.0, nodes_per_decade=50, csv=False):
+          z_max=0.0, nodes_per_decade=50, csv=False, progress=None, progress_interval=0.1):
     """A frequency sweep as ``wri sweep`` runs it; returns a SweepResult.
 
     ``levels``: Y [m], A [m/s^2] (``kind='base_acceleration'``; 0.5 g is ``0.5 * wri.STANDARD_GRAVITY``)
@@ -125,12 +127,15 @@ def sweep(system, levels, freq, kind="base_displacement", solver="iterative", ha
     ``harmonics``, ``samples``, ``odd_only`` and ``direction`` ('up', 'down', 'both') steer harmonic
     balance; the remaining settings are the iterative solver's (the options of ``wri sweep``).
     ``threads`` gives the same result as 1. ``csv=True`` also keeps the CSV text.
+    ``progress(done, total)``, if given, is called with the GIL held at most every
+    ``progress_interval`` seconds and once at the end with done == total; an exception it raises
+    stops the sweep and propagates.
     """
     r = _wri._sweep(_as_system(system), _np.atleast_1d(_np.asarray(levels, dtype=float)),
                     _np.atleast_1d(_np.asarray(freq, dtype=float)), kind, solver, harmonics, samples, odd_only,
                     direction, int(threads), definition, method, start, float(relaxation), float(step_tolerance),
                     int(max_iterations), float(residual_tolerance), float(z_min), float(z_max),
-                    int(nodes_per_decade), bool(csv))
+                    int(nodes_per_decade), bool(csv), progress, float(progress_interval))
     return SweepResult(r)
 
 
@@ -162,3 +167,41 @@ class Solver:
 
     def peak_transmissibility(self, freq, level, kind="base_displacement"):
         return self._s.peak_transmissibility(_np.atleast_1d(_np.asarray(freq, dtype=float)), float(level), kind)
+
+
+def design_spec(spec, name="<dict>", base_dir="."):
+    """The design problem of ``wri optimise``: a spec file's path, or a dict with its keys (or JSON text).
+
+    Bad input raises ValueError with the message ``wri optimise`` prints (naming ``name`` where it
+    names the file); ``base_dir`` resolves the catalogue isolator's file name.
+    """
+    if isinstance(spec, DesignSpec):
+        return spec
+    if isinstance(spec, dict):
+        return _wri._design_spec_from_text(_json.dumps(spec, allow_nan=False), name, _os.fspath(base_dir))
+    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+        return _wri._design_spec_from_text(spec, name, _os.fspath(base_dir))
+    return _wri._design_spec_load(_os.fspath(spec))
+
+
+def evaluate_design(spec, isolators, scale, preload_N=0.0):
+    """One design as ``wri optimise`` evaluates it: n isolators of the catalogue scaled by ``scale``,
+    static preload ``preload_N`` [N]. Returns a DesignEvaluation: sag_m, onset_hz (largest isolation
+    onset over the levels; inf: none in the band), peak (largest peak |T|; inf: unbounded), peak_hz,
+    feasible (sag, onset and a bounded peak), objective (peak, or 1e3 when unbounded). GIL released.
+    """
+    return _wri._evaluate_design(design_spec(spec), int(isolators), float(scale), float(preload_N))
+
+
+def optimise(spec, progress=None, progress_interval=0.1):
+    """Solves the design problem as ``wri optimise`` does (same evaluations, same optimum).
+
+    Returns a DesignResult: ``status`` (DesignStatus.OPTIMUM or NO_FEASIBLE_DESIGN, never an
+    exception), ``best`` (a DesignEvaluation, None without an optimum), ``counts`` (CountOutcome per
+    isolator count), ``history`` (every evaluation), ``history_csv`` (the bytes of ``--history``),
+    ``optimum_json(spec_file)`` (the bytes of ``--out``) and ``optimum_system()``.
+    ``progress(done, total)``: evaluations so far and the budget (an upper bound), called with the
+    GIL held at most every ``progress_interval`` seconds and once at the end with done == total; an
+    exception it raises stops the run and propagates.
+    """
+    return _wri._optimise(design_spec(spec), progress, float(progress_interval))

@@ -2,6 +2,7 @@
 // loop over isolator counts (coarse scan, then COBYLA from its best point).
 #include <algorithm>
 #include <array>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -67,15 +68,9 @@ struct SpecReader {
 
 }  // namespace
 
-DesignSpec read_design_spec(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open the spec file", path));
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(fmt::format("{}: not valid JSON: {}", path, e.what()));
-  }
+namespace {
+
+DesignSpec design_spec_from_json(const json& j, const std::string& path, const std::string& base_dir) {
   const SpecReader r{path};
   if (!j.is_object()) r.fail("", "expected a JSON object");
   static const char* keys[] = {"name", "description", "comment", "isolator", "mass_kg", "viscous_Ns_per_m",
@@ -87,7 +82,6 @@ DesignSpec read_design_spec(const std::string& path) {
       r.fail(it.key(), fmt::format("unknown key '{}'", it.key()));
   DesignSpec s;
   s.name = j.contains("name") && j.at("name").is_string() ? j.at("name").get<std::string>() : fs::path(path).stem().string();
-  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() : ".";
 
   if (!j.contains("isolator")) r.fail("", "missing key 'isolator' (the catalogue isolator: a model or system file, or a model object)");
   IsolatorModelPtr iso;
@@ -153,6 +147,30 @@ DesignSpec read_design_spec(const std::string& path) {
     }
   }
   return s;
+}
+
+}  // namespace
+
+DesignSpec read_design_spec(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot open the spec file", path));
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(fmt::format("{}: not valid JSON: {}", path, e.what()));
+  }
+  return design_spec_from_json(j, path, fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() : ".");
+}
+
+DesignSpec design_spec_from_text(const std::string& text, const std::string& name, const std::string& base_dir) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(fmt::format("{}: not valid JSON: {}", name, e.what()));
+  }
+  return design_spec_from_json(j, name, base_dir);
 }
 
 MasingModel scaled_model(const MasingModel& m, double s) {
@@ -235,11 +253,19 @@ struct Run {
   int n = 0;
   std::vector<DesignEvaluation>& history;
   DesignEvaluation& best;  ///< best feasible so far (isolators == 0: none)
+  const ProgressFn& progress;
+  std::exception_ptr stopped;  ///< what `progress` threw (it stops the run)
   DesignEvaluation add(double scale, double preload, const char* phase) {
     DesignEvaluation e = evaluate_design(spec, n, scale, preload);
     e.phase = phase;
     history.push_back(e);
     if (e.feasible(spec) && (best.isolators == 0 || e.peak < best.peak)) best = e;
+    if (progress) try {
+        progress(history.size(), design_evaluation_budget(spec));
+      } catch (...) {
+        stopped = std::current_exception();
+        throw;
+      }
     return e;
   }
 };
@@ -257,6 +283,7 @@ struct CobylaState {
   double x_last[2] = {kInf, kInf};
   DesignEvaluation last;
   const DesignEvaluation& at(const double* x) {
+    if (run->stopped) throw nlopt::forced_stop();
     if (x[0] != x_last[0] || x[1] != x_last[1]) {  // NLopt asks objective and constraints at the same x
       last = run->add(std::exp(x[0]), x[1], "cobyla");
       x_last[0] = x[0];
@@ -307,13 +334,20 @@ std::string design_history_csv(const std::vector<DesignEvaluation>& h, const Des
   return out;
 }
 
-DesignResult optimise_design(const DesignSpec& s, const std::function<void(const CountOutcome&)>& on_count) {
+std::size_t design_evaluation_budget(const DesignSpec& s) {
+  const bool cobyla = s.scale_max > s.scale_min || s.preload_max > s.preload_min;
+  return s.counts.size() * (static_cast<std::size_t>(s.scan_scales) * static_cast<std::size_t>(s.scan_preloads) +
+                            (cobyla ? static_cast<std::size_t>(s.max_evaluations) : 0));
+}
+
+DesignResult optimise_design(const DesignSpec& s, const std::function<void(const CountOutcome&)>& on_count,
+                             const ProgressFn& progress) {
   DesignResult result;
   std::vector<DesignEvaluation>& history = result.history;
   const double ls_min = std::log(s.scale_min), ls_max = std::log(s.scale_max);
   for (int n : s.counts) {
     DesignEvaluation best_n;
-    Run run{s, n, history, best_n};
+    Run run{s, n, history, best_n, progress, {}};
     // Coarse scan: the start of COBYLA is its best point (feasible first, then lowest objective).
     DesignEvaluation start;
     bool have_start = false;
@@ -353,6 +387,7 @@ DesignResult optimise_design(const DesignSpec& s, const std::function<void(const
       } catch (const std::exception& e) {
         outcome = fmt::format("NLopt failed: {} (the best point so far is kept)", e.what());
       }
+      if (run.stopped) std::rethrow_exception(run.stopped);  // NLopt caught it: the caller's, not a failure
     }
     CountOutcome c;
     c.isolators = n;

@@ -32,6 +32,7 @@
 #include "wri/core/masing.hpp"
 #include "wri/core/system.hpp"
 #include "wri/iterative/solver.hpp"
+#include "wri/study/sweep.hpp"
 
 namespace wri::study {
 
@@ -60,6 +61,10 @@ struct DesignSpec {
 
 /// Reads a design spec (JSON); InputError naming the file and the key.
 DesignSpec read_design_spec(const std::string& path);
+
+/// The same from JSON text: messages name `name` where they would name the file, `base_dir`
+/// resolves a catalogue file name, and the design's default name is the stem of `name`.
+DesignSpec design_spec_from_text(const std::string& text, const std::string& name, const std::string& base_dir);
 
 /// The catalogue model with every stiffness and slip force times s.
 MasingModel scaled_model(const MasingModel& m, double s);
@@ -108,8 +113,14 @@ struct DesignResult {
   std::vector<DesignEvaluation> history;   ///< every evaluation, in order
 };
 
-/// Solves the design problem; `on_count` (optional) is called as each isolator count is finished.
-DesignResult optimise_design(const DesignSpec& spec, const std::function<void(const CountOutcome&)>& on_count = {});
+/// At most this many evaluations optimise_design makes: per count, the scan and COBYLA's budget.
+std::size_t design_evaluation_budget(const DesignSpec& spec);
+
+/// Solves the design problem; `on_count` (optional) is called as each isolator count is finished,
+/// `progress` (optional) after every evaluation with (evaluations so far, design_evaluation_budget).
+/// An exception thrown by either stops the run and propagates (COBYLA does not swallow it).
+DesignResult optimise_design(const DesignSpec& spec, const std::function<void(const CountOutcome&)>& on_count = {},
+                             const ProgressFn& progress = {});
 
 /// The history as CSV (evaluation,phase,isolators,scale,preload_N,static_deflection_m,...).
 std::string design_history_csv(const std::vector<DesignEvaluation>& history, const DesignSpec& spec);

@@ -1,0 +1,70 @@
+"""The progress callback of sweep(): called with the GIL held, rate-limited, a final call with
+done == total, and an exception raised in it stops the sweep and propagates (every solver, with
+wri's threads too); the module works normally afterwards."""
+import threading
+
+import pytest
+
+import wri
+from conftest import CASES
+
+F = wri.grid(5, 100, 120, log=True)
+LEVELS = [0.035e-3, 0.075e-3]
+
+
+class Stop(Exception):
+    pass
+
+
+@pytest.mark.parametrize("solver,threads,case", [("iterative", 1, "typeB-masing23.json"),
+                                                 ("iterative", 2, "typeB-masing23.json"),
+                                                 ("hbm", 2, "thesis-bilinear.json"),
+                                                 ("ruzicka", 1, "thesis-bilinear.json"),
+                                                 ("all", 2, "thesis-bilinear.json")])
+def test_progress_reports_and_finishes(solver, threads, case):
+    calls, holders = [], set()
+
+    def progress(done, total):
+        calls.append((done, total))
+        holders.add(threading.get_ident())
+
+    r = wri.sweep(CASES / case, LEVELS, F, solver=solver, threads=threads, progress=progress, progress_interval=0,
+                  csv=True)
+    total = len(LEVELS) * len(F)
+    assert calls[-1] == (total, total)
+    assert len(calls) >= 2
+    assert all(0 <= d <= t for d, t in calls)
+    # the same rows as without a callback
+    assert r.csv == wri.sweep(CASES / case, LEVELS, F, solver=solver, threads=threads, csv=True).csv
+
+
+@pytest.mark.parametrize("solver,threads,case", [("iterative", 1, "typeB-masing23.json"),
+                                                 ("iterative", 2, "typeB-masing23.json"),
+                                                 ("hbm", 2, "thesis-bilinear.json"),
+                                                 ("ruzicka", 2, "thesis-bilinear.json")])
+def test_an_exception_in_the_callback_stops_the_sweep(solver, threads, case):
+    calls = []
+
+    def progress(done, total):
+        calls.append(done)
+        raise Stop("stopped at {} of {}".format(done, total))
+
+    with pytest.raises(Stop, match="stopped at"):
+        wri.sweep(CASES / case, LEVELS, F, solver=solver, threads=threads, progress=progress, progress_interval=0)
+    assert len(calls) == 1          # never called again once it raised
+    r = wri.sweep(CASES / case, LEVELS, F, solver=solver, threads=threads)   # and nothing is left broken
+    assert len(r) > 0
+
+
+def test_progress_is_rate_limited():
+    calls = []
+    wri.sweep(CASES / "typeB-masing23.json", LEVELS, F, progress=lambda d, t: calls.append((d, t)),
+              progress_interval=1e6)
+    assert calls == [(len(LEVELS) * len(F),) * 2]
+
+
+def test_bad_progress_arguments_raise():
+    with pytest.raises(ValueError, match="progress: expected a callable"):
+        wri.sweep(CASES / "typeB-masing23.json", LEVELS, F, progress="yes")
+    with pytest.raises(ValueError, match="progress_interval"):
+        wri.sweep(CASES / "typeB-masing23.json", LEVELS, F, progress=print, progress_interval=float("nan"))
