@@ -38,16 +38,19 @@ endif()
 
 # tools/cluster/ (docs/cluster.md): shards merged equal one run byte for byte; the merge refuses a
 # missing or duplicated case; GNU parallel (the real one when installed, and always the stub) and a
-# Slurm job array (a stub sbatch running the tasks here) rerun only the failed shards.
+# Slurm job array (a stub sbatch running the tasks here, and a real single-node Slurm that the test
+# starts when it runs as root on a machine with slurmctld, slurmd and munge; skipped otherwise)
+# rerun only the failed shards.
 if(TARGET wri)
   find_program(WRI_BASH bash)
-  foreach(part merge parallel parallel_stub slurm)
+  foreach(part merge parallel parallel_stub slurm slurm_real)
     string(REPLACE "_stub" "" what ${part})
+    string(REPLACE "_" "-" what ${what})
     add_test(NAME test_cluster_${part} COMMAND ${WRI_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_cluster.sh ${what})
     set(env "WRI_BINARY=$<TARGET_FILE:wri>")
     if(part STREQUAL "parallel_stub")
       list(APPEND env "WRI_TEST_STUB_PARALLEL=1")
     endif()
-    set_tests_properties(test_cluster_${part} PROPERTIES ENVIRONMENT "${env}")
+    set_tests_properties(test_cluster_${part} PROPERTIES ENVIRONMENT "${env}" SKIP_RETURN_CODE 77)
   endforeach()
 endif()

@@ -5,7 +5,7 @@
 # array (against tests/cluster/stub-slurm/sbatch, which runs the tasks here) restart only the
 # failed shards.
 #
-#   tests/cluster/test_cluster.sh merge|parallel|slurm      (ctest: test_cluster_*; WRI_BINARY set)
+#   tests/cluster/test_cluster.sh merge|parallel|slurm|slurm-real   (ctest: test_cluster_*; WRI_BINARY set)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 top=$(cd "$here/../.." && pwd)
@@ -186,11 +186,98 @@ test_slurm() {
   check "wri-slurm submit into a study folder again is refused" contains "$out" "already holds a study"
 }
 
+# A real single-node Slurm started here (as root; Debian's slurmctld, slurmd and munge): its own
+# munged, controller and node daemon on free ports, configuration and state in the scratch folder,
+# stopped at the end. Exit 77 (ctest: skipped) without root or without the programs.
+daemons=()
+stop_daemons() {
+  local p
+  for p in "${daemons[@]}"; do kill "$p" 2> /dev/null || true; done
+  for p in "${daemons[@]}"; do while kill -0 "$p" 2> /dev/null; do sleep 0.2; done; done
+  rm -rf "$work"
+}
+wait_for() {  # wait_for SECONDS COMMAND...: until the command succeeds
+  local end=$((SECONDS + $1))
+  shift
+  until "$@"; do ((SECONDS < end)) || return 1; sleep 0.5; done
+}
+queue_empty() { [[ -z $(squeue -h -o %i 2> /dev/null) ]]; }
+test_slurm_real() {
+  local p
+  for p in munged slurmctld slurmd sbatch squeue sinfo; do
+    type -P "$p" > /dev/null ||
+      { echo "skipped: $p is not installed (apt-get install slurmctld slurmd slurm-client munge)"; exit 77; }
+  done
+  ((EUID == 0)) || { echo "skipped: starting munged and slurmd needs root"; exit 77; }
+  trap stop_daemons EXIT
+  local d=$work/slurm-real host port
+  host=$(hostname -s)
+  port=$((20000 + RANDOM % 20000))
+  mkdir -p "$d/state" "$d/spool"
+  chmod 700 "$d"
+  head -c 1024 /dev/urandom > "$d/munge.key"
+  chmod 400 "$d/munge.key"
+  munged --force --socket="$d/munge.sock" --key-file="$d/munge.key" --pid-file="$d/munged.pid" \
+    --log-file="$d/munged.log" --seed-file="$d/munged.seed"
+  daemons+=("$(cat "$d/munged.pid")")
+  cat > "$d/slurm.conf" <<EOF
+ClusterName=writest
+SlurmctldHost=$host(127.0.0.1)
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+AuthInfo=socket=$d/munge.sock
+StateSaveLocation=$d/state
+SlurmdSpoolDir=$d/spool
+SlurmctldPidFile=$d/slurmctld.pid
+SlurmdPidFile=$d/slurmd.pid
+SlurmctldLogFile=$d/slurmctld.log
+SlurmdLogFile=$d/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+ReturnToService=2
+MpiDefault=none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
+PartitionName=wri Nodes=ALL Default=YES MaxTime=INFINITE State=UP
+EOF
+  export SLURM_CONF=$d/slurm.conf
+  slurmctld -D -i -f "$SLURM_CONF" > "$d/slurmctld.out" 2>&1 &
+  daemons+=($!)
+  slurmd -D -f "$SLURM_CONF" > "$d/slurmd.out" 2>&1 &
+  daemons+=($!)
+  wait_for 60 bash -c 'sinfo -h -o %t 2> /dev/null | grep -qx idle' ||
+    { echo "FAILED: the single-node Slurm did not come up:" >&2; tail -5 "$d"/slurm*.log >&2; exit 1; }
+  echo "$(sinfo -V) up on $host (port $port) after $SECONDS s"
+  local s=$work/study-real
+  local env=(env WRI="$here/flaky-wri" WRI_REAL="$wri" FLAKY_SHARD=1 FLAKY_MARKER="$work/real-marker")
+  out=$("${env[@]}" "$tools/wri-slurm" submit "$cases" "$s" 3 2>&1)
+  check "real Slurm: submitted an array and a merge job" contains "$out" "(shards 0-2 of N = 3) and merge job"
+  wait_for 120 queue_empty || { echo "FAILED: the jobs did not finish" >&2; squeue >&2; exit 1; }
+  check "real Slurm: task 1 failed, so nothing is merged" test ! -e "$s/merged"
+  check "real Slurm: status names shard 1" test "$("$tools/wri-slurm" status "$s")" = 1
+  check "real Slurm: each task ran its shard I/3 from Slurm's copy of the job script" \
+    grep -q "shard 0/3 .* 3 task(s) in this submission" "$s"/logs/shard-0.*.out
+  out=$("${env[@]}" "$tools/wri-slurm" resubmit "$s" 2>&1)
+  check "real Slurm: resubmit submits only shard 1" contains "$out" "(shards 1 of N = 3) and merge job"
+  wait_for 120 queue_empty || { echo "FAILED: the resubmitted jobs did not finish" >&2; squeue >&2; exit 1; }
+  check "real Slurm: the resubmitted task ran shard 1/3 as the only task" \
+    grep -q "shard 1/3 .* 1 task(s) in this submission" "$(ls -t "$s"/logs/shard-1.*.out | head -1)"
+  check "real Slurm: merged equals the single run byte for byte" same_as_single "$s/merged"
+  echo "real Slurm: $SECONDS s in all"
+}
+
 case ${1:-} in
   merge) test_merge ;;
   parallel) test_parallel ;;
   slurm) test_slurm ;;
-  *) echo "usage: test_cluster.sh merge|parallel|slurm" >&2; exit 2 ;;
+  slurm-real) test_slurm_real ;;
+  *) echo "usage: test_cluster.sh merge|parallel|slurm|slurm-real" >&2; exit 2 ;;
 esac
 if ((failures)); then
   echo "$failures check(s) FAILED" >&2
