@@ -394,14 +394,13 @@ struct PyDesignResult {
 };
 
 /// The arguments of one design, checked as the spec's box would check them.
-void check_design(const study::DesignSpec& s, int n, double scale, double preload_N) {
+void check_design(int n, double scale, double preload_N) {
   if (n < 1 || n > 1000)
     throw std::invalid_argument(fmt::format("isolators: must be a whole number in [1, 1000], got {}", n));
   if (!(std::isfinite(scale) && scale > 0.0))
     throw std::invalid_argument(fmt::format("scale: must be a finite number > 0, got {}", scale));
   if (!(std::isfinite(preload_N) && preload_N >= 0.0))
     throw std::invalid_argument(fmt::format("preload_N: must be a finite number >= 0 [N], got {}", preload_N));
-  (void)s;
 }
 
 }  // namespace
@@ -645,7 +644,7 @@ PYBIND11_MODULE(_wri, m) {
                              [](const PyDesignSpec& p) { return study::design_evaluation_budget(*p.spec); })
       .def("static_deflection",
            [](const PyDesignSpec& p, int n, double scale, double preload_N) {
-             check_design(*p.spec, n, scale, preload_N);
+             check_design(n, scale, preload_N);
              const MasingModel m = study::scaled_model(*p.spec->catalogue, scale);
              return study::static_deflection(m, n, p.spec->mass_kg * p.spec->gravity + preload_N);
            },
@@ -653,7 +652,7 @@ PYBIND11_MODULE(_wri, m) {
            "u_s [m] with n F_b(u_s) = m g + P for the scaled catalogue isolator (inf: never carried)")
       .def("system",
            [](const PyDesignSpec& p, int n, double scale, double preload_N) {
-             check_design(*p.spec, n, scale, preload_N);
+             check_design(n, scale, preload_N);
              double sag = 0.0;
              return std::make_shared<PySystem>(
                  PySystem{study::design_system(*p.spec, n, scale, preload_N, sag), p.source});
@@ -749,7 +748,7 @@ PYBIND11_MODULE(_wri, m) {
 
   m.def("_evaluate_design",
         [](const PyDesignSpec& p, int n, double scale, double preload_N) {
-          check_design(*p.spec, n, scale, preload_N);
+          check_design(n, scale, preload_N);
           study::DesignEvaluation e;
           {
             py::gil_scoped_release release;
