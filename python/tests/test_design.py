@@ -136,25 +136,33 @@ def test_bad_design_arguments_raise():
 
 
 def test_optimise_releases_the_gil():
-    spec = wri.design_spec(small_spec(isolator_counts=[4], max_evaluations=10, frequencies=300))
+    """The main thread counts while the optimiser runs in another thread (~0.3 s). Were the GIL held
+    through the call, the main thread could count only while the other thread runs Python (a few
+    switch intervals of 5 ms); released, it counts through the whole call: many times what it
+    counts in 20 ms alone (the same loop)."""
+    spec = wri.design_spec(SOURCE / "apps" / "examples" / "optimise-typeB.json")
+    state = {"inside": False}
     done = threading.Event()
-    ticks = 0
 
     def work():
-        for _ in range(8):
+        state["inside"] = True
+        try:
             wri.optimise(spec)
-        done.set()
+        finally:
+            state["inside"] = False
+            done.set()
 
+    alone, end = 0, time.perf_counter() + 0.02
+    while time.perf_counter() < end:
+        alone += 1
+    inside = 0
     t = threading.Thread(target=work)
-    start = time.perf_counter()
     t.start()
     while not done.is_set():
-        ticks += 1
-        time.sleep(0.001)
+        if state["inside"] and time.perf_counter() > 0:
+            inside += 1
     t.join()
-    elapsed = time.perf_counter() - start
-    # held through the calls, the GIL would let the main thread tick about 8 times (once between calls)
-    assert ticks > 8 + elapsed / 0.001 / 4, (ticks, elapsed)
+    assert inside > 3 * alone, (inside, alone)
 
 
 def test_optimise_progress_and_stopping():
