@@ -100,18 +100,22 @@ test_merge() {
   out=$("$tools/wri-merge" "$cases" "$d"/shard-{0,1,2} --out "$work/m5" 2>&1) && rc=0 || rc=$?
   check "a non-empty --out is refused" contains "$out" "--out $work/m5: exists and is not empty"
   check "... and --force replaces it" \
-    bash -c '"$0" "$1" "${@:3}" --out "$2" --force 2>/dev/null' "$tools/wri-merge" "$cases" "$work/m5" "$d"/shard-{0,1,2}
+    bash -c '"$0" "$1" "${@:3}" --out "$2" --force 2>/dev/null' "$tools/wri-merge" "$cases" "$work/m5" \
+    "$d"/shard-{0,1,2}
   # one CSV: every row with its case, in the file's order (cases with the same columns: iterative,
   # base displacement); cases with other columns refused
   grep -E '"(bilinear-Y|typeB-Y|typeB-table)"' "$cases" > "$work/same-columns.jsonl"
   local k f
   for k in single n3/shard-0 n3/shard-1 n3/shard-2; do
     mkdir -p "$work/same/$k"
-    for f in bilinear-Y typeB-Y typeB-table; do [[ ! -f $work/$k/$f.csv ]] || cp "$work/$k/$f.csv" "$work/same/$k/"; done
+    for f in bilinear-Y typeB-Y typeB-table; do
+      [[ ! -f $work/$k/$f.csv ]] || cp "$work/$k/$f.csv" "$work/same/$k/"
+    done
   done
-  "$tools/wri-merge" "$work/same-columns.jsonl" "$work/same/single" --out "$work/m7" --csv "$work/single.csv" 2>/dev/null
-  "$tools/wri-merge" "$work/same-columns.jsonl" "$work"/same/n3/shard-{0,1,2} --out "$work/m8" --csv "$work/sharded.csv" \
+  "$tools/wri-merge" "$work/same-columns.jsonl" "$work/same/single" --out "$work/m7" --csv "$work/single.csv" \
     2>/dev/null
+  "$tools/wri-merge" "$work/same-columns.jsonl" "$work"/same/n3/shard-{0,1,2} --out "$work/m8" \
+    --csv "$work/sharded.csv" 2>/dev/null
   check "--csv of the shards equals --csv of the single run" cmp -s "$work/single.csv" "$work/sharded.csv"
   check "--csv has every row of every case" test "$(wc -l < "$work/single.csv")" = \
     "$(( $(cat "$work"/single/{bilinear-Y,typeB-Y,typeB-table}.csv | wc -l) - 3 + 1 ))"
