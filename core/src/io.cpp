@@ -719,6 +719,8 @@ System read_solver_system(const std::string& path) {
 
 IsolatorModelPtr read_isolator(const std::string& path) { return read_system(path).isolator; }
 
+json read_json_file(const std::string& path) { return parse_json_file(path); }
+
 System system_from_text(const std::string& text, const std::string& name, const std::string& base_dir) {
   return system_from_json(parse_json_text(text, name), name, "", base_dir);
 }

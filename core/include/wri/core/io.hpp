@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "wri/core/body_system.hpp"
 #include "wri/core/identification.hpp"
 #include "wri/core/system.hpp"
 #include "wri/core/table_model.hpp"
@@ -92,6 +93,36 @@ IsolatorModelPtr read_isolator(const std::string& path);  ///< either kind of fi
 /// JSON ...", "<dict>: at isolator.model: ..."); `base_dir` resolves table file names. The system's
 /// name is its "name" key, else empty. Does not call System::validate().
 System system_from_text(const std::string& text, const std::string& name, const std::string& base_dir = ".");
+
+/// A JSON file parsed, or InputError "FILE:LINE:COLUMN: not valid JSON ..." (as every reader here).
+nlohmann::json read_json_file(const std::string& path);
+
+/// What a JSON system file holds: a bare isolator ("model"), a mass on n identical isolators along
+/// one axis ("mass_kg", "isolator"), or a rigid body on many isolators ("body", "mounts";
+/// docs/multibody.md).
+enum class SystemFileKind { Isolator, SingleAxis, RigidBody };
+SystemFileKind system_file_kind(const nlohmann::json& j) noexcept;
+SystemFileKind system_file_kind(const std::string& path);  ///< InputError when it is not readable JSON
+
+/// A rigid-body system and what the reader noticed but accepted (an attachment point far from the
+/// CG, ...): one sentence each, "FILE: at JSON.path: ...", for the caller to show.
+struct BodySystemFile {
+  BodySystem system;
+  std::vector<std::string> warnings;
+};
+/// A rigid-body system object (docs/multibody.md §File format): "body" {mass_kg, inertia_kg_m2, cg_m},
+/// "mounts" [{name, at_m, axes {tc, shear} or {rotation_deg}, tc, shear, roll}], viscous_Ns_per_m.
+/// Each axis model is an isolator object or {"file": "PATH"} (PATH relative to `base_dir`; a
+/// system or isolator file). Checks what the physics needs and throws InputError naming file, JSON
+/// path and reason: axes not unit or not orthogonal (tolerance kAxisTolerance), zero-length vectors,
+/// an inertia tensor not symmetric, singular or not positive definite, a zero-stiffness direction
+/// at the stuck stiffness (a mechanism, named).
+BodySystemFile body_system_from_json(const nlohmann::json& j, const std::string& file, const std::string& base_dir);
+BodySystemFile read_body_system(const std::string& path);
+/// How far from unit length and from orthogonal given axes may be (they are then orthonormalised).
+constexpr double kAxisTolerance = 1e-3;
+/// An attachment point farther from the CG than this many radii of gyration is reported (not refused).
+constexpr double kFarAttachmentRatio = 10.0;
 
 /// The model file of a Masing-family model (what `wri identify` writes).
 nlohmann::json masing_to_json(const MasingParameters& p);
