@@ -1,7 +1,8 @@
 # One executable and one CTest entry per test_*.cpp file.
 file(GLOB WRI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(file ${WRI_TEST_SOURCES})
-  wri_add_test_file(${file} LIBS wri::core wri::iterative wri::hbm wri::ruzicka wri::random wri::study wri::validation fmt::fmt)
+  wri_add_test_file(${file} LIBS wri::core wri::modal wri::iterative wri::hbm wri::ruzicka wri::random wri::study
+                                wri::validation fmt::fmt)
 endforeach()
 
 # find_package(wri) from an installed tree, linking wri::core (install_and_run.cmake).

@@ -1,0 +1,236 @@
+// The rigid-body system file (docs/multibody.md): reading, kinematics, and every bad input named
+// with file, JSON path and reason, through the library and through `wri modes`.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "wri/core/input_error.hpp"
+#include "wri/core/io.hpp"
+#include "cli_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using wri::test::run_wri;
+constexpr int kBadInput = 3;
+constexpr int kUsage = 2;
+constexpr double kTol = 1e-12;
+
+/// Four vertical mounts under a 10 kg body; the tc model by reference to a file beside it.
+json four_mounts() {
+  json bilinear = {{"model", "bilinear"}, {"k_inf", 1000}, {"k", 9000}, {"slip_force", 1}};
+  json mounts = json::array();
+  int i = 0;
+  for (double x : {-0.2, 0.2})
+    for (double y : {-0.15, 0.15})
+      mounts.push_back({{"name", "V" + std::to_string(++i)},
+                        {"at_m", {x, y, 0.0}},
+                        {"axes", {{"tc", {0, 0, 1}}, {"shear", {1, 0, 0}}}},
+                        {"tc", {{"file", "tc.json"}}},
+                        {"shear", bilinear},
+                        {"roll", bilinear}});
+  return {{"body", {{"mass_kg", 10}, {"inertia_kg_m2", {{0.3, 0, 0}, {0, 0.4, 0}, {0, 0, 0.5}}}, {"cg_m", {0, 0, 0.1}}}},
+          {"mounts", mounts},
+          {"viscous_Ns_per_m", 8.0}};
+}
+
+class BodySystemFile : public ::testing::Test {
+ protected:
+  wri::test::ScratchDir m_scratch{"body"};
+  std::string path(const std::string& name) const { return (m_scratch.dir / name).string(); }
+  std::string write(const json& j, const std::string& name = "sys.json") const {
+    std::ofstream(path("tc.json")) << R"({"model": "bilinear", "k_inf": 2000, "k": 18000, "slip_force": 2})";
+    std::ofstream(path(name)) << j.dump(2);
+    return path(name);
+  }
+  /// `wri modes` on `j` refuses with exit 3 and a message holding each of `parts`; nothing written.
+  void expect_refused(const json& j, std::initializer_list<std::string> parts, const std::string& state = "stuck") {
+    const std::string file = write(j);
+    const auto r = run_wri("modes " + file + " --state " + state + " --out " + path("modes.csv"));
+    EXPECT_EQ(r.code, kBadInput) << r.err;
+    for (const std::string& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << "'" << p << "' not in: " << r.err;
+    EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(path("modes.csv")));
+  }
+};
+
+TEST_F(BodySystemFile, ReadsMountsAxesAndModelFiles) {
+  const std::string file = write(four_mounts());
+  EXPECT_EQ(wri::io::system_file_kind(file), wri::io::SystemFileKind::RigidBody);
+  const wri::io::BodySystemFile f = wri::io::read_body_system(file);
+  EXPECT_TRUE(f.warnings.empty());
+  const wri::BodySystem& s = f.system;
+  EXPECT_EQ(s.name, "sys");
+  ASSERT_EQ(s.mounts.size(), 4u);
+  EXPECT_EQ(s.mounts[2].name, "V3");
+  // roll = tc x shear = z x x = y
+  EXPECT_NEAR(s.mounts[0].axes[2][1], 1.0, kTol);
+  // the tc model from tc.json: stuck 20000, slipping 2000; shear inline: 10000 / 1000
+  const auto stuck = s.axis_stiffness(wri::StiffnessState::Stuck);
+  const auto slipping = s.axis_stiffness(wri::StiffnessState::Slipping);
+  EXPECT_NEAR(stuck[0], 20000.0, 1e-9);
+  EXPECT_NEAR(slipping[0], 2000.0, 1e-9);
+  EXPECT_NEAR(stuck[1], 10000.0, 1e-9);
+  // the top-level dashpot is the total, shared by the mounts in every axis
+  EXPECT_NEAR(s.mounts[3].viscous_Ns_per_m[1], 2.0, kTol);
+  // B_e = [e, r x e]: mount V1 at (-0.2, -0.15, 0), CG (0, 0, 0.1), e = z: r x z = (-0.15, 0.2, 0)
+  const wri::Vec6 b = s.axis_row(0, 0);
+  const wri::Vec6 expected{0, 0, 1, -0.15, 0.2, 0};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(b[i], expected[i], kTol) << i;
+  // K = sum k B^T B: vertical total 4 x 20000
+  const wri::Mat6 K = s.stiffness_matrix(stuck);
+  EXPECT_NEAR(K[2][2], 80000.0, 1e-9);
+  EXPECT_NEAR(s.mass_matrix()[4][4], 0.4, kTol);
+}
+
+TEST_F(BodySystemFile, TellsTheThreeKindsOfFileApart) {
+  using K = wri::io::SystemFileKind;
+  EXPECT_EQ(wri::io::system_file_kind(json{{"model", "jenkins"}}), K::Isolator);
+  EXPECT_EQ(wri::io::system_file_kind(json{{"mass_kg", 1}, {"isolator", json::object()}}), K::SingleAxis);
+  EXPECT_EQ(wri::io::system_file_kind(four_mounts()), K::RigidBody);
+  EXPECT_EQ(wri::io::system_file_kind(wri::test::source_path("validation/cases/typeB-masing23.json")), K::SingleAxis);
+  EXPECT_EQ(wri::io::system_file_kind(wri::test::source_path("validation/cases/canister.json")), K::RigidBody);
+}
+
+TEST_F(BodySystemFile, AxesMayBeGivenAsAngles) {
+  json j = four_mounts();
+  j["mounts"][0]["axes"] = {{"rotation_deg", {30, 0, 0}}};  // about x: tc = (0, -sin 30, cos 30)
+  const auto s = wri::io::read_body_system(write(j)).system;
+  EXPECT_NEAR(s.mounts[0].axes[0][1], -0.5, kTol);
+  EXPECT_NEAR(s.mounts[0].axes[0][2], std::sqrt(0.75), kTol);
+  EXPECT_NEAR(s.mounts[0].axes[1][0], 1.0, kTol);
+}
+
+TEST_F(BodySystemFile, AFarAttachmentIsAWarningNotARefusal) {
+  json j = four_mounts();
+  j["mounts"][1]["at_m"] = {200.0, -150.0, 0.0};  // mm written as m
+  const auto f = wri::io::read_body_system(write(j));
+  ASSERT_EQ(f.warnings.size(), 1u);
+  EXPECT_NE(f.warnings[0].find("mounts[1].at_m"), std::string::npos) << f.warnings[0];
+  EXPECT_NE(f.warnings[0].find("radius of gyration"), std::string::npos) << f.warnings[0];
+  const auto r = run_wri("modes " + write(j));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mounts[1].at_m"), std::string::npos) << r.err;
+}
+
+TEST_F(BodySystemFile, NonOrthonormalAxesAreRefused) {
+  json j = four_mounts();
+  j["mounts"][2]["axes"]["shear"] = {0.9, 0.0, 0.3};
+  expect_refused(j, {"mounts[2].axes.shear", "not a unit vector"});
+  j["mounts"][2]["axes"]["shear"] = {std::sqrt(0.5), 0.0, std::sqrt(0.5)};
+  expect_refused(j, {"mounts[2].axes.shear", "not orthogonal to tc", "45 deg"});
+}
+
+TEST_F(BodySystemFile, AZeroLengthDirectionIsRefused) {
+  json j = four_mounts();
+  j["mounts"][3]["axes"]["tc"] = {0.0, 0.0, 0.0};
+  expect_refused(j, {"mounts[3].axes.tc", "zero length"});
+}
+
+TEST_F(BodySystemFile, ABadInertiaTensorIsRefused) {
+  json j = four_mounts();
+  j["body"]["inertia_kg_m2"] = {{0.3, 0, 0}, {0, 0.4, 0}, {0, 0, 0}};
+  expect_refused(j, {"body.inertia_kg_m2", "singular"});
+  j["body"]["inertia_kg_m2"] = {{0.3, 0.1, 0}, {0, 0.4, 0}, {0, 0, 0.5}};
+  expect_refused(j, {"body.inertia_kg_m2", "not symmetric"});
+  j["body"]["inertia_kg_m2"] = {{0.3, 0, 0}, {0, -0.4, 0}, {0, 0, 0.5}};
+  expect_refused(j, {"body.inertia_kg_m2", "not positive definite"});
+  j["body"]["inertia_kg_m2"] = {{0.1, 0, 0}, {0, 0.1, 0}, {0, 0, 0.5}};
+  expect_refused(j, {"body.inertia_kg_m2", "triangle inequality"});
+  j["body"]["inertia_kg_m2"] = {{0.3, 0, 0}, {0, 0.4, 0}};
+  expect_refused(j, {"body.inertia_kg_m2", "3 x 3"});
+}
+
+TEST_F(BodySystemFile, AMechanismIsRefusedNamingTheFreeDirection) {
+  // Three mounts on a line through the CG: nothing resists turning about that line.
+  json j = four_mounts();
+  j["mounts"].erase(3);
+  for (int i = 0; i < 3; ++i) j["mounts"][i]["at_m"] = {-0.2 + 0.2 * i, 0.0, 0.1};
+  expect_refused(j, {"at mounts:", "mechanism", "rotation about the axis along (1, 0, 0) through (0, 0, 0.1) m"});
+  // Jenkins elements alone (no parallel spring): held while stuck, free when every slider slips.
+  json jk = four_mounts();
+  for (auto& m : jk["mounts"])
+    for (const char* a : {"tc", "shear", "roll"}) m[a] = {{"model", "jenkins"}, {"k", 9000}, {"slip_force", 1}};
+  const auto ok = run_wri("modes " + write(jk));
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  expect_refused(jk, {"slipping", "mechanism", "every direction"}, "slipping");
+}
+
+TEST_F(BodySystemFile, OtherBadInputIsNamed) {
+  json j = four_mounts();
+  j["mounts"][0]["tc"] = {{"file", "missing.json"}};
+  expect_refused(j, {"mounts[0].tc.file", "missing.json"});
+  j = four_mounts();
+  j["mounts"][1]["name"] = "V1";
+  expect_refused(j, {"mounts[1].name", "also that of mounts[0]"});
+  j = four_mounts();
+  j["mounts"][0].erase("roll");
+  expect_refused(j, {"mounts[0]", "missing key 'roll'"});
+  j = four_mounts();
+  j["body"]["mass_kg"] = 0;
+  expect_refused(j, {"body.mass_kg", "must be > 0"});
+  j = four_mounts();
+  j["mount"] = json::array();
+  expect_refused(j, {"unknown key 'mount'"});
+  const auto r = run_wri("modes " + write(four_mounts()) + " --state sliding");
+  EXPECT_EQ(r.code, kUsage) << r.err;
+  const auto iso = run_wri("modes " + wri::test::source_path("validation/cases/canister-tc.json"));
+  EXPECT_EQ(iso.code, kBadInput) << iso.err;
+  EXPECT_NE(iso.err.find("isolator file"), std::string::npos) << iso.err;
+}
+
+// ---------------------------------------------------------------------------------------------
+// wri modes
+
+std::vector<std::vector<double>> rows_of(const std::string& csv, std::string& header) {
+  std::istringstream in(csv);
+  std::getline(in, header);
+  std::vector<std::vector<double>> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<double> v;
+    std::istringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+    rows.push_back(v);
+  }
+  return rows;
+}
+
+TEST_F(BodySystemFile, ModesCommandWritesTheDocumentedColumns) {
+  const std::string file = write(four_mounts());
+  const auto r = run_wri("modes " + file + " --out " + path("m.csv"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::string header;
+  const auto rows = rows_of(wri::test::slurp(path("m.csv")), header);
+  EXPECT_EQ(header,
+            "mode,frequency_hz,mass_fraction_x,mass_fraction_y,mass_fraction_z,mass_fraction_rx,mass_fraction_ry,"
+            "mass_fraction_rz,phi_x,phi_y,phi_z,phi_rx,phi_ry,phi_rz");
+  ASSERT_EQ(rows.size(), 6u);
+  bool vertical = false;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), 14u);
+    if (row[4] > 0.5) {  // the vertical mode: sqrt(4 x 20000 / 10) / 2 pi
+      EXPECT_NEAR(row[1], std::sqrt(8000.0) / (2 * M_PI), 1e-7);
+      vertical = true;
+    }
+  }
+  EXPECT_TRUE(vertical);
+  const auto slip = run_wri("modes " + file + " --state slipping");
+  ASSERT_EQ(slip.code, 0) << slip.err;
+  const auto srows = rows_of(slip.out, header);
+  for (const auto& row : srows)
+    if (row[4] > 0.5) {
+      EXPECT_NEAR(row[1], std::sqrt(800.0) / (2 * M_PI), 1e-7);
+    }
+  // A single-axis system file: its one mode.
+  const auto single = run_wri("modes " + wri::test::source_path("validation/cases/typeB-masing23.json"));
+  ASSERT_EQ(single.code, 0) << single.err;
+  EXPECT_EQ(rows_of(single.out, header).size(), 1u);
+}
+
+}  // namespace
