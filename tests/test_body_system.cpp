@@ -34,7 +34,8 @@ json four_mounts() {
                         {"tc", {{"file", "tc.json"}}},
                         {"shear", bilinear},
                         {"roll", bilinear}});
-  return {{"body", {{"mass_kg", 10}, {"inertia_kg_m2", {{0.3, 0, 0}, {0, 0.4, 0}, {0, 0, 0.5}}}, {"cg_m", {0, 0, 0.1}}}},
+  return {{"body",
+           {{"mass_kg", 10}, {"inertia_kg_m2", {{0.3, 0, 0}, {0, 0.4, 0}, {0, 0, 0.5}}}, {"cg_m", {0, 0, 0.1}}}},
           {"mounts", mounts},
           {"viscous_Ns_per_m", 8.0}};
 }
@@ -76,8 +77,15 @@ TEST_F(BodySystemFile, ReadsMountsAxesAndModelFiles) {
   EXPECT_NEAR(stuck[0], 20000.0, 1e-9);
   EXPECT_NEAR(slipping[0], 2000.0, 1e-9);
   EXPECT_NEAR(stuck[1], 10000.0, 1e-9);
-  // the top-level dashpot is the total, shared by the mounts in every axis
+  // the top-level dashpot is the total, shared by the mounts in every axis; an axis's own adds to it
   EXPECT_NEAR(s.mounts[3].viscous_Ns_per_m[1], 2.0, kTol);
+  json j = four_mounts();
+  j["mounts"][1]["shear"]["viscous_Ns_per_m"] = 1.5;
+  j["mounts"][1]["shear"]["structural_loss_N_per_m"] = 300.0;
+  const wri::BodySystem d = wri::io::read_body_system(write(j, "damped.json")).system;
+  EXPECT_NEAR(d.mounts[1].viscous_Ns_per_m[1], 3.5, kTol);
+  EXPECT_NEAR(d.mounts[1].structural_loss_N_per_m[1], 300.0, kTol);
+  EXPECT_NEAR(d.mounts[1].structural_loss_N_per_m[0], 0.0, kTol);
   // B_e = [e, r x e]: mount V1 at (-0.2, -0.15, 0), CG (0, 0, 0.1), e = z: r x z = (-0.15, 0.2, 0)
   const wri::Vec6 b = s.axis_row(0, 0);
   const wri::Vec6 expected{0, 0, 1, -0.15, 0.2, 0};
@@ -180,6 +188,11 @@ TEST_F(BodySystemFile, OtherBadInputIsNamed) {
   expect_refused(j, {"unknown key 'mount'"});
   const auto r = run_wri("modes " + write(four_mounts()) + " --state sliding");
   EXPECT_EQ(r.code, kUsage) << r.err;
+  const auto sweep = run_wri("sweep " + wri::test::source_path("validation/cases/canister.json") +
+                             " --base-amplitude 1e-4 --freq 5:60:5 --out " + path("sweep.csv"));
+  EXPECT_EQ(sweep.code, kBadInput) << sweep.err;
+  EXPECT_NE(sweep.err.find("rigid-body system"), std::string::npos) << sweep.err;
+  EXPECT_FALSE(fs::exists(path("sweep.csv")));
   const auto iso = run_wri("modes " + wri::test::source_path("validation/cases/canister-tc.json"));
   EXPECT_EQ(iso.code, kBadInput) << iso.err;
   EXPECT_NE(iso.err.find("isolator file"), std::string::npos) << iso.err;

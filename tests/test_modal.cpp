@@ -196,7 +196,8 @@ TEST(Modal, FourVerticalIsolatorsGiveTheSingleAxisFrequencyWithoutRotation) {
 
   // ... and equal to the single-axis system file's one mode, in both states.
   const System single = io::system_from_text(
-      R"({"mass_kg": 10, "isolators": 4, "isolator": {"model": "bilinear", "k_inf": 1000, "k": 9000, "slip_force": 1}})",
+      R"({"mass_kg": 10, "isolators": 4,
+          "isolator": {"model": "bilinear", "k_inf": 1000, "k": 9000, "slip_force": 1}})",
       "<single>");
   for (StiffnessState st : {StiffnessState::Stuck, StiffnessState::Slipping}) {
     const modal::ModeSet one = modal::modes(single, st);
@@ -357,7 +358,8 @@ TEST(ModalForced, AtZeroFrequencyItIsTheStaticSolution) {
   const auto r = modal::linear_response(s, k, 0.0, load);
   const Mat6 K = s.stiffness_matrix(s.axis_stiffness(StiffnessState::Stuck));
   const Vec3 rr{0.1 - 0.03, 0.0 + 0.02, 0.2 - 0.05};
-  const double f[6] = {0.0, 3.0, -5.0, rr[1] * -5.0 - rr[2] * 3.0, rr[2] * 0.0 - rr[0] * -5.0, rr[0] * 3.0 - rr[1] * 0.0};
+  const double f[6] = {0.0, 3.0, -5.0, rr[1] * -5.0 - rr[2] * 3.0, rr[2] * 0.0 - rr[0] * -5.0,
+                       rr[0] * 3.0 - rr[1] * 0.0};
   for (int i = 0; i < 6; ++i) {
     cd kx = 0.0;
     for (int j = 0; j < 6; ++j) kx += K[i][j] * r.absolute[j];

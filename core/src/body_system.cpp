@@ -180,7 +180,8 @@ void BodySystem::validate() const {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(I);
   const Eigen::Vector3d p = es.eigenvalues();  // ascending principal moments
   if (!(p(0) > 1e-12 * scale))
-    throw std::invalid_argument(fmt::format("the inertia tensor is {} (principal moments {:.6g}, {:.6g}, {:.6g} kg m^2)",
+    throw std::invalid_argument(fmt::format("the inertia tensor is {} (principal moments {:.6g}, {:.6g}, {:.6g} "
+                                            "kg m^2)",
                                             p(0) < -1e-12 * scale ? "not positive definite" : "singular", p(0), p(1),
                                             p(2)));
   if (p(0) + p(1) < p(2) * (1.0 - 1e-9))

@@ -83,7 +83,8 @@ struct Reader {
     if (!(b.mass_kg > 0.0)) fail(at(where, "mass_kg"), fmt::format("must be > 0, got {}", b.mass_kg));
     const std::string ip = at(where, "inertia_kg_m2");
     const json& I = member(j, where, "inertia_kg_m2", "the inertia tensor about the CG, 3 x 3 [kg m^2]");
-    if (!I.is_array() || I.size() != 3) fail(ip, "expected a 3 x 3 array [[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]");
+    if (!I.is_array() || I.size() != 3)
+      fail(ip, "expected a 3 x 3 array [[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]]");
     for (std::size_t r = 0; r < 3; ++r) {
       const std::string rp = fmt::format("{}[{}]", ip, r);
       if (!I[r].is_array() || I[r].size() != 3) fail(rp, "expected a row of three numbers");
@@ -155,7 +156,8 @@ struct Reader {
   }
 
   Mount mount(const json& j, const std::string& where, std::size_t index) const {
-    if (!j.is_object()) fail(where, "expected a mount object {\"name\", \"at_m\", \"axes\", \"tc\", \"shear\", \"roll\"}");
+    if (!j.is_object())
+      fail(where, "expected a mount object {\"name\", \"at_m\", \"axes\", \"tc\", \"shear\", \"roll\"}");
     only_keys(j, where, {"at_m", "axes", "tc", "shear", "roll"});
     Mount m;
     m.name = fmt::format("M{}", index + 1);

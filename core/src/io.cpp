@@ -659,6 +659,9 @@ System system_from_json(const json& j, const std::string& file, const std::strin
     s.structural_loss_N_per_m = isolator_term(j, cx, where, "structural_loss_N_per_m");
     return s;
   }
+  if (system_file_kind(j) == SystemFileKind::RigidBody)
+    cx.fail(where, "is a rigid-body system (\"body\", \"mounts\"; docs/multibody.md), which only the modal analysis "
+                   "(wri modes) reads so far; this needs a single-axis system (mass_kg, isolators, isolator)");
   cx.only_keys(j, where, {"mass_kg", "isolators", "isolator", "viscous_Ns_per_m", "structural_loss_N_per_m",
                           "preload_m", "added_mass_kg"});
   s.mass_kg = cx.number(j, where, "mass_kg", Sign::Positive);
