@@ -399,6 +399,38 @@ TEST(ModalForced, FourVerticalIsolatorsGiveTheSingleAxisClosedForm) {
   }
 }
 
+TEST(ModalForced, RotatingOrMirroringInstallationAndExcitationTogetherLeavesTheDeflections) {
+  BodySystem s = irregular();
+  for (Mount& m : s.mounts) m.viscous_Ns_per_m = {3.0, 2.0, 1.0};
+  modal::LinearExcitation e;
+  e.base_amplitude = 2e-4;
+  e.base_direction = {0.2, 0.5, 0.8};
+  e.loads.push_back({{0.2, 0.1, 0.3}, {1.0, -2.0, 0.5}, {}});
+  const double w = 2 * kPi * 27.0;
+  for (const Mat3& S : {random_rotation(3u), random_rotation(11u), Mat3{{{1, 0, 0}, {0, -1, 0}, {0, 0, 1}}}}) {
+    const BodySystem t = transformed(s, S);
+    modal::LinearExcitation et = e;
+    et.base_direction = transform(S, e.base_direction);
+    et.loads[0].at_m = transform(S, e.loads[0].at_m);
+    et.loads[0].force_N = transform(S, e.loads[0].force_N);
+    const auto a = modal::linear_response(s, modal::axis_complex_stiffness(s, StiffnessState::Stuck, 0.05), w, e);
+    const auto b = modal::linear_response(t, modal::axis_complex_stiffness(t, StiffnessState::Stuck, 0.05), w, et);
+    // Every mount axis deflects alike (roll flips its sign under a mirror: roll = tc x shear).
+    for (std::size_t m = 0; m < s.mounts.size(); ++m)
+      for (int ax = 0; ax < 3; ++ax) {
+        const cd da = modal::axis_deflection(s, a, m, ax), db = modal::axis_deflection(t, b, m, ax);
+        const double sign = ax == 2 ? det(S) : 1.0;
+        EXPECT_NEAR(std::abs(db - sign * da), 0.0, kTol * std::abs(da) + 1e-18) << m << " " << ax;
+      }
+    // and the CG motion is the transformed one.
+    Vec6 re{}, im{};
+    for (int i = 0; i < 6; ++i) re[i] = a.absolute[i].real(), im[i] = a.absolute[i].imag();
+    const Vec6 mr = map_motion(S, re), mi = map_motion(S, im);
+    for (int i = 0; i < 6; ++i)
+      EXPECT_NEAR(std::abs(b.absolute[i] - cd(mr[i], mi[i])), 0.0, kTol * std::abs(a.absolute[2]) * 10) << i;
+  }
+}
+
 TEST(Modal, TheShippedCanisterCaseHasSixModesInBothStates) {
   const io::BodySystemFile f = io::read_body_system(test::source_path("validation/cases/canister.json"));
   EXPECT_TRUE(f.warnings.empty());
