@@ -14,7 +14,7 @@
 #include "calibrate_frf.hpp"
 #include "command.hpp"
 #include "plot.hpp"
-#include "wri/core/calibration.hpp"
+#include "wri/calibration/material.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 

@@ -16,10 +16,10 @@
 #include "command.hpp"
 #include "plot.hpp"
 #include "sweep_common.hpp"
+#include "wri/calibration/frf_fit.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/hbm/solver.hpp"
-#include "wri/iterative/frf_fit.hpp"
 
 namespace wri::app {
 namespace {

@@ -8,8 +8,8 @@
 #include <fmt/core.h>
 
 #include "command.hpp"
+#include "wri/calibration/loop_analysis.hpp"
 #include "wri/core/input_error.hpp"
-#include "wri/core/loop_analysis.hpp"
 
 namespace wri::app {
 void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,

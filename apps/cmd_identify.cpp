@@ -7,7 +7,7 @@
 #include <fmt/core.h>
 
 #include "command.hpp"
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 

@@ -20,9 +20,9 @@
 #include "command.hpp"
 #include "plot.hpp"
 #include "sweep_common.hpp"
+#include "wri/calibration/frf_fit.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
-#include "wri/iterative/frf_fit.hpp"
 #include "wri/iterative/iterative.hpp"
 
 namespace wri::app {

@@ -30,11 +30,11 @@
 
 #include <fmt/core.h>
 
-#include "wri/core/calibration.hpp"
-#include "wri/core/identification.hpp"
+#include "wri/calibration/frf_fit.hpp"
+#include "wri/calibration/identification.hpp"
+#include "wri/calibration/material.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/hbm/solver.hpp"
-#include "wri/iterative/frf_fit.hpp"
 #include "wri/iterative/solver.hpp"
 
 namespace {

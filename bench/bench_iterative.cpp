@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/iterative/iterative.hpp"

@@ -57,3 +57,19 @@ function(wri_check_independent)
     endforeach()
   endforeach()
 endfunction()
+
+# wri_check_not_linked(LIBRARY l BY t...): a layer above the solvers (it may link them) stays above
+# them: configure fails when one of BY links (directly, publicly or privately) wri::l.
+function(wri_check_not_linked)
+  cmake_parse_arguments(C "" "LIBRARY" "BY" ${ARGN})
+  foreach(t ${C_BY})
+    get_target_property(direct wri_${t} LINK_LIBRARIES)
+    get_target_property(interface wri_${t} INTERFACE_LINK_LIBRARIES)
+    foreach(lib IN LISTS direct interface)
+      if(lib MATCHES "(^|[^A-Za-z_])(wri::${C_LIBRARY}|wri_${C_LIBRARY})([^A-Za-z_]|$)")
+        message(FATAL_ERROR "wri::${t} links wri::${C_LIBRARY} (${lib}): ${C_LIBRARY} is a layer on top of the "
+                            "solvers, so a solver may not depend on it. Move what the solver needs into core/.")
+      endif()
+    endforeach()
+  endforeach()
+endfunction()

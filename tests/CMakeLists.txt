@@ -1,7 +1,7 @@
 # One executable and one CTest entry per test_*.cpp file.
 file(GLOB WRI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(file ${WRI_TEST_SOURCES})
-  wri_add_test_file(${file} LIBS wri::core wri::iterative wri::hbm wri::ruzicka wri::random wri::study wri::validation fmt::fmt)
+  wri_add_test_file(${file} LIBS wri::core wri::iterative wri::calibration wri::hbm wri::ruzicka wri::random wri::study wri::validation fmt::fmt)
 endforeach()
 
 # find_package(wri) from an installed tree, linking wri::core (install_and_run.cmake).
@@ -23,7 +23,7 @@ add_test(NAME example_optimise
 # run by hand (docs/calibration.md). The sanitized CI build, which skips the benchmarks, skips it too.
 if(WRI_BUILD_BENCH)
   add_executable(calibration_seeds study/calibration_seeds.cpp)
-  target_link_libraries(calibration_seeds PRIVATE wri::core fmt::fmt)
+  target_link_libraries(calibration_seeds PRIVATE wri::calibration wri::core fmt::fmt)
 endif()
 
 # libFuzzer targets for the readers and the models (tests/fuzz): clang and -DWRI_FUZZ=ON.

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/masing.hpp"
 
 namespace wri::test {

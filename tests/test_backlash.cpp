@@ -6,10 +6,10 @@
 #include <fmt/core.h>
 #include <gtest/gtest.h>
 
+#include "wri/calibration/loop_analysis.hpp"
 #include "wri/core/backlash.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
-#include "wri/core/loop_analysis.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/steady_loop.hpp"
 

@@ -15,11 +15,11 @@
 #include <fmt/core.h>
 
 #include "cli_support.hpp"
+#include "wri/calibration/identification.hpp"
+#include "wri/calibration/material.hpp"
 #include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
 #include "wri/core/dahl.hpp"
-#include "wri/core/calibration.hpp"
-#include "wri/core/identification.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/masing.hpp"

@@ -17,9 +17,9 @@
 
 #include "calibration_support.hpp"
 #include "cli_support.hpp"
-#include "wri/core/calibration.hpp"
-#include "wri/core/identification.hpp"
-#include "wri/core/loop_analysis.hpp"
+#include "wri/calibration/identification.hpp"
+#include "wri/calibration/loop_analysis.hpp"
+#include "wri/calibration/material.hpp"
 #include "wri/core/masing.hpp"
 
 namespace {

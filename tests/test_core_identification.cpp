@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/masing.hpp"
 
 namespace {

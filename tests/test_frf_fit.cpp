@@ -11,11 +11,11 @@
 #include <memory>
 #include <unistd.h>
 
-#include "wri/core/identification.hpp"
+#include "wri/calibration/frf_fit.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/hbm/solver.hpp"
-#include "wri/iterative/frf_fit.hpp"
 #include "wri/iterative/solver.hpp"
 
 namespace {

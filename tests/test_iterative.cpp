@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/table_model.hpp"
 #include "wri/iterative/iterative.hpp"

@@ -8,12 +8,12 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "wri/calibration/loop_analysis.hpp"
 #include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
 #include "wri/core/dahl.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
-#include "wri/core/loop_analysis.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/steady_loop.hpp"
 

@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
-#include "wri/core/identification.hpp"
+#include "wri/calibration/frf_fit.hpp"
 #include "wri/core/io.hpp"
-#include "wri/iterative/frf_fit.hpp"
+#include "wri/core/masing.hpp"
 #include "wri/iterative/solver.hpp"
 
 namespace {

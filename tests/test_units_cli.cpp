@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "cli_support.hpp"
-#include "wri/core/calibration.hpp"
+#include "wri/calibration/frf_fit.hpp"
+#include "wri/calibration/material.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/masing.hpp"
-#include "wri/iterative/frf_fit.hpp"
 #include "wri/iterative/solver.hpp"
 
 namespace {

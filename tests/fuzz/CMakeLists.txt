@@ -7,7 +7,7 @@ set(WRI_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz target runs under ctest"
 set(cases ${PROJECT_SOURCE_DIR}/validation/cases)
 foreach(name fuzz_csv fuzz_json fuzz_models)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE wri::core)
+  target_link_libraries(${name} PRIVATE wri::calibration wri::core)
   target_compile_features(${name} PRIVATE cxx_std_17)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)

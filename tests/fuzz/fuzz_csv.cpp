@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "fuzz_support.hpp"
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/masing.hpp"

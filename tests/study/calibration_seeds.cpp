@@ -23,12 +23,12 @@
 
 #include <fmt/core.h>
 
+#include "wri/calibration/identification.hpp"
+#include "wri/calibration/loop_analysis.hpp"
+#include "wri/calibration/material.hpp"
 #include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
-#include "wri/core/calibration.hpp"
 #include "wri/core/dahl.hpp"
-#include "wri/core/identification.hpp"
-#include "wri/core/loop_analysis.hpp"
 #include "wri/core/masing.hpp"
 
 namespace fs = std::filesystem;

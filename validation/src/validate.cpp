@@ -8,6 +8,7 @@
 
 #include <fmt/core.h>
 
+#include "wri/calibration/identification.hpp"
 #include "wri/core/bouc_wen.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/steady_loop.hpp"

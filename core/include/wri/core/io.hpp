@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "wri/core/identification.hpp"
+#include "wri/core/masing.hpp"
 #include "wri/core/system.hpp"
 #include "wri/core/table_model.hpp"
 

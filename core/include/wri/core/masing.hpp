@@ -20,6 +20,19 @@ struct JenkinsElement {
   double slip_displacement() const noexcept { return slip_force / k; }  ///< d_i = Y_i / k_i [m]
 };
 
+/// A point (u_i, F_i) of an initial loading curve (a backbone; io::read_backbone).
+struct BreakPoint {
+  double displacement_m = 0.0;
+  double force_N = 0.0;
+};
+
+/// The parameters of a Masing model with a linear spring: k_inf and the Jenkins elements
+/// (io::masing_to_json; the identification of wri::calibration produces them).
+struct MasingParameters {
+  double k_inf = 0.0;
+  std::vector<JenkinsElement> elements;
+};
+
 /// First-harmonic complex stiffness of one Jenkins element at amplitude a (docs/design.md §Jenkins element):
 /// a <= d: (k, 0); else theta = acos(1 - 2d/a), k' = (k/pi)(theta - sin(2 theta)/2),
 /// k'' = 4 Y (a - d) / (pi a^2).

@@ -21,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-#include "wri/core/identification.hpp"
+#include "wri/core/masing.hpp"
 #include "wri/core/system.hpp"
 #include "wri/hbm/solver.hpp"
 #include "wri/iterative/excitation.hpp"

@@ -8,8 +8,8 @@
 #include <fmt/core.h>
 #include <nlopt.hpp>
 
+#include "wri/calibration/frf_fit.hpp"
 #include "wri/core/input_error.hpp"
-#include "wri/iterative/frf_fit.hpp"
 #include "wri/iterative/solver.hpp"
 
 namespace wri::iterative::frf {

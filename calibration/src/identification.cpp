@@ -1,4 +1,4 @@
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 
 #include <algorithm>
 #include <cmath>

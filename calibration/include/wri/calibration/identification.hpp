@@ -10,16 +10,7 @@
 
 namespace wri {
 
-/// A point (u_i, F_i) of an initial loading curve.
-struct BreakPoint {
-  double displacement_m = 0.0;
-  double force_N = 0.0;
-};
-
-struct MasingParameters {
-  double k_inf = 0.0;
-  std::vector<JenkinsElement> elements;
-};
+// BreakPoint and MasingParameters live in core (wri/core/masing.hpp): io reads and writes them.
 
 enum class IdentificationStatus {
   Ok,

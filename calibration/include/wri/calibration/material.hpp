@@ -22,8 +22,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "wri/calibration/loop_analysis.hpp"
 #include "wri/core/complex_stiffness.hpp"
-#include "wri/core/loop_analysis.hpp"
 #include "wri/core/masing.hpp"
 
 namespace wri::calibration {

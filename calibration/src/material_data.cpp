@@ -6,7 +6,7 @@
 
 #include <fmt/core.h>
 
-#include "wri/core/calibration.hpp"
+#include "wri/calibration/material.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 

@@ -1,6 +1,6 @@
 // The calibration loop (docs/calibration.md): baseline, residuals, candidate effects,
 // held-out selection.
-#include "wri/core/calibration.hpp"
+#include "wri/calibration/material.hpp"
 
 #include <algorithm>
 #include <array>
@@ -13,8 +13,8 @@
 #include <fmt/core.h>
 #include <nlopt.hpp>
 
+#include "wri/calibration/identification.hpp"
 #include "wri/core/backlash.hpp"
-#include "wri/core/identification.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 

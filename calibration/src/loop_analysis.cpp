@@ -1,4 +1,4 @@
-#include "wri/core/loop_analysis.hpp"
+#include "wri/calibration/loop_analysis.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // Learning an isolator model from system frequency responses (frf_fit.hpp, docs/frf_fit.md).
 // This file holds reading, the eq. 6.5 estimates, the seed, prediction and the errors; the NLopt
 // fit and the effect loop are in frf_fit_loop.cpp.
-#include "wri/iterative/frf_fit.hpp"
+#include "wri/calibration/frf_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include <fmt/core.h>
 
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/iterative/solver.hpp"
