@@ -41,7 +41,7 @@ std::string fmt_cond(const DataSet& d, int g) {
 }
 
 /// Data and model k_dyn and eta against amplitude, baseline dashed, final solid, per condition.
-std::vector<Plot> fit_plots(const DataSet& d, const CalibrationResult& r) {
+std::vector<Plot> fit_plots(const DataSet& d, const MaterialResult& r) {
   Plot pk, pe;
   pk.title = "k_dyn: data (points), baseline (dashed), final model (solid)";
   pk.xlabel = "amplitude [mm]";
@@ -94,7 +94,7 @@ std::vector<Plot> fit_plots(const DataSet& d, const CalibrationResult& r) {
 
 /// Residual of baseline and final model (held out) against the variable that revealed an effect
 /// ("amplitude": the loss factor against amplitude, shown whether or not an effect was added).
-Plot residual_plot(const DataSet& d, const CalibrationResult& r, const std::string& shown) {
+Plot residual_plot(const DataSet& d, const MaterialResult& r, const std::string& shown) {
   const std::string effect = shown == "amplitude" ? "loss_floor" : shown;
   Plot p;
   std::string var = "amplitude [mm]";
@@ -137,7 +137,7 @@ Plot residual_plot(const DataSet& d, const CalibrationResult& r, const std::stri
   return p;
 }
 
-Plot loop_plot(const loops::TestAnalysis& t, const CalibrationResult& r) {
+Plot loop_plot(const loops::TestAnalysis& t, const MaterialResult& r) {
   Plot p;
   p.title = fmt::format("test {} ({}): measured (points) and final model (line) stabilised loop", t.test_id, t.file);
   p.xlabel = "displacement [mm]";
@@ -173,7 +173,7 @@ Plot loop_plot(const loops::TestAnalysis& t, const CalibrationResult& r) {
   return p;
 }
 
-std::string report_md(const DataSet& d, const CalibrationResult& r, const std::vector<std::string>& svgs,
+std::string report_md(const DataSet& d, const MaterialResult& r, const std::vector<std::string>& svgs,
                       const std::string& plot_note) {
   std::string s = "# wri calibrate report\n\n";
   s += "Data: ";
@@ -190,6 +190,9 @@ std::string report_md(const DataSet& d, const CalibrationResult& r, const std::v
     s += fmt::format("- Repeatability of the sine tests (cycle-to-cycle scatter of the stabilised cycles' k_dyn and "
                      "eta, as the standard error of their means): {:.2g}.\n", r.repeatability);
   s += fmt::format("- Baseline: {}; reference condition {}.\n", r.identification_note, r.reference);
+  for (const FitFailure& f : r.fit_failures)
+    s += fmt::format("- **Fit failure** ({}): {} fit{} stopped on an NLopt failure ({}); the calibration went on from "
+                     "the best point reached.\n", f.stage, f.count, f.count == 1 ? "" : "s", f.what);
   s += fmt::format("- **Baseline held-out error {:.4f}** (k {:.4f}, eta {:.4f}, force/cycle {:.4f}); **final {:.4f}** "
                    "(k {:.4f}, eta {:.4f}, force/cycle {:.4f}).\n\n",
                    r.baseline.error, r.baseline.error_k, r.baseline.error_eta, r.baseline.error_force, r.final.error,
@@ -270,8 +273,8 @@ int run(const CalibrateOptions& o) {
              d.groups.size(), d.groups.size() == 1 ? "" : "s", d.tests.size(), d.tests.size() == 1 ? "" : "s",
              d.files.size(), d.files.size() == 1 ? "" : "s");
   CalibrationOptions co;
-  co.max_effects = o.max_effects;
-  const CalibrationResult r = calibrate(d, co, [](const std::string& s) { fmt::print(stderr, "calibrate: {}\n", s); });
+  co.material.rules.max_effects = o.max_effects;
+  const MaterialResult r = calibrate(d, co, [](const std::string& s) { fmt::print(stderr, "calibrate: {}\n", s); });
 
   // Everything is made in a staging folder first and renamed into DIR at the end.
   fs::create_directories(dir, ec);

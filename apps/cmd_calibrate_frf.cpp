@@ -24,7 +24,8 @@
 namespace wri::app {
 namespace {
 namespace fs = std::filesystem;
-using namespace wri::iterative::frf;
+using namespace wri::calibration;
+using namespace wri::calibration::frf;
 constexpr double kPi = 3.14159265358979323846;
 
 /// The fitted model checked with harmonic balance (H = 5): RMS relative difference between HBM's
@@ -88,7 +89,7 @@ std::string level_name(FrfKind kind, const FrfLevel& lv) {
 
 /// Measured points and the baseline and final curves over each level's whole measured band.
 std::vector<Plot> curve_plots(const FrfData& data, const System& base, const System& final_system,
-                              const CalibrationResult& r) {
+                              const SystemResult& r) {
   std::vector<Plot> plots;
   for (std::size_t l = 0; l < data.levels.size(); ++l) {
     const FrfLevel& lv = data.levels[l];
@@ -114,7 +115,7 @@ std::vector<Plot> curve_plots(const FrfData& data, const System& base, const Sys
 }
 
 /// Relative error against frequency over the resonance bands, before and after.
-Plot residual_plot(const FrfData& data, const CalibrationResult& r) {
+Plot residual_plot(const FrfData& data, const SystemResult& r) {
   Plot p;
   p.title = "relative error over the resonance bands (before: dashed, after: solid)";
   p.xlabel = "frequency [Hz]";
@@ -137,7 +138,7 @@ Plot residual_plot(const FrfData& data, const CalibrationResult& r) {
 }
 
 /// eq. 6.5 points against the fitted model's k'(Z) and eta(Z) (first harmonic, one isolator).
-Plot kdyn_plot(const CalibrationResult& r) {
+Plot kdyn_plot(const SystemResult& r) {
   Plot p;
   p.title = "eq. 6.5: k'(Z) of one isolator from each level's resonance, and the fitted model";
   p.xlabel = "relative amplitude Z [m]";
@@ -184,7 +185,7 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
   const System declared = sweep::read_payload_system(system_file, "--system");
   const FrfData data = read_frf(data_files);
 
-  const CalibrationResult r = calibrate(data, declared, {}, [](const std::string& s) {
+  const SystemResult r = calibrate(data, declared, {}, [](const std::string& s) {
     fmt::print(stderr, "wri calibrate: {}\n", s);
   });
   const System base_system = r.baseline.model.system(declared);

@@ -1,4 +1,4 @@
-// wri characterise: raw hysteresis time series -> characterisation table (core/loop_analysis.hpp).
+// wri characterise: raw hysteresis time series -> characterisation table (calibration/loop_analysis.hpp).
 #include <algorithm>
 #include <cmath>
 #include <memory>

@@ -103,7 +103,7 @@ std::optional<CalibratedRange> calibrated_range(const std::string& model_path) {
 constexpr double kRangeSlack = 1.25;
 
 /// Measured value at f by linear interpolation in (ln f, ln value) inside the measured band.
-double measured_at(const iterative::frf::FrfLevel& lv, double f) {
+double measured_at(const calibration::frf::FrfLevel& lv, double f) {
   const auto& x = lv.frequency_hz;
   if (f < x.front() || f > x.back()) return kNaN;
   const auto it = std::lower_bound(x.begin(), x.end(), f);
@@ -128,15 +128,15 @@ int run(const PredictCli& o) {
   check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
   const System system = combine(o.model_path, declared);
 
-  iterative::frf::FrfData measured;
-  if (!o.measured.empty()) measured = iterative::frf::read_frf(o.measured);
+  calibration::frf::FrfData measured;
+  if (!o.measured.empty()) measured = calibration::frf::read_frf(o.measured);
   ExcitationSpec spec;
   if (!o.base_amplitude.empty()) spec = {ExcitationKind::BaseDisplacement, parse_positive_list(o.base_amplitude, "--base-amplitude")};
   else if (!o.base_accel.empty()) spec = {ExcitationKind::BaseAcceleration, parse_acceleration_list(o.base_accel, "--base-accel")};
   else if (!o.force.empty()) spec = {ExcitationKind::Force, parse_positive_list(o.force, "--force")};
   else {
     const bool accel = !measured.levels.empty() && measured.levels.front().base_acceleration;
-    spec.kind = measured.kind == iterative::frf::FrfKind::Transmissibility
+    spec.kind = measured.kind == calibration::frf::FrfKind::Transmissibility
                     ? (accel ? ExcitationKind::BaseAcceleration : ExcitationKind::BaseDisplacement)
                     : ExcitationKind::Force;
     for (const auto& lv : measured.levels) spec.levels.push_back(lv.level);
@@ -144,11 +144,11 @@ int run(const PredictCli& o) {
   const bool accel_response = spec.kind == ExcitationKind::Force && !o.measured.empty();
   if (!o.measured.empty()) {
     const bool base = spec.kind != ExcitationKind::Force;
-    if (base != (measured.kind == iterative::frf::FrfKind::Transmissibility))
+    if (base != (measured.kind == calibration::frf::FrfKind::Transmissibility))
       throw CLI::ValidationError("--measured", fmt::format("the measured file holds {}, which does not go with these levels",
-                                                           iterative::frf::to_string(measured.kind)));
+                                                           calibration::frf::to_string(measured.kind)));
   }
-  const auto measured_level = [&](double level) -> const iterative::frf::FrfLevel* {
+  const auto measured_level = [&](double level) -> const calibration::frf::FrfLevel* {
     for (const auto& lv : measured.levels)
       if (lv.base_acceleration == (spec.kind == ExcitationKind::BaseAcceleration) &&
           std::abs(lv.level - level) <= 1e-9 * level)
@@ -207,7 +207,7 @@ int run(const PredictCli& o) {
   std::vector<double> row_measured;
   std::size_t converged = 0;
   for (double level : spec.levels) {
-    const iterative::frf::FrfLevel* ml = measured_level(level);
+    const calibration::frf::FrfLevel* ml = measured_level(level);
     const std::vector<double>& g = !grid.empty() ? grid : (ml ? ml->frequency_hz : grid);
     if (g.empty())
       throw CLI::ValidationError("--freq", fmt::format("level {:g} is not in the measured file; give --freq", level));

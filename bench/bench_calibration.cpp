@@ -1,4 +1,4 @@
-// One calibration fit: core's characterisation-table calibration (calibration.hpp,
+// One calibration fit: the material-test calibration (wri/calibration/material.hpp,
 // `wri calibrate DATA`) and the system-FRF fit (frf_fit.hpp, `wri calibrate --data --system`), on
 // synthetic data made as tests/test_calibration.cpp and tests/test_frf_fit.cpp make theirs:
 // - table: one type-B isolator (the 23-element Masing model of the type-B backbone, docs/design.md §typeB-masing23),
@@ -94,7 +94,7 @@ calibration::DataSet table_data(const std::vector<double>& frequencies, double d
 
 void table_calibration(benchmark::State& state, const std::vector<double>& frequencies, double dashpot) {
   const calibration::DataSet data = table_data(frequencies, dashpot);
-  calibration::CalibrationResult r;
+  calibration::MaterialResult r;
   for (auto _ : state) {
     r = calibration::calibrate(data);
     benchmark::ClobberMemory();
@@ -126,11 +126,11 @@ System frf_truth() {
 }
 
 /// |X1/Y| by HBM (H = 5, odd) at 31 frequencies over 0.75-1.3 x each level's iterative resonance.
-const iterative::frf::FrfData& frf_data() {
-  static const iterative::frf::FrfData data = [] {
+const calibration::frf::FrfData& frf_data() {
+  static const calibration::frf::FrfData data = [] {
     const System s = frf_truth();
-    iterative::frf::FrfData d;
-    d.kind = iterative::frf::FrfKind::Transmissibility;
+    calibration::frf::FrfData d;
+    d.kind = calibration::frf::FrfKind::Transmissibility;
     hbm::Options ho;
     ho.harmonics = 5;
     ho.odd_only = true;
@@ -142,7 +142,7 @@ const iterative::frf::FrfData& frf_data() {
       for (double f = 8.0; f < 60.0; f *= 1.005)
         for (const auto& x : it.solve(e, f))
           if (x.converged() && x.transmissibility() > peak) peak = x.transmissibility(), f_r = f;
-      iterative::frf::FrfLevel lv;
+      calibration::frf::FrfLevel lv;
       lv.level = level;
       lv.file = "synthetic";
       std::vector<double> q;
@@ -165,7 +165,7 @@ const iterative::frf::FrfData& frf_data() {
 
 /// One NLopt fit of the Masing model on the lowest and the highest level, from the eq. 6.5 seed.
 void frf_fit(benchmark::State& state) {
-  namespace frf = iterative::frf;
+  namespace frf = calibration::frf;
   const frf::FrfData& data = frf_data();
   const System declared = frf_truth();
   const std::vector<std::size_t> fit_levels{0, 3};
@@ -184,16 +184,16 @@ void frf_fit(benchmark::State& state) {
   state.SetLabel(fmt::format("in-sample {:.4f}, held out {:.4f}, {}", r.error, held_out, r.status));
 }
 
-/// The whole FRF loop (frf::calibrate), held out: the two middle levels.
+/// The whole FRF loop (calibration::calibrate on FrfData), held out: the two middle levels.
 void frf_calibrate(benchmark::State& state) {
-  namespace frf = iterative::frf;
+  namespace frf = calibration::frf;
   const frf::FrfData& data = frf_data();
   const System declared = frf_truth();
-  frf::CalibrationOptions o;
-  o.held_out = {1, 2};
-  frf::CalibrationResult r;
+  calibration::CalibrationOptions o;
+  o.system.held_out = {1, 2};
+  calibration::SystemResult r;
   for (auto _ : state) {
-    r = frf::calibrate(data, declared, o);
+    r = calibration::calibrate(data, declared, o);
     benchmark::ClobberMemory();
   }
   state.counters["error"] = r.final_error;

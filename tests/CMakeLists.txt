@@ -1,7 +1,16 @@
 # One executable and one CTest entry per test_*.cpp file.
 file(GLOB WRI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The calibration module's own tests link only it and core (what it may use below it comes with it).
+set(WRI_CALIBRATION_TESTS test_calibration_engine test_calibration_noise test_calibration_rig
+                          test_calibration_single_loop test_core_identification test_loop_analysis)
 foreach(file ${WRI_TEST_SOURCES})
-  wri_add_test_file(${file} LIBS wri::core wri::iterative wri::calibration wri::hbm wri::ruzicka wri::random wri::study wri::validation fmt::fmt)
+  get_filename_component(name ${file} NAME_WE)
+  if(name IN_LIST WRI_CALIBRATION_TESTS)
+    wri_add_test_file(${file} LIBS wri::calibration wri::core fmt::fmt)
+  else()
+    wri_add_test_file(${file} LIBS wri::core wri::iterative wri::calibration wri::hbm wri::ruzicka wri::random
+                                   wri::study wri::validation fmt::fmt)
+  endif()
 endforeach()
 
 # find_package(wri) from an installed tree, linking wri::core (install_and_run.cmake).

@@ -107,13 +107,13 @@ std::string write_table(const fs::path& dir, const std::string& name, const Trut
 
 using Scratch = wri::test::ScratchDir;
 
-std::vector<std::string> names_of(const CalibrationResult& r) {
+std::vector<std::string> names_of(const MaterialResult& r) {
   std::vector<std::string> n;
   for (const auto& e : r.effects) n.push_back(e.name);
   return n;
 }
 
-void print(const std::string& label, const CalibrationResult& r, double noise) {
+void print(const std::string& label, const MaterialResult& r, double noise) {
   std::string eff;
   for (const auto& e : r.effects) eff += e.name + " ";
   std::printf("%s: baseline %.4f final %.4f (noise %.4f, estimated %.4f) effects [%s]\n", label.c_str(),
@@ -122,16 +122,16 @@ void print(const std::string& label, const CalibrationResult& r, double noise) {
     std::printf("   rejected %s: %s\n", x.name.c_str(), x.reason.c_str());
 }
 
-CalibrationResult run_table(const std::string& label, const Truth& t, const Plan& p) {
+MaterialResult run_table(const std::string& label, const Truth& t, const Plan& p) {
   Scratch s(fmt::format("{}_{}", label, p.seed));
   const std::string file = write_table(s.dir, "data.csv", t, p);
   const DataSet d = load_data({file});
-  CalibrationResult r = calibrate(d);
+  MaterialResult r = calibrate(d);
   print(fmt::format("{} (seed {})", label, p.seed), r, p.noise);
   return r;
 }
 
-void expect_one(const CalibrationResult& r, const std::string& name, double noise) {
+void expect_one(const MaterialResult& r, const std::string& name, double noise) {
   EXPECT_EQ(names_of(r), std::vector<std::string>{name});
   EXPECT_LE(r.final.error, kFinalOverNoise * noise);
   EXPECT_GE(r.baseline.error, kBaselineOverFinal * r.final.error);
@@ -268,7 +268,7 @@ TEST(CalibrationLoops, AsymmetryFoundFromTheLoopHalves) {
   Scratch s("asym");
   const double noise = 0.01;
   const std::string file = write_loops(s.dir, typeb_truth({0, 1.2e6, 0}), noise);
-  const CalibrationResult r = calibrate(load_data({file}));
+  const MaterialResult r = calibrate(load_data({file}));
   print("asymmetry", r, noise);
   expect_one(r, "asymmetry", noise);
 }
@@ -279,7 +279,7 @@ TEST(CalibrationLoops, CyclicHardeningFoundFromTheCycleIndex) {
   // The force grows by 5 % per cycle over the first three cycles, then the loop is stable.
   const std::string file =
       write_loops(s.dir, typeb_truth(), noise, [](double cycle) { return cycle < 3.0 ? 1.0 - 0.05 * (3.0 - cycle) : 1.0; });
-  const CalibrationResult r = calibrate(load_data({file}));
+  const MaterialResult r = calibrate(load_data({file}));
   print("cyclic", r, noise);
   expect_one(r, "cyclic_hardening", noise);
   // The model file is the stabilised loop (no invented solver term: it reads back as the plain
@@ -307,7 +307,7 @@ TEST(CalibrationLoops, CleanLoopsGetNoEffect) {
   Scratch s("cleanloops");
   const double noise = 0.01;
   const std::string file = write_loops(s.dir, typeb_truth(), noise);
-  const CalibrationResult r = calibrate(load_data({file}));
+  const MaterialResult r = calibrate(load_data({file}));
   print("clean loops", r, noise);
   EXPECT_TRUE(r.effects.empty());
   EXPECT_LE(r.final.error, kFinalOverNoise * noise);
@@ -322,7 +322,7 @@ TEST(CalibrationLoops, BacklashFoundFromTheLowForcePlateau) {
   const double gap = 20e-6;  // half the total play; the smallest test amplitude is 50 um
   const BacklashModel truth(std::make_shared<MasingModel>(typeb_truth()), gap);
   const std::string file = write_loops(s.dir, truth, noise);
-  const CalibrationResult r = calibrate(load_data({file}));
+  const MaterialResult r = calibrate(load_data({file}));
   print("backlash", r, noise);
   expect_one(r, "backlash", noise);
   ASSERT_FALSE(r.effects.empty());
@@ -371,7 +371,7 @@ TEST(CalibrationLoops, WideBacklashMeetsTheNoise) {
   const double noise = 0.01;
   const double gap = 35e-6;
   const BacklashModel truth(std::make_shared<MasingModel>(typeb_truth()), gap);
-  const CalibrationResult r = calibrate(load_data({write_loops(s.dir, truth, noise)}));
+  const MaterialResult r = calibrate(load_data({write_loops(s.dir, truth, noise)}));
   print("backlash 35 um", r, noise);
   expect_one(r, "backlash", noise);
   ASSERT_FALSE(r.effects.empty());
@@ -387,7 +387,7 @@ TEST(CalibrationOtherFamilies, DahlLoopsGetNoFalseFreePlayAndSayTheyAreNotExplai
   Scratch s("dahl");
   const double noise = 0.01;
   const DahlModel truth(5000.0, 5.0, 0.1e-3);
-  const CalibrationResult r = calibrate(load_data({write_loops(s.dir, truth, noise)}));
+  const MaterialResult r = calibrate(load_data({write_loops(s.dir, truth, noise)}));
   print("dahl loops", r, noise);
   for (const auto& e : r.effects) EXPECT_NE(e.name, "backlash");
   const auto rej = std::find_if(r.rejected.begin(), r.rejected.end(), [](const Rejected& x) { return x.name == "backlash"; });
@@ -421,7 +421,7 @@ TEST(CalibrationOtherFamilies, BoucWenTableWithFrequencyAndPreloadColumnsGetsNoF
                            k.loss_factor() * (1 + 0.01 * g(rng)), fr, us);
         }
   }
-  const CalibrationResult r = calibrate(load_data({file.string()}));
+  const MaterialResult r = calibrate(load_data({file.string()}));
   print("bouc-wen table", r, 0.01);
   for (const auto& e : r.effects) {
     EXPECT_NE(e.name, "viscous");

@@ -107,7 +107,7 @@ TEST(CalibrationNoise, TableNoiseMeasuredWithinAFactorAndNeverCappedByTheBaselin
       Scratch s(fmt::format("table_{}_{}", noise, seed));
       double span = 0;
       const auto file = write_table(s.dir / "t.csv", m, na, noise, seed, &span);
-      const CalibrationResult r = calibrate(load_data({file}));
+      const MaterialResult r = calibrate(load_data({file}));
       std::printf("table noise %.3f seed %u (eta spans %.0f x): measured %.4f (%.2f x), upper bound %.4f, baseline "
                   "%.4f, final %.4f, explained %d\n", noise, seed, span, r.noise, r.noise / noise, r.noise_upper_bound,
                   r.baseline.error, r.final.error, r.explained());
@@ -158,7 +158,7 @@ TEST(CalibrationNoise, ExplainedOnlyWithinOneAndAHalfTimesTheMeasuredNoise) {
         in.close();
         std::ofstream(file) << out;
       }
-      const CalibrationResult r = calibrate(load_data({file}));
+      const MaterialResult r = calibrate(load_data({file}));
       std::printf("loops noise %.3f skew %d: measured noise %.4f, baseline %.4f, final %.4f (%.2f x), explained %d; "
                   "%s\n", noise, skew, r.noise, r.baseline.error, r.final.error, r.final.error / r.noise, r.explained(),
                   r.largest_misfit.c_str());

@@ -55,7 +55,7 @@ TEST(CalibrationSingleLoop, OneSineTestFixesTheBackboneUpToItsAmplitude) {
   }
   const DataSet d = load_data({file.string()});  // was refused: "needs at least 4 points"
   ASSERT_EQ(d.points.size(), 1u);
-  const CalibrationResult r = calibrate(d);
+  const MaterialResult r = calibrate(d);
   EXPECT_NE(r.fold_kind.find("in sample"), std::string::npos) << r.fold_kind;
   const MasingModel fitted = r.final.model.masing();
   for (double x : {0.2, 0.3, 0.5, 0.7, 1.0}) {
@@ -112,7 +112,7 @@ TEST(CalibrationSingleLoop, AnElasticLoopGivesTheSpring) {
       f << fmt::format("{:.9g},{:.9g},{:.9g}\n", t, u, k * u);
     }
   }
-  const CalibrationResult r = calibrate(load_data({file.string()}));
+  const MaterialResult r = calibrate(load_data({file.string()}));
   EXPECT_NEAR(r.final.model.at(1e-3, 10.0, 0.0, Definition::Secant).storage / k, 1.0, kBackboneTolerance);
   EXPECT_LT(r.final.model.at(1e-3, 10.0, 0.0, Definition::Secant).loss_factor(), 1e-3);
   const auto run = test::run_wri(fmt::format("calibrate --data {} --out {} --no-plots", file.string(),

@@ -20,7 +20,8 @@
 
 namespace {
 using namespace wri;
-using namespace wri::iterative::frf;
+using namespace wri::calibration;
+using namespace wri::calibration::frf;
 constexpr double kPi = 3.14159265358979323846;
 
 // Prediction of held-out levels near resonance: RMS relative error of |T| over the band.
@@ -104,9 +105,9 @@ TEST(FrfFit, HeldOutLevelsPredictedWithinTwoPercent) {
   for (const auto& e : level_errors(data, truth, 0.7, {}))
     std::printf("truth by the iterative solver against HBM, level %g mm: RMS %.3g %%\n", e.level * 1e3, 100 * e.rms);
   CalibrationOptions o;
-  o.held_out = {1, 2};  // fitted on the lowest and the highest level
+  o.system.held_out = {1, 2};  // fitted on the lowest and the highest level
   const auto t0 = std::chrono::steady_clock::now();
-  const CalibrationResult r = calibrate(data, truth, o);
+  const SystemResult r = calibrate(data, truth, o);
   std::printf("baseline fit: %s, %d evaluations, in-sample %.3g %%; calibrate %.2f s; seed: %s\n",
               r.baseline.status.c_str(), r.baseline.evaluations, 100 * r.baseline.error,
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), r.seed_note.c_str());
@@ -129,7 +130,7 @@ TEST(FrfFit, UndeclaredAddedMassFoundAndSized) {
   const double m = 2.59, dm = 0.12 * m;
   const FrfData data = synthesise(truth_system(m + dm), kForces, FrfKind::Accelerance);
   const System declared = truth_system(m);
-  const CalibrationResult r = calibrate(data, declared);
+  const SystemResult r = calibrate(data, declared);
   std::printf("baseline %.3g %%, final %.3g %%, noise %.3g %%\n", 100 * r.baseline_error, 100 * r.final_error,
               100 * r.noise);
   for (const auto& e : r.baseline_levels) std::printf("  baseline level %g N: %.3g %%\n", e.level, 100 * e.rms);
@@ -147,11 +148,11 @@ TEST(FrfFit, UndeclaredAddedMassFoundAndSized) {
 TEST(FrfFit, CleanDataAddsNoEffect) {
   const System truth = truth_system(2.59);
   const FrfData data = synthesise(truth, kLevels);
-  const CalibrationResult r = calibrate(data, truth);
+  const SystemResult r = calibrate(data, truth);
   std::printf("baseline %.3g %%, final %.3g %%, noise %.3g %%\n", 100 * r.baseline_error, 100 * r.final_error,
               100 * r.noise);
   EXPECT_TRUE(r.effects.empty()) << r.effects.front().name << ": " << r.effects.front().evidence;
-  EXPECT_EQ(r.rejected.size(), effect_names().size());
+  EXPECT_EQ(r.rejected.size(), effect_names(FrontEnd::System).size());
   EXPECT_LE(r.baseline_error, kHeldOutTolerance);
   // The delivered model file reads back as a system every solver takes.
   const nlohmann::json j = model_json(r.final_model, truth);

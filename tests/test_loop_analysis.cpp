@@ -1,4 +1,4 @@
-// Raw hysteresis time series -> cycles, k_dyn and eta (core/loop_analysis.hpp) and `wri characterise`.
+// Raw hysteresis time series -> cycles, k_dyn and eta (calibration/loop_analysis.hpp) and `wri characterise`.
 #include <cmath>
 #include <filesystem>
 #include <fstream>

@@ -195,29 +195,29 @@ TEST_F(Units, FrfAtConstantBaseAccelerationIsReadAsAcceleration) {
   for (const std::string header : {"frequency_hz,level[g],transmissibility", "frequency_hz,base_accel,transmissibility",
                                    "frequency_hz,base_accel[m/s^2],transmissibility"}) {
     const std::string file = write("accel.csv", accel_frf_csv(s, {0.03, 0.05, 0.1}, header));
-    const iterative::frf::FrfData d = iterative::frf::read_frf({file});
+    const calibration::frf::FrfData d = calibration::frf::read_frf({file});
     ASSERT_EQ(d.levels.size(), 3u) << header;
     EXPECT_NEAR(d.levels[2].level, 0.1 * kGravity, 1e-12) << header;
     EXPECT_TRUE(d.levels[1].base_acceleration) << header;
     // the model through which the fit runs reproduces the file exactly: the levels drive it as
     // base accelerations (read as metres they would not)
     for (const auto& lv : d.levels) {
-      const std::vector<double> p = iterative::frf::predict_level(s, d.kind, lv);
+      const std::vector<double> p = calibration::frf::predict_level(s, d.kind, lv);
       for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(p[i], lv.value[i], 1e-6 * lv.value[i]) << header;
     }
     // eq. 6.5: Z_r from Y = A / w_r^2
-    const auto e = iterative::frf::estimate_resonance(d.levels[1], d.kind, s);
+    const auto e = calibration::frf::estimate_resonance(d.levels[1], d.kind, s);
     const double w = 2 * kPi * e.frequency_hz;
     EXPECT_NEAR(e.z_m, 0.05 * kGravity / (w * w) * std::sqrt(e.peak * e.peak - 1), 1e-12) << header;
   }
   // the fit takes such data (it drives its model at the same base accelerations): on the model's
   // own curves it ends near zero error
   {
-    const iterative::frf::FrfData d = iterative::frf::read_frf(
+    const calibration::frf::FrfData d = calibration::frf::read_frf(
         {write("fit.csv", accel_frf_csv(s, {0.03, 0.05, 0.1}, "frequency_hz,level[g],transmissibility"))});
-    iterative::frf::CalibrationOptions o;
-    o.fit.max_evaluations = 600;
-    const auto r = iterative::frf::calibrate(d, s, o);
+    calibration::CalibrationOptions o;
+    o.system.fit.max_evaluations = 600;
+    const auto r = calibration::calibrate(d, s, o);
     std::printf("base-acceleration FRF fit: baseline held-out error %.3g %%, effects %zu\n", 100 * r.baseline_error,
                 r.effects.size());
     EXPECT_LT(r.baseline_error, kFitOnOwnCurves);
@@ -230,7 +230,7 @@ TEST_F(Units, FrfAtConstantBaseAccelerationIsReadAsAcceleration) {
     disp.replace(at, 5, ",0.0001,");
   const std::string dis = write("d.csv", disp);
   try {
-    iterative::frf::read_frf({acc, dis});
+    calibration::frf::read_frf({acc, dis});
     ADD_FAILURE() << "accelerations and displacements mixed";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("give files of one kind"), std::string::npos) << e.what();
@@ -259,17 +259,17 @@ TEST_F(Units, FrfFitDoesNotDependOnTheLevelUnit) {
       in_m += a;
       in_mm += b;
     }
-  const iterative::frf::FrfData dm = iterative::frf::read_frf({write("m.csv", in_m)});
-  const iterative::frf::FrfData dmm = iterative::frf::read_frf({write("mm.csv", in_mm)});
+  const calibration::frf::FrfData dm = calibration::frf::read_frf({write("m.csv", in_m)});
+  const calibration::frf::FrfData dmm = calibration::frf::read_frf({write("mm.csv", in_mm)});
   ASSERT_EQ(dm.levels.size(), dmm.levels.size());
   for (std::size_t l = 0; l < dm.levels.size(); ++l) EXPECT_EQ(dm.levels[l].level, dmm.levels[l].level) << l;
   System declared = truth;
   declared.viscous_Ns_per_m = 0.0;
-  iterative::frf::CalibrationOptions o;
-  o.fit.max_evaluations = 400;  // the same budget for both: equality, not accuracy, is checked here
-  o.fit.elements = 3;
-  const auto rm = iterative::frf::calibrate(dm, declared, o);
-  const auto rmm = iterative::frf::calibrate(dmm, declared, o);
+  calibration::CalibrationOptions o;
+  o.system.fit.max_evaluations = 400;  // the same budget for both: equality, not accuracy, is checked here
+  o.system.fit.elements = 3;
+  const auto rm = calibration::calibrate(dm, declared, o);
+  const auto rmm = calibration::calibrate(dmm, declared, o);
   ASSERT_EQ(rm.effects.size(), rmm.effects.size());
   for (std::size_t i = 0; i < rm.effects.size(); ++i) EXPECT_EQ(rm.effects[i].name, rmm.effects[i].name);
   EXPECT_EQ(rm.final_model.k_inf, rmm.final_model.k_inf);

@@ -16,7 +16,10 @@
 #include "wri/core/io.hpp"
 #include "wri/iterative/solver.hpp"
 
-namespace wri::iterative::frf {
+namespace wri::calibration::frf {
+
+using namespace wri::iterative;  // the solver the fit runs through
+
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -371,9 +374,4 @@ FrfModel seed_model(const std::vector<ResonanceEstimate>& estimates, int element
   return m;
 }
 
-const std::vector<std::string>& effect_names() {
-  static const std::vector<std::string> names{"added_mass", "viscous", "loss_floor"};
-  return names;
-}
-
-}  // namespace wri::iterative::frf
+}  // namespace wri::calibration::frf

@@ -12,7 +12,10 @@
 #include "wri/core/input_error.hpp"
 #include "wri/iterative/solver.hpp"
 
-namespace wri::iterative::frf {
+namespace wri::calibration::frf {
+
+using namespace wri::iterative;  // the solver the fit runs through
+
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
@@ -243,17 +246,12 @@ std::vector<double> point_squares(const std::vector<LevelError>& e, const std::v
   return out;
 }
 
-double paired_t(const std::vector<double>& before, const std::vector<double>& after) {
+/// Paired t (engine.hpp) of the per-point squared errors before and after.
+double paired_t_of(const std::vector<double>& before, const std::vector<double>& after) {
   const std::size_t n = std::min(before.size(), after.size());
-  if (n < 2) return 0.0;
-  double mean = 0.0;
-  for (std::size_t i = 0; i < n; ++i) mean += before[i] - after[i];
-  mean /= n;
-  double var = 0.0;
-  for (std::size_t i = 0; i < n; ++i) var += (before[i] - after[i] - mean) * (before[i] - after[i] - mean);
-  var /= (n - 1);
-  if (var <= 0.0) return mean > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-  return mean / std::sqrt(var / n);
+  std::vector<double> d(n);
+  for (std::size_t i = 0; i < n; ++i) d[i] = before[i] - after[i];
+  return paired_t(d);
 }
 
 std::vector<LevelError> select(const std::vector<LevelError>& all, const std::vector<std::size_t>& which) {
@@ -338,14 +336,20 @@ FitResult fit(const FrfData& data, const System& declared, const std::vector<std
   return r;
 }
 
+}  // namespace wri::calibration::frf
+
+namespace wri::calibration {
+
 // ------------------------------------------------------------------------------------ the loop
-CalibrationResult calibrate(const FrfData& data, const System& declared, const CalibrationOptions& options,
-                            const Progress& progress) {
+SystemResult calibrate(const frf::FrfData& data, const System& declared, const CalibrationOptions& all_options,
+                       const Progress& progress) {
+  using namespace frf;
+  const SystemOptions& options = all_options.system;
   const auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
   declared.validate();
-  CalibrationResult res;
+  SystemResult res;
   res.band_fraction = options.fit.band_fraction;
   const std::size_t L = data.levels.size();
   if (L == 0) throw InputError("no level in the frequency response data");
@@ -393,9 +397,15 @@ CalibrationResult calibrate(const FrfData& data, const System& declared, const C
   std::vector<LevelError> current_levels = res.baseline_levels;
   double current_error = res.baseline_error;
   EffectSet active;
-  std::vector<std::string> remaining = effect_names();
-  const double threshold = std::max(options.noise_margin * res.noise, options.error_floor);
+  std::vector<std::string> remaining = effect_names(FrontEnd::System);
+  const double threshold = std::max(options.rules.noise_margin * res.noise, options.error_floor);
   while (!remaining.empty()) {
+    if (res.effects.size() >= static_cast<std::size_t>(std::max(options.rules.max_effects, 0))) {
+      for (const std::string& name : remaining)
+        res.rejected.push_back({name, fmt::format("max_effects ({}) was reached", options.rules.max_effects),
+                                RejectionKind::Superseded});
+      break;
+    }
     const Diagnosis diag = diagnose(data, current.model.system(declared));
     struct Trial {
       std::string name;
@@ -415,14 +425,14 @@ CalibrationResult calibrate(const FrfData& data, const System& declared, const C
       t.fit = fit(data, declared, res.fit_levels, current.model, e, options.fit);
       t.levels = level_errors(data, t.fit.model.system(declared), options.fit.band_fraction, res.held_out);
       t.error = rms_error(select(t.levels, scored));
-      t.t = paired_t(point_squares(current_levels, scored), point_squares(t.levels, scored));
+      t.t = paired_t_of(point_squares(current_levels, scored), point_squares(t.levels, scored));
       trials.push_back(std::move(t));
     }
     const auto best = std::min_element(trials.begin(), trials.end(),
                                        [](const Trial& a, const Trial& b) { return a.error < b.error; });
-    const double gain = current_error > 0.0 ? (current_error - best->error) / current_error : 0.0;
+    const double gain = relative_gain(current_error, best->error);
     const bool above_noise = current_error > threshold;
-    if (above_noise && gain >= options.min_relative_gain && best->t >= options.t_threshold) {
+    if (above_noise && gain >= options.rules.min_relative_gain && best->t >= options.rules.t_threshold) {
       Effect eff;
       eff.name = best->name;
       eff.evidence = evidence_of(best->name, diag) +
@@ -441,6 +451,7 @@ CalibrationResult calibrate(const FrfData& data, const System& declared, const C
         active.loss_floor = true;
       }
       eff.error_after = best->error;
+      eff.statistic = best->t;
       res.effects.push_back(std::move(eff));
       say(fmt::format("added {}: held-out error {:.3g} %", best->name, 100.0 * best->error));
       current = best->fit;
@@ -453,22 +464,27 @@ CalibrationResult calibrate(const FrfData& data, const System& declared, const C
       Rejected r;
       r.name = t.name;
       r.error_after = t.error;
-      const double g = current_error > 0.0 ? (current_error - t.error) / current_error : 0.0;
-      if (!above_noise)
+      r.statistic = t.t;
+      const double g = relative_gain(current_error, t.error);
+      if (!above_noise) {
+        r.kind = RejectionKind::WithinNoise;
         r.reason = fmt::format("the held-out error {:.3g}% is already within what noise ({:.3g}% x {}) and the "
                                "first-harmonic description ({:.3g}%) explain",
-                               100.0 * current_error, 100.0 * res.noise, options.noise_margin,
+                               100.0 * current_error, 100.0 * res.noise, options.rules.noise_margin,
                                100.0 * options.error_floor);
-      else if (g < options.min_relative_gain)
+      } else if (g < options.rules.min_relative_gain)
         r.reason = fmt::format("held-out error {:.3g}% -> {:.3g}%: a gain of {:.1f}% < the {:.0f}% required",
-                               100.0 * current_error, 100.0 * t.error, 100.0 * g, 100.0 * options.min_relative_gain);
-      else if (t.t < options.t_threshold)
+                               100.0 * current_error, 100.0 * t.error, 100.0 * g,
+                               100.0 * options.rules.min_relative_gain);
+      else if (t.t < options.rules.t_threshold)
         r.reason = fmt::format("held-out error {:.3g}% -> {:.3g}%, but the paired t = {:.2f} < {} (noise could "
                                "explain it)",
-                               100.0 * current_error, 100.0 * t.error, t.t, options.t_threshold);
-      else
+                               100.0 * current_error, 100.0 * t.error, t.t, options.rules.t_threshold);
+      else {
+        r.kind = RejectionKind::Superseded;
         r.reason = fmt::format("another effect ({}) explained the residual better; then none improved enough",
                                best->name);
+      }
       res.rejected.push_back(std::move(r));
     }
     break;
@@ -490,23 +506,14 @@ CalibrationResult calibrate(const FrfData& data, const System& declared, const C
   return res;
 }
 
-nlohmann::json CalibrationResult::summary_json() const {
+nlohmann::json SystemResult::summary_json() const {
   using nlohmann::json;
+  using frf::ResonanceEstimate;
   json j;
   j["baseline_error"] = baseline_error;
   j["final_error"] = final_error;
-  j["effects"] = json::array();
-  for (const Effect& e : effects) {
-    json p = json::object();
-    for (const auto& [k, v] : e.parameters) p[k] = v;
-    j["effects"].push_back({{"name", e.name}, {"evidence", e.evidence}, {"parameters", p}, {"error_after", e.error_after}});
-  }
-  j["rejected"] = json::array();
-  for (const Rejected& r : rejected) {
-    json x = {{"name", r.name}, {"reason", r.reason}};
-    x["error_after"] = std::isfinite(r.error_after) ? json(r.error_after) : json(nullptr);
-    j["rejected"].push_back(x);
-  }
+  j["effects"] = effects_json(effects);
+  j["rejected"] = rejected_json(rejected);
   j["error_definition"] = fmt::format(
       "RMS relative error of the response over the resonance band (measured value >= {} x the level's peak) of "
       "the levels held out of the fit",
@@ -530,4 +537,4 @@ nlohmann::json CalibrationResult::summary_json() const {
   return j;
 }
 
-}  // namespace wri::iterative::frf
+}  // namespace wri::calibration

@@ -24,8 +24,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 enum Eff { kViscous, kPreload, kAsymmetry, kHardening, kLossFloor, kBacklash, kCyclic, kEffects };
-const char* const kNames[kEffects] = {"viscous", "preload", "asymmetry", "hardening", "loss_floor", "backlash",
-                                      "cyclic_hardening"};
+/// The effect of index e (Eff follows the order of effect_names(FrontEnd::Material)).
+const std::string& name_of(int e) { return effect_names(FrontEnd::Material)[static_cast<std::size_t>(e)]; }
 
 /// Loss factors below this fraction of the largest measured one are compared in absolute terms
 /// (relative to this floor): a relative error of a loss factor near 0 means nothing.
@@ -59,6 +59,10 @@ double asym_lever(double a, double gap) {
 struct Problem {
   explicit Problem(const DataSet& data) : d(data) {}
   const DataSet& d;
+  /// Fits NLopt could not complete, and the stage the fits run for now (one calibration runs on
+  /// one thread: the Problem is local to calibrate()).
+  mutable std::vector<FitFailure> failures;
+  mutable std::string stage = "baseline";
   std::vector<double> basis;  // slip displacements d_j
   double k_scale = 1.0, a_min = 0.0, a_max = 0.0, f_ref = 0.0, f_max = 0.0, eta_floor = 0.0;
   std::vector<int> fold;      // per point; -1: never held out
@@ -373,11 +377,12 @@ CalibratedModel fit_fixed_gap(const Problem& p, const std::vector<char>& use, co
     opt.set_ftol_rel(1e-14);
     opt.set_maxeval(max_evaluations);
     double f = 0.0;
-    try {
-      opt.optimize(x, f);
-    } catch (const nlopt::roundoff_limited&) {  // the best point so far is kept in x
-    } catch (const std::runtime_error&) {
-    }
+    run_recorded([&] {
+      try {
+        opt.optimize(x, f);
+      } catch (const nlopt::roundoff_limited&) {  // the best point so far is kept in x
+      }
+    }, p.failures, p.stage);
   }
   CalibratedModel out = init;
   unpack(l, s, x.data(), out);
@@ -640,19 +645,12 @@ Evaluation evaluate(const Problem& p, const Active& act, const CalibratedModel& 
   return ev;
 }
 
-/// Paired t statistic of the per-point held-out squared errors (old - new).
-double paired_t(const Evaluation& old_e, const Evaluation& new_e) {
+/// Paired t statistic (engine.hpp) of the per-point held-out squared errors (old - new), per residual.
+double paired_t_of(const Evaluation& old_e, const Evaluation& new_e) {
   std::vector<double> d;
   for (std::size_t i = 0; i < old_e.sq.size(); ++i)
     if (old_e.count[i] > 0) d.push_back((old_e.sq[i] - new_e.sq[i]) / old_e.count[i]);
-  if (d.size() < 2) return 0.0;
-  const double mean = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
-  double var = 0.0;
-  for (double x : d) var += (x - mean) * (x - mean);
-  var /= static_cast<double>(d.size() - 1);
-  const double se = std::sqrt(var / d.size());
-  if (!(se > 0.0)) return mean > 0.0 ? 1e9 : 0.0;
-  return mean / se;
+  return paired_t(d);
 }
 
 double sse_drop(const Evaluation& a, const Evaluation& b) {
@@ -665,14 +663,14 @@ double sse_drop(const Evaluation& a, const Evaluation& b) {
 /// falls by more than chi2_threshold noise variances, the paired t of the per-point improvement
 /// reaches t_threshold, the error falls by min_relative_gain, and the current model is not yet
 /// at the noise level.
-bool accept(const Evaluation& cur, const Evaluation& cand, double t, double noise, const CalibrationOptions& o) {
+bool accept(const Evaluation& cur, const Evaluation& cand, double t, double noise, const MaterialOptions& o) {
   const double var = std::max(noise * noise, 1e-300);
   double best_point = 0.0;
   for (std::size_t i = 0; i < cur.sq.size(); ++i) best_point = std::max(best_point, cur.sq[i] - cand.sq[i]);
   const double drop = sse_drop(cur, cand);
   return drop / var >= o.chi2_threshold && (drop - best_point) / var >= 0.5 * o.chi2_threshold &&
-         t >= o.t_threshold && cand.error <= (1.0 - o.min_relative_gain) * cur.error &&
-         cur.error > o.noise_margin * noise;
+         t >= o.rules.t_threshold && cand.error <= (1.0 - o.rules.min_relative_gain) * cur.error &&
+         cur.error > o.rules.noise_margin * noise;
 }
 
 /// Fraction of the stabilised samples whose force lies within `band` of the force amplitude from
@@ -960,7 +958,7 @@ CalibratedModel initial_model(const Problem& p, std::string& reference, std::str
   return m;
 }
 
-Problem prepare(const DataSet& d, const CalibrationOptions& o) {
+Problem prepare(const DataSet& d, const MaterialOptions& o) {
   Problem p(d);
   std::vector<double> amps, freqs, pre;
   double kmax = 0, emax = 0;
@@ -1233,7 +1231,7 @@ bool smoother_residual(const std::vector<double>& x, const std::vector<double>& 
   return std::isfinite(best);
 }
 
-/// The noise of every point measured from the data without a model (CalibrationResult::noise):
+/// The noise of every point measured from the data without a model (MaterialResult::noise):
 /// returns the total in the units of the held-out error, or NaN.
 double measured_noise(const Problem& p, std::vector<PointNoise>& out, std::string& method) {
   const auto& pts = p.d.points;
@@ -1421,6 +1419,13 @@ std::string largest_misfit_of(const Problem& p, const Evaluation& ev, const std:
                      w.name, w.error, w.noise, ratio(w), where, o.amplitude_m, worst);
 }
 
+/// The failures recorded for `stage` (nullptr: none).
+const FitFailure* failure_of(const Problem& p, const std::string& stage) {
+  for (const FitFailure& f : p.failures)
+    if (f.stage == stage) return &f;
+  return nullptr;
+}
+
 ModelReport report_of(const Problem& p, const Active& act, const CalibratedModel& m, const Evaluation& ev,
                       const CycleModel& cm) {
   ModelReport r;
@@ -1430,7 +1435,7 @@ ModelReport report_of(const Problem& p, const Active& act, const CalibratedModel
     r.model.stable_after_cycles = cm.stable;
   }
   for (int e = 0; e < kEffects; ++e)
-    if (act.on[e]) r.effects.push_back(kNames[e]);
+    if (act.on[e]) r.effects.push_back(name_of(e));
   r.residuals = ev.res;
   r.error = ev.error;
   r.error_k = ev.ek;
@@ -1507,20 +1512,16 @@ nlohmann::json calibrated_model_json(const CalibratedModel& m) {
   return j;
 }
 
-const std::vector<std::string>& effect_names() {
-  static const std::vector<std::string> names(kNames, kNames + kEffects);
-  return names;
-}
-
 // ====================================================================== the loop
-CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& options, const Progress& progress) {
+MaterialResult calibrate(const DataSet& data, const CalibrationOptions& all_options, const Progress& progress) {
+  const MaterialOptions& options = all_options.material;
   auto say = [&](const std::string& s) {
     if (progress) progress(s);
   };
   if (data.points.empty() || (data.tests.empty() && data.points.size() < 4))
     throw InputError("calibration needs at least 4 table rows or one sine test");
   const Problem p = prepare(data, options);
-  CalibrationResult out;
+  MaterialResult out;
   out.fold_kind = p.fold_kind;
   const std::size_t n = data.points.size();
   const std::vector<char> all(n, 1);
@@ -1544,6 +1545,7 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     out.noise = measured_noise(p, out.point_noise, out.noise_method);
     Active full;
     std::string why;
+    p.stage = "noise upper bound (every testable effect)";
     for (int e : {kViscous, kPreload, kAsymmetry, kHardening, kLossFloor, kBacklash, kCyclic})
       if (applicable(p, e, full, why)) full.on[e] = true;
     const CalibratedModel fm = fit(p, all, full, current, options.max_evaluations);
@@ -1578,7 +1580,7 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
 
   // 3-4. Candidates, one at a time, while the held-out error falls by more than noise explains.
   bool decided[kEffects] = {};
-  for (int round = 0; round < options.max_effects; ++round) {
+  for (int round = 0; round < options.rules.max_effects; ++round) {
     struct Try {
       int e;
       CalibratedModel m;
@@ -1592,11 +1594,12 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
       if (!applicable(p, e, act, why)) continue;
       Active a = act;
       a.on[e] = true;
+      p.stage = "candidate " + name_of(e);
       const CalibratedModel m = fit(p, all, a, current, options.max_evaluations);
       Evaluation ev = evaluate(p, a, m, options.max_evaluations);
-      const double t = paired_t(cur_ev, ev);
+      const double t = paired_t_of(cur_ev, ev);
       say(fmt::format("  candidate {}: held-out error {:.4f} -> {:.4f} (k {:.4f}, eta {:.4f}, force/cycle {:.4f}; "
-                      "paired t = {:.2f})", kNames[e], cur_ev.error, ev.error, ev.ek, ev.ee, ev.ef, t));
+                      "paired t = {:.2f})", name_of(e), cur_ev.error, ev.error, ev.ek, ev.ee, ev.ef, t));
       tries.push_back({e, m, std::move(ev), t});
     }
     const Try* best = nullptr;
@@ -1611,7 +1614,7 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     decided[best->e] = true;
     current = best->m;
     Effect ef;
-    ef.name = kNames[best->e];
+    ef.name = name_of(best->e);
     ef.statistic = best->t;
     ef.error_after = best->ev.error;
     ef.evidence = fmt::format("{}; held-out error {:.4f} -> {:.4f}, paired t = {:.2f}", dg.evidence[best->e], cur_ev.error,
@@ -1623,6 +1626,9 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
       shown.stable_after_cycles = cm.stable;
     }
     ef.parameters = parameters_of(best->e, shown);
+    if (const FitFailure* f = failure_of(p, "candidate " + ef.name))
+      ef.evidence += fmt::format(" ({} of its fits stopped on an NLopt failure, {}: the best point reached was used)",
+                                 f->count, f->what);
     cur_ev = best->ev;
     say(fmt::format("added {}: held-out error now {:.4f}", ef.name, cur_ev.error));
     out.effects.push_back(ef);
@@ -1632,18 +1638,22 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
     if (act.on[e]) continue;
     std::string why;
     Rejected r;
-    r.name = kNames[e];
+    r.name = name_of(e);
     if (!applicable(p, e, act, why)) {
       r.reason = "not testable: " + why;
+      r.kind = RejectionKind::NotTestable;
     } else {
       Active a = act;
       a.on[e] = true;
+      p.stage = "candidate " + name_of(e);
       const CalibratedModel m = fit(p, all, a, current, options.max_evaluations);
       const Evaluation ev = evaluate(p, a, m, options.max_evaluations);
-      const double t = paired_t(cur_ev, ev);
+      const double t = paired_t_of(cur_ev, ev);
       r.error_after = ev.error;
+      r.statistic = t;
       double plateau = 0.0;
-      if (e == kBacklash && !free_play_shown(p, m, plateau))
+      if (e == kBacklash && !free_play_shown(p, m, plateau)) {
+        r.kind = RejectionKind::Implausible;
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f} (paired t = {:.2f}), but the measured force over the "
                                "fitted gap is not a plateau: its stiffness is {:.2f} x k_secant (free play: about 0; "
                                "needs <= {}), and the zero-stiffness plateau the loops show, {:.4g} m wide, is not "
@@ -1651,27 +1661,36 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
                                "reversal, they have no free play of that size",
                                cur_ev.error, ev.error, t, plateau, kPlateauSlope, 2.0 * p.measured_gap,
                                2.0 * m.backlash_gap_m, kPlateauAgreement);
-      else if (accept(cur_ev, ev, t, decision_noise, options))
+      } else if (accept(cur_ev, ev, t, decision_noise, options)) {
+        r.kind = RejectionKind::Superseded;
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f}, paired t = {:.2f}: significant, but the round's better "
                                "candidate already took its part, or max_effects was reached", cur_ev.error, ev.error, t);
-      else if (cur_ev.error <= options.noise_margin * decision_noise)
+      } else if (cur_ev.error <= options.rules.noise_margin * decision_noise) {
+        r.kind = RejectionKind::WithinNoise;
         r.reason = fmt::format("the held-out error {:.4f} is already at the noise level {:.4f}; with it {:.4f} "
                                "(paired t = {:.2f})", cur_ev.error, decision_noise, ev.error, t);
-      else
+      } else
         r.reason = fmt::format("held-out error {:.4f} -> {:.4f} (held-out SSE falls by {:.1f} noise variances, paired t "
                                "= {:.2f}): not more than noise explains (needs {} variances, half of them without the best point, t >= "
                                "{} and a {:.0f} % gain)",
                                cur_ev.error, ev.error, sse_drop(cur_ev, ev) / (decision_noise * decision_noise), t,
-                               options.chi2_threshold, options.t_threshold, 100 * options.min_relative_gain);
+                               options.chi2_threshold, options.rules.t_threshold,
+                               100 * options.rules.min_relative_gain);
     }
     if (e == kBacklash && std::isfinite(r.error_after)) {
       Active a = act;
       a.on[e] = true;
       r.reason += fmt::format(" [fitted gap_m = {:.4g}]", fit(p, all, a, current, options.max_evaluations).backlash_gap_m);
     }
+    if (const FitFailure* f = failure_of(p, "candidate " + r.name)) {
+      r.kind = RejectionKind::FitFailed;
+      r.reason = fmt::format("{} of its fits stopped on an NLopt failure ({}), so its numbers are those of the best "
+                             "point reached, no evidence either way: ", f->count, f->what) + r.reason;
+    }
     out.rejected.push_back(r);
   }
   out.final = report_of(p, act, current, cur_ev, cycle_model(p, all));
+  out.fit_failures = p.failures;
   if (!out.explained()) {
     out.largest_misfit = std::isfinite(out.noise) ? largest_misfit_of(p, cur_ev, out.point_noise)
                                                   : "the noise could not be measured from these data (" +
@@ -1684,24 +1703,17 @@ CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& optio
   return out;
 }
 
-bool CalibrationResult::explained() const noexcept {
+bool MaterialResult::explained() const noexcept {
   return std::isfinite(noise) && final.error <= kExplainedOverNoise * noise;
 }
 
-std::string CalibrationResult::summary_json() const {
+std::string MaterialResult::summary_json() const {
   nlohmann::json j;
   j["baseline_error"] = baseline.error;
   j["final_error"] = final.error;
-  j["effects"] = nlohmann::json::array();
-  for (const auto& e : effects)
-    j["effects"].push_back({{"name", e.name}, {"evidence", e.evidence}, {"parameters", e.parameters},
-                            {"error_after", e.error_after}});
-  j["rejected"] = nlohmann::json::array();
-  for (const auto& r : rejected) {
-    nlohmann::json x = {{"name", r.name}, {"reason", r.reason}};
-    x["error_after"] = std::isfinite(r.error_after) ? nlohmann::json(r.error_after) : nlohmann::json(nullptr);
-    j["rejected"].push_back(x);
-  }
+  j["effects"] = effects_json(effects);
+  j["rejected"] = rejected_json(rejected);
+  if (!fit_failures.empty()) j["fit_failures"] = fit_failures_json(fit_failures);
   j["noise"] = std::isfinite(noise) ? nlohmann::json(noise) : nlohmann::json(nullptr);
   j["noise_method"] = noise_method;
   j["noise_upper_bound"] = noise_upper_bound;

@@ -5,7 +5,7 @@
 //   build/tests/calibration_seeds CASE [SEED_FROM SEED_TO [v]]   (CASE "list" lists them; v: rejected
 //                                                          candidates and per-point residuals)
 // One line per run: case, seed, noise, estimated noise, baseline, final, final/noise,
-// baseline/final, effects. STUDY_SMOOTHING=X sets CalibrationOptions::smoothing.
+// baseline/final, effects. STUDY_SMOOTHING=X sets MaterialOptions::smoothing.
 // The table cases draw their noise as tests/test_calibration.cpp does (same seeds, same data).
 #include <array>
 #include <chrono>
@@ -219,8 +219,8 @@ int main(int argc, char** argv) {
     std::string effects;
     try {
       CalibrationOptions co;
-      if (const char* sm = std::getenv("STUDY_SMOOTHING")) co.smoothing = std::atof(sm);
-      const CalibrationResult r = calibrate(load_data({file}), co);
+      if (const char* sm = std::getenv("STUDY_SMOOTHING")) co.material.smoothing = std::atof(sm);
+      const MaterialResult r = calibrate(load_data({file}), co);
       for (const auto& e : r.effects) {
         effects += e.name;
         for (const auto& [k, v] : e.parameters) effects += fmt::format(" {}={:.4g}", k, v);

@@ -1,6 +1,7 @@
 #pragma once
 /// \file frf_fit.hpp
-/// Learning an isolator model from system-level frequency responses (docs/frf_fit.md):
+/// The system front end of the calibration engine (engine.hpp): learning an isolator model from
+/// system-level frequency responses (docs/frf_fit.md):
 /// transmissibility |X/Y| at several base displacement levels Y, or driving-point accelerance
 /// |A/F| at several force levels F, of a mass on n identical isolators.
 ///
@@ -21,24 +22,24 @@
 ///    (a loss stiffness k''_0 per isolator that does not vanish at small amplitude and does not
 ///    grow with frequency: the structural loss "structural_loss_N_per_m" of the isolator, which
 ///    the iterative and HBM solvers add as j k''_0 per isolator). One is added only when it lowers the
-///    error on levels HELD OUT of the fit by a margin noise cannot explain (CalibrationOptions).
+///    error on levels HELD OUT of the fit by a margin noise cannot explain (SystemOptions).
 ///
 /// The library never prints; progress goes to an optional callback. Bad files throw InputError
 /// naming FILE:LINE:COLUMN.
 
-#include <functional>
 #include <limits>
-#include <map>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "wri/calibration/engine.hpp"
+#include "wri/calibration/options.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/system.hpp"
 #include "wri/iterative/excitation.hpp"
 
-namespace wri::iterative::frf {
+namespace wri::calibration::frf {
 
 enum class FrfKind {
   Transmissibility,  ///< |X/Y| at base displacement amplitudes Y [m]
@@ -76,8 +77,8 @@ FrfData read_frf(const std::vector<std::string>& files, int min_points = 5);
 
 /// Excitation of one level: base displacement Y or force F by the kind; `excitation_of(kind,
 /// level)` also gives a base acceleration when the level was measured at one.
-Excitation excitation_of(FrfKind kind, double level) noexcept;
-Excitation excitation_of(FrfKind kind, const FrfLevel& level) noexcept;
+iterative::Excitation excitation_of(FrfKind kind, double level) noexcept;
+iterative::Excitation excitation_of(FrfKind kind, const FrfLevel& level) noexcept;
 
 /// The eq. 6.5 estimate at one level (see the file comment).
 struct ResonanceEstimate {
@@ -120,14 +121,8 @@ std::vector<double> predict_level(const System& system, FrfKind kind, const FrfL
 /// Points of a level inside its resonance band: measured value >= band_fraction * peak.
 std::vector<std::size_t> band_points(const FrfLevel& level, double band_fraction);
 
-struct FitOptions {
-  int elements = 5;              ///< Jenkins elements of the fitted Masing model (more over-fits two levels)
-  /// Resonance band: the points whose measured value is at least this fraction of the level's
-  /// peak (docs/design.md §Measuring accuracy: 0.7).
-  double band_fraction = 0.7;
-  int max_evaluations = 6000;    ///< NLopt objective evaluations per fit
-  double relative_tolerance = 1e-6;  ///< NLopt ftol_rel
-};
+// FitOptions: options.hpp.
+
 
 /// Which effects a fit may use; parameters are fitted only for these.
 struct EffectSet {
@@ -165,70 +160,41 @@ double rms_error(const std::vector<LevelError>& levels);
 std::vector<LevelError> level_errors(const FrfData& data, const System& system, double band_fraction,
                                      const std::vector<std::size_t>& held_out);
 
-struct CalibrationOptions {
-  FitOptions fit;
-  /// An effect is added only if the held-out RMS error falls by at least min_relative_gain, with a
-  /// paired t statistic of the per-point squared errors above t_threshold, while the error before
-  /// exceeds max(noise_margin * noise, error_floor). error_floor is the accuracy of the
-  /// first-harmonic description itself (its difference from HBM on such curves is of order 1 %):
-  /// residuals below it are not evidence of a missing effect.
-  double t_threshold = 3.0;
-  double min_relative_gain = 0.2;
-  double noise_margin = 1.5;
-  double error_floor = 0.01;
-  /// Levels held out of the fit (indices into FrfData::levels). Empty: the interior levels when
-  /// there are at most four (fit on the lowest and the highest), else every second interior one;
-  /// with two levels the higher is held out.
-  std::vector<std::size_t> held_out;
-};
-
-struct Effect {
-  std::string name;
-  std::string evidence;
-  std::map<std::string, double> parameters;
-  double error_after = 0.0;  ///< held-out RMS relative error after adding it
-};
-
-struct Rejected {
-  std::string name;
-  std::string reason;
-  double error_after = std::numeric_limits<double>::quiet_NaN();
-};
-
-struct CalibrationResult {
-  std::vector<ResonanceEstimate> estimates;  ///< eq. 6.5, every level
-  FrfModel seed;
-  std::string seed_note;
-  FitResult baseline;                 ///< Masing only, fitted on the fit levels
-  FitResult final_split;              ///< with the accepted effects, fitted on the fit levels
-  FrfModel final_model;               ///< the accepted effects refitted on every level
-  std::vector<std::size_t> fit_levels, held_out;
-  double baseline_error = 0.0;        ///< held-out RMS relative error (in-sample if none held out)
-  double final_error = 0.0;
-  std::vector<LevelError> baseline_levels, final_levels;  ///< every level, held_out marked
-  std::vector<Effect> effects;
-  std::vector<Rejected> rejected;
-  double noise = 0.0;                 ///< relative noise estimated from the curves' roughness
-  double band_fraction = 0.7;
-
-  /// {"baseline_error","final_error","effects":[{"name","evidence","parameters","error_after"}],
-  ///  "rejected":[{"name","reason","error_after"}], plus noise, levels held out and fitted}.
-  nlohmann::json summary_json() const;
-};
-
-using Progress = std::function<void(const std::string&)>;
-
-/// The whole loop: estimates, seed, baseline fit, effects added while they earn their place on
-/// the held-out levels, final refit on every level.
-CalibrationResult calibrate(const FrfData& data, const System& declared, const CalibrationOptions& options = {},
-                            const Progress& progress = {});
-
 /// Relative noise of the measured curves: RMS over interior points of the second difference of
 /// ln value in ln f (non-uniform grids allowed), divided by sqrt(3/2) (its value for white noise).
 /// Curvature of the curve itself counts as noise, so this errs on the high side.
 double estimate_noise(const FrfData& data);
 
-/// "added_mass", "viscous", "loss_floor".
-const std::vector<std::string>& effect_names();
+}  // namespace wri::calibration::frf
 
-}  // namespace wri::iterative::frf
+namespace wri::calibration {
+
+/// The result of the system front end (frf_fit.hpp).
+struct SystemResult {
+  std::vector<frf::ResonanceEstimate> estimates;  ///< eq. 6.5, every level
+  frf::FrfModel seed;
+  std::string seed_note;
+  frf::FitResult baseline;     ///< Masing only, fitted on the fit levels
+  frf::FitResult final_split;  ///< with the accepted effects, fitted on the fit levels
+  frf::FrfModel final_model;   ///< the accepted effects refitted on every level
+  std::vector<std::size_t> fit_levels, held_out;
+  double baseline_error = 0.0;  ///< held-out RMS relative error (in-sample if none held out)
+  double final_error = 0.0;
+  std::vector<frf::LevelError> baseline_levels, final_levels;  ///< every level, held_out marked
+  std::vector<Effect> effects;
+  std::vector<Rejected> rejected;  ///< every effect of effect_names(FrontEnd::System) not added
+  double noise = 0.0;              ///< relative noise estimated from the curves' roughness
+  double band_fraction = 0.7;
+
+  /// {"baseline_error","final_error","effects": effects_json, "rejected": rejected_json (engine.hpp),
+  ///  plus noise, levels held out and fitted}.
+  nlohmann::json summary_json() const;
+};
+
+/// The whole loop (engine.hpp) on system frequency responses, with options.system: estimates,
+/// seed, baseline fit, effects added while they earn their place on the held-out levels, final
+/// refit on every level.
+SystemResult calibrate(const frf::FrfData& data, const System& declared, const CalibrationOptions& options = {},
+                       const Progress& progress = {});
+
+}  // namespace wri::calibration

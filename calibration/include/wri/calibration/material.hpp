@@ -1,6 +1,7 @@
 #pragma once
-/// \file calibration.hpp
-/// Closing the loop with measured data (docs/calibration.md): characterisation tables and
+/// \file material.hpp
+/// The material-test front end of the calibration engine (engine.hpp; docs/calibration.md):
+/// closing the loop with measured data of one isolator: characterisation tables and
 /// raw hysteresis time series -> a baseline Masing model (§7.3 identification refined by NLopt least
 /// squares on k_dyn and eta jointly) -> residuals against every variable the data has -> a library
 /// of candidate physical effects, each a model extension with its own parameters and a test
@@ -13,7 +14,6 @@
 /// c z', the structural loss as j k''_0 X_n on every harmonic n >= 1.
 /// The library never prints; progress goes to an optional callback.
 
-#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -22,7 +22,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "wri/calibration/engine.hpp"
 #include "wri/calibration/loop_analysis.hpp"
+#include "wri/calibration/options.hpp"
 #include "wri/core/complex_stiffness.hpp"
 #include "wri/core/masing.hpp"
 
@@ -103,20 +105,6 @@ struct CalibratedModel {
 /// io::read_system / read_isolator.
 nlohmann::json calibrated_model_json(const CalibratedModel& m);
 
-struct Effect {
-  std::string name;
-  std::string evidence;   ///< which residual revealed it, with its statistic
-  std::map<std::string, double> parameters;
-  double error_after = 0.0;   ///< held-out error after adding it
-  double statistic = 0.0;     ///< paired t statistic of the held-out improvement
-};
-
-struct Rejected {
-  std::string name;
-  std::string reason;
-  double error_after = std::numeric_limits<double>::quiet_NaN();
-};
-
 /// Per-point residuals of a model (for reports): relative k and eta errors, and the
 /// held-out (cross-validated) values.
 struct PointResidual {
@@ -144,32 +132,6 @@ struct ModelReport {
   double in_sample_error = 0.0;
 };
 
-struct CalibrationOptions {
-  int max_effects = 5;
-  /// An effect is added only if the held-out sum of squared errors falls by at least
-  /// `chi2_threshold` times the noise variance (16.3: the 99.9 % point of chi-square with 3
-  /// degrees of freedom) and by half that without its single best point (no one-point effects),
-  /// the per-point improvement has a paired t of at least `t_threshold`, the held-out error falls
-  /// by at least `min_relative_gain`, and while the held-out error exceeds the noise estimate times
-  /// `noise_margin`.
-  double chi2_threshold = 16.3;
-  double t_threshold = 1.0;
-  double min_relative_gain = 0.10;
-  double noise_margin = 1.15;
-  int max_elements = 40;
-  /// Weight of the smoothness penalty on the element stiffnesses (second differences over ln d,
-  /// in units of the largest k_dyn, scaled by (elements/10)^2 so it does not depend on the basis
-  /// density).
-  double smoothing = 1.0;
-  /// Jenkins elements of the fitting basis (0: one per amplitude of the best-sampled condition,
-  /// at most max_elements) and the smallest slip displacement as a fraction of the smallest
-  /// measured amplitude (elements that have all slipped at every measured amplitude still shape
-  /// the loss there through their slip displacement).
-  int elements = 0;
-  double basis_low = 0.125;
-  int max_evaluations = 6000;   ///< NLopt evaluations per fit
-};
-
 /// What the sine tests showed cycle by cycle (§4.1, §6.3), and which cycles the fit used: cycles
 /// are counted from 0 at the first upward crossing of the mean displacement (loop_analysis.hpp);
 /// the fit used cycles first_stable_cycle .. cycles - 1 of each test (the stabilised loop).
@@ -186,10 +148,12 @@ struct TestConditioning {
   std::size_t first_gap_line = 0;
 };
 
-struct CalibrationResult {
+struct MaterialResult {
   ModelReport baseline, final;
   std::vector<Effect> effects;
-  std::vector<Rejected> rejected;
+  std::vector<Rejected> rejected;  ///< every effect of effect_names(FrontEnd::Material) not added
+  /// Fits NLopt could not complete (engine.hpp): empty when every fit ran to its stopping rule.
+  std::vector<FitFailure> fit_failures;
   /// Noise measured from the data without any model, in the units of the held-out error (the RMS
   /// over the same residuals a perfect model would leave; docs/calibration.md "Noise"): sine tests
   /// from the scatter between their repeated cycles (or the high-pass part of the force for a
@@ -222,7 +186,8 @@ struct CalibrationResult {
   /// could not be measured). When false the data hold something none of the effects (or the Masing
   /// family) can follow: summary.json ("explained": false, "largest_misfit") and report.md say so.
   bool explained() const noexcept;
-  /// DIR/summary.json, plus "noise" and, with sine tests, "conditioning": {"tests":
+  /// DIR/summary.json (effects_json, rejected_json; "fit_failures" when there are any), plus "noise"
+  /// and, with sine tests, "conditioning": {"tests":
   /// [...], "drift_per_cycle", "stable_after_cycles"} (the model file cannot carry it: io accepts
   /// only keys some solver uses, and no steady-state solver has a cycle count).
   std::string summary_json() const;
@@ -232,13 +197,8 @@ struct CalibrationResult {
 /// times the noise.
 constexpr double kExplainedOverNoise = 1.5;
 
-using Progress = std::function<void(const std::string&)>;
-
-/// The whole loop. Throws InputError when the data cannot be fitted at all.
-CalibrationResult calibrate(const DataSet& data, const CalibrationOptions& options = {},
-                            const Progress& progress = {});
-
-/// The candidate effects, in the library's order.
-const std::vector<std::string>& effect_names();
+/// The whole loop (engine.hpp) on material tests, with options.material. Throws InputError when
+/// the data cannot be fitted at all.
+MaterialResult calibrate(const DataSet& data, const CalibrationOptions& options = {}, const Progress& progress = {});
 
 }  // namespace wri::calibration
