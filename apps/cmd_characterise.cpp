@@ -1,4 +1,4 @@
-// wri characterise: raw hysteresis time series -> characterisation table (core/loop_analysis.hpp).
+// wri characterise: raw hysteresis time series -> characterisation table (calibration/loop_analysis.hpp).
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -8,8 +8,8 @@
 #include <fmt/core.h>
 
 #include "command.hpp"
+#include "wri/calibration/loop_analysis.hpp"
 #include "wri/core/input_error.hpp"
-#include "wri/core/loop_analysis.hpp"
 
 namespace wri::app {
 void check_outputs(const std::vector<std::pair<std::string, std::string>>& outputs,

@@ -23,7 +23,7 @@ add_test(NAME example_optimise
 # run by hand (docs/calibration.md). The sanitized CI build, which skips the benchmarks, skips it too.
 if(WRI_BUILD_BENCH)
   add_executable(calibration_seeds study/calibration_seeds.cpp)
-  target_link_libraries(calibration_seeds PRIVATE wri::core fmt::fmt)
+  target_link_libraries(calibration_seeds PRIVATE wri::calibration wri::core fmt::fmt)
 endif()
 
 # libFuzzer targets for the readers and the models (tests/fuzz): clang and -DWRI_FUZZ=ON.

@@ -1,4 +1,4 @@
-// Raw hysteresis time series -> cycles, k_dyn and eta (core/loop_analysis.hpp) and `wri characterise`.
+// Raw hysteresis time series -> cycles, k_dyn and eta (calibration/loop_analysis.hpp) and `wri characterise`.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -8,12 +8,12 @@
 #include <gtest/gtest.h>
 
 #include "cli_support.hpp"
+#include "wri/calibration/loop_analysis.hpp"
 #include "wri/core/backlash.hpp"
 #include "wri/core/bouc_wen.hpp"
 #include "wri/core/dahl.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
-#include "wri/core/loop_analysis.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/steady_loop.hpp"
 

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "wri/core/body_system.hpp"
-#include "wri/core/identification.hpp"
+#include "wri/core/masing.hpp"
 #include "wri/core/system.hpp"
 #include "wri/core/table_model.hpp"
 

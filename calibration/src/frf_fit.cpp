@@ -1,7 +1,7 @@
 // Learning an isolator model from system frequency responses (frf_fit.hpp, docs/frf_fit.md).
 // This file holds reading, the eq. 6.5 estimates, the seed, prediction and the errors; the NLopt
 // fit and the effect loop are in frf_fit_loop.cpp.
-#include "wri/iterative/frf_fit.hpp"
+#include "wri/calibration/frf_fit.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,12 +11,15 @@
 
 #include <fmt/core.h>
 
-#include "wri/core/identification.hpp"
+#include "wri/calibration/identification.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/iterative/solver.hpp"
 
-namespace wri::iterative::frf {
+namespace wri::calibration::frf {
+
+using namespace wri::iterative;  // the solver the fit runs through
+
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -371,9 +374,4 @@ FrfModel seed_model(const std::vector<ResonanceEstimate>& estimates, int element
   return m;
 }
 
-const std::vector<std::string>& effect_names() {
-  static const std::vector<std::string> names{"added_mass", "viscous", "loss_floor"};
-  return names;
-}
-
-}  // namespace wri::iterative::frf
+}  // namespace wri::calibration::frf
