@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "wri/core/complex_stiffness.hpp"
+#include "wri/core/numerics/ode.hpp"
 
 namespace wri::detail {
 
@@ -21,62 +22,15 @@ constexpr double kPi = 3.14159265358979323846;
 /// Relative tolerance of the loop integration along theta (describing functions to ~1e-10).
 constexpr double kLoopRtol = 1e-11;
 
-/// Adaptive Dormand-Prince 5(4) from t0 to t1 for an N-vector; error per component
-/// |e_i| <= atol_i + rtol |y_i|. Returns false when the step size underflows.
+/// Adaptive Dormand-Prince 5(4) from t0 to t1 for an N-vector (numerics::integrate); error per
+/// component |e_i| <= atol_i + rtol |y_i|. Returns false when the integration failed.
 template <std::size_t N, class Rhs>
 bool dopri5(const Rhs& f, double t0, double t1, std::array<double, N>& y, double rtol,
             const std::array<double, N>& atol) {
-  using V = std::array<double, N>;
-  const double span = t1 - t0;
-  if (span == 0.0) return true;
-  const double dir = span > 0.0 ? 1.0 : -1.0;
-  double t = t0;
-  double h = span / 16.0;
-  V k1, k2, k3, k4, k5, k6, k7, yt, y5;
-  f(t, y, k1);
-  int guard = 0;
-  while (dir * (t1 - t) > 0.0) {
-    if (dir * (t + h - t1) > 0.0) h = t1 - t;
-    auto comb = [&](const V& base, std::initializer_list<std::pair<double, const V*>> terms) {
-      V out = base;
-      for (const auto& [c, k] : terms)
-        for (std::size_t i = 0; i < N; ++i) out[i] += h * c * (*k)[i];
-      return out;
-    };
-    yt = comb(y, {{1.0 / 5, &k1}});
-    f(t + h / 5, yt, k2);
-    yt = comb(y, {{3.0 / 40, &k1}, {9.0 / 40, &k2}});
-    f(t + 3 * h / 10, yt, k3);
-    yt = comb(y, {{44.0 / 45, &k1}, {-56.0 / 15, &k2}, {32.0 / 9, &k3}});
-    f(t + 4 * h / 5, yt, k4);
-    yt = comb(y, {{19372.0 / 6561, &k1}, {-25360.0 / 2187, &k2}, {64448.0 / 6561, &k3}, {-212.0 / 729, &k4}});
-    f(t + 8 * h / 9, yt, k5);
-    yt = comb(y, {{9017.0 / 3168, &k1}, {-355.0 / 33, &k2}, {46732.0 / 5247, &k3}, {49.0 / 176, &k4},
-                  {-5103.0 / 18656, &k5}});
-    f(t + h, yt, k6);
-    y5 = comb(y, {{35.0 / 384, &k1}, {500.0 / 1113, &k3}, {125.0 / 192, &k4}, {-2187.0 / 6784, &k5},
-                  {11.0 / 84, &k6}});
-    f(t + h, y5, k7);
-    double err = 0.0;
-    for (std::size_t i = 0; i < N; ++i) {
-      const double e = h * (71.0 / 57600 * k1[i] - 71.0 / 16695 * k3[i] + 71.0 / 1920 * k4[i] -
-                            17253.0 / 339200 * k5[i] + 22.0 / 525 * k6[i] - 1.0 / 40 * k7[i]);
-      const double sc = atol[i] + rtol * std::max(std::abs(y[i]), std::abs(y5[i]));
-      // A stage that overflowed (|z|^n -> inf, inf - inf = NaN) must reject the step, not slip
-      // through std::max, which ignores NaN.
-      if (!std::isfinite(e) || !std::isfinite(y5[i])) err = 1e10;
-      else err = std::max(err, std::abs(e) / sc);
-    }
-    if (err <= 1.0) {
-      t += h;
-      y = y5;
-      k1 = k7;  // first same as last
-    }
-    const double factor = err == 0.0 ? 5.0 : std::clamp(0.9 * std::pow(err, -0.2), 0.2, 5.0);
-    h *= factor;
-    if (std::abs(h) < 1e-15 * std::max(std::abs(t), std::abs(span)) || ++guard > 2000000) return false;
-  }
-  return true;
+  numerics::OdeOptions<std::array<double, N>> o;
+  o.rtol = rtol;
+  o.atol = atol;
+  return numerics::integrate(f, t0, t1, y, o).ok();
 }
 
 /// `z_abs` is the magnitude below which differences in z do not matter (absolute tolerance

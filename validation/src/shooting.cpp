@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "wri/core/isolator_model.hpp"
+#include "wri/core/numerics/ode.hpp"
 
 namespace wri::validation {
 
@@ -42,19 +43,6 @@ bool ShootingOptions::is_valid(std::string* why) const {
 }
 
 namespace {
-
-// Dormand-Prince 5(4) tableau.
-constexpr double kC[7] = {0.0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9, 1.0, 1.0};
-constexpr double kA[7][6] = {
-    {0, 0, 0, 0, 0, 0},
-    {1.0 / 5, 0, 0, 0, 0, 0},
-    {3.0 / 40, 9.0 / 40, 0, 0, 0, 0},
-    {44.0 / 45, -56.0 / 15, 32.0 / 9, 0, 0, 0},
-    {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729, 0, 0},
-    {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656, 0},
-    {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
-constexpr double kB[7] = {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84, 0};
-constexpr double kE[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
 
 // y = [z, z', int z cos wt, int z sin wt]
 using State = std::array<double, 4>;
@@ -199,29 +187,19 @@ class Integrator {
   }
 
  private:
-  // One DP5 step of length h from (t, y) with committed law state s (unchanged).
+  // One DP5 step of length h from (t, y) with committed law state s (unchanged): within the step
+  // the law moves from u_s + y[0] straight to each stage's deflection (it is rate independent).
   void trial(double t, const State& y, const std::vector<double>& s, double h, State& y1, State* err) {
-    std::array<State, 7> k;
     const double u0 = m_us + y[0];
-    for (int st = 0; st < 7; ++st) {
-      State ys = y;
-      for (int j = 0; j < st; ++j)
-        for (int i = 0; i < 4; ++i) ys[i] += h * kA[st][j] * k[j][i];
-      const double ts = t + kC[st] * h;
+    auto rhs = [&](double ts, const State& ys, State& dy) {
       std::copy(s.begin(), s.end(), m_tmp.begin());
       const double f = m_n * (m_law.step(m_tmp.data(), u0, m_us + ys[0]).force - m_fs);
       const double ct = std::cos(m_w * ts), snt = std::sin(m_w * ts);
-      k[st] = {ys[1], (m_R * ct - m_c * ys[1] - f) / m_m, ys[0] * ct, ys[0] * snt};
-    }
-    for (int i = 0; i < 4; ++i) {
-      double acc = y[i], e = 0.0;
-      for (int st = 0; st < 7; ++st) {
-        acc += h * kB[st] * k[st][i];
-        e += h * kE[st] * k[st][i];
-      }
-      y1[i] = acc;
-      if (err) (*err)[i] = e;
-    }
+      dy = {ys[1], (m_R * ct - m_c * ys[1] - f) / m_m, ys[0] * ct, ys[0] * snt};
+    };
+    rhs(t, y, m_stages.k[0]);
+    numerics::dopri5_step<numerics::Dopri5Rounding::Expanded>(rhs, t, y, h, m_stages, y1, m_err);
+    if (err) *err = m_err;
   }
 
   const HysteresisLaw& m_law;
@@ -230,6 +208,8 @@ class Integrator {
   int m_n;
   double m_us, m_fs, m_Y = 0.0, m_R = 0.0, m_zs = 1.0, m_h = 0.0;
   std::vector<double> m_tmp;
+  numerics::Dopri5Stages<State> m_stages;
+  State m_err{};
 };
 
 // The law state at z0 that is periodic on the closed path z0 -> r_1 -> ... -> r_k -> z0 (the
