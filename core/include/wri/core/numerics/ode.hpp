@@ -278,10 +278,18 @@ struct OdeObserver {
   std::function<void(double, const State&)> on_event;
 };
 
+namespace detail {
+template <class T>
+struct NonDeduced {
+  using type = T;
+};
+}  // namespace detail
+
 /// Integrates y' = f(t, y) from t0 to t1 in place (y: y(t0) in, y(t1) or y(t_event) out).
 template <class State, class Rhs>
 OdeResult integrate(const Rhs& f, double t0, double t1, State& y, const OdeOptions<State>& o,
-                    const OdeObserver<State>* observer = nullptr, const OdeEvent<State>* event = nullptr) {
+                    const OdeObserver<typename detail::NonDeduced<State>::type>* observer = nullptr,
+                    const OdeEvent<typename detail::NonDeduced<State>::type>* event = nullptr) {
   OdeResult r;
   r.t = t0;
   if (!std::isfinite(t0) || !std::isfinite(t1) || !(o.rtol > 0.0) || !(o.atol_scalar >= 0.0)) {

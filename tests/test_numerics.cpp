@@ -1,0 +1,212 @@
+// Unit tests of the shared numerical tools (wri/core/numerics/): the Dormand-Prince integrator
+// (order, dense output, events, statuses), PCHIP, the adaptive tabulator and the NLopt wrapper.
+// Links wri::core only.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "wri/core/numerics/ode.hpp"
+
+namespace {
+
+namespace nm = wri::numerics;
+constexpr double kPi = 3.14159265358979323846;
+
+using V1 = std::array<double, 1>;
+using V2 = std::array<double, 2>;
+
+// y' = y cos t, y(0) = 1: y = exp(sin t).
+const auto kGrowth = [](double t, const auto& y, auto& dy) { dy[0] = y[0] * std::cos(t); };
+// Harmonic oscillator y0' = y1, y1' = -y0 from (1, 0): y = (cos t, -sin t).
+const auto kOscillator = [](double, const auto& y, auto& dy) {
+  dy[0] = y[1];
+  dy[1] = -y[0];
+};
+
+// Global error at t = 1 of n equal dopri5_step steps.
+double fixed_step_error(int n) {
+  V1 y{1.0};
+  nm::Dopri5Stages<V1> st;
+  V1 y5{}, e{};
+  const double h = 1.0 / n;
+  for (int i = 0; i < n; ++i) {
+    kGrowth(i * h, y, st.k[0]);
+    nm::dopri5_step(kGrowth, i * h, y, h, st, y5, e);
+    y = y5;
+  }
+  return std::abs(y[0] - std::exp(std::sin(1.0)));
+}
+
+TEST(Dopri5, FixedStepGlobalErrorIsFifthOrder) {
+  const double e1 = fixed_step_error(8), e2 = fixed_step_error(16), e3 = fixed_step_error(32);
+  const double p1 = std::log2(e1 / e2), p2 = std::log2(e2 / e3);
+  EXPECT_NEAR(p1, 5.0, 0.5) << e1 << " " << e2;
+  EXPECT_NEAR(p2, 5.0, 0.5) << e2 << " " << e3;
+}
+
+TEST(Dopri5, ErrorEstimateIsTheDifferenceToTheFourthOrderSolution) {
+  // One step of h: e = y5 - y4, so y5 - e is fourth order and its error shrinks as h^5 locally.
+  auto local = [](double h, bool fifth) {
+    V1 y{1.0}, y5{}, e{};
+    nm::Dopri5Stages<V1> st;
+    kGrowth(0.0, y, st.k[0]);
+    nm::dopri5_step(kGrowth, 0.0, y, h, st, y5, e);
+    const double exact = std::exp(std::sin(h));
+    return std::abs((fifth ? y5[0] : y5[0] - e[0]) - exact);
+  };
+  EXPECT_NEAR(std::log2(local(0.2, false) / local(0.1, false)), 5.0, 0.6);  // local error of order 4
+  EXPECT_NEAR(std::log2(local(0.2, true) / local(0.1, true)), 6.0, 0.6);    // and of order 5
+}
+
+TEST(Dopri5, BothRoundingsAreTheSameStep) {
+  V2 y{0.3, -1.7}, a{}, b{}, ea{}, eb{};
+  nm::Dopri5Stages<V2> sa, sb;
+  kOscillator(0.0, y, sa.k[0]);
+  sb.k[0] = sa.k[0];
+  nm::dopri5_step(kOscillator, 0.0, y, 0.37, sa, a, ea);
+  nm::dopri5_step<nm::Dopri5Rounding::Expanded>(kOscillator, 0.0, y, 0.37, sb, b, eb);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(a[i], b[i], 1e-15);
+    EXPECT_NEAR(ea[i], eb[i], 1e-15);
+  }
+}
+
+TEST(Dopri5, AdaptiveMeetsTheToleranceAndFixedAndDynamicSizeAgree) {
+  nm::OdeOptions<V2> o;
+  o.rtol = 1e-10;
+  o.atol = {1e-12, 1e-12};
+  V2 y{1.0, 0.0};
+  const nm::OdeResult r = nm::integrate(kOscillator, 0.0, 10.0, y, o);
+  ASSERT_EQ(r.status, nm::OdeStatus::Success);
+  EXPECT_EQ(r.t, 10.0);
+  EXPECT_NEAR(y[0], std::cos(10.0), 1e-8);
+  EXPECT_NEAR(y[1], -std::sin(10.0), 1e-8);
+  EXPECT_GT(r.accepted, 0);
+  EXPECT_EQ(r.evaluations, 1 + 6 * (r.accepted + r.rejected));
+
+  nm::OdeOptions<std::vector<double>> od;
+  od.rtol = 1e-10;
+  od.atol_scalar = 1e-12;
+  std::vector<double> yd{1.0, 0.0};
+  const nm::OdeResult rd = nm::integrate(kOscillator, 0.0, 10.0, yd, od);
+  ASSERT_EQ(rd.status, nm::OdeStatus::Success);
+  EXPECT_EQ(yd[0], y[0]);  // the same arithmetic
+  EXPECT_EQ(yd[1], y[1]);
+  EXPECT_EQ(rd.accepted, r.accepted);
+}
+
+TEST(Dopri5, IntegratesBackwards) {
+  nm::OdeOptions<V1> o;
+  o.rtol = 1e-11;
+  o.atol = {1e-13};
+  V1 y{std::exp(std::sin(2.0))};
+  const nm::OdeResult r = nm::integrate(kGrowth, 2.0, 0.0, y, o);
+  ASSERT_EQ(r.status, nm::OdeStatus::Success);
+  EXPECT_NEAR(y[0], 1.0, 1e-9);
+}
+
+TEST(Dopri5, DenseOutputFollowsTheExactSolution) {
+  nm::OdeOptions<V2> o;
+  o.rtol = 1e-9;
+  o.atol = {1e-12, 1e-12};
+  double worst = 0.0;
+  int checked = 0;
+  nm::OdeObserver<V2> obs;
+  obs.on_step = [&](const nm::Dopri5Dense<V2>& d, const V2& y_end) {
+    EXPECT_NEAR(d.component(d.t_end(), 0), y_end[0], 1e-15);  // the step's end, to round-off
+    for (double th : {0.1, 0.25, 0.5, 0.75, 0.9}) {
+      const double t = d.t_begin() + th * (d.t_end() - d.t_begin());
+      V2 y{};
+      d(t, y);
+      worst = std::max({worst, std::abs(y[0] - std::cos(t)), std::abs(y[1] + std::sin(t))});
+      ++checked;
+    }
+  };
+  V2 y{1.0, 0.0};
+  ASSERT_EQ(nm::integrate(kOscillator, 0.0, 6.0, y, o, &obs).status, nm::OdeStatus::Success);
+  EXPECT_GT(checked, 10);
+  EXPECT_LT(worst, 1e-7);  // of the size of the solution's own error (rtol 1e-9 per step)
+}
+
+TEST(Dopri5, DenseOutputIsFourthOrderInTheStep) {
+  // One step from 0 to h, dense value at h / 2 against exp(sin(h / 2)).
+  auto mid_error = [](double h) {
+    V1 y{1.0}, y5{}, e{};
+    nm::Dopri5Stages<V1> st;
+    kGrowth(0.0, y, st.k[0]);
+    nm::dopri5_step(kGrowth, 0.0, y, h, st, y5, e);
+    nm::Dopri5Dense<V1> d;
+    d.set(0.0, h, y, y5, st);
+    return std::abs(d.component(0.5 * h, 0) - std::exp(std::sin(0.5 * h)));
+  };
+  EXPECT_GT(std::log2(mid_error(0.4) / mid_error(0.2)), 4.5);  // local error O(h^5)
+}
+
+TEST(Dopri5, TerminalEventAtAKnownCrossing) {
+  nm::OdeOptions<V2> o;
+  o.rtol = 1e-11;
+  o.atol = {1e-13, 1e-13};
+  nm::OdeEvent<V2> ev;
+  ev.g = [](double, const V2& y) { return y[0]; };  // cos t = 0
+  ev.direction = -1;                                // falling: t = pi / 2
+  V2 y{1.0, 0.0};
+  nm::OdeResult r = nm::integrate(kOscillator, 0.0, 10.0, y, o, nullptr, &ev);
+  ASSERT_EQ(r.status, nm::OdeStatus::Event);
+  EXPECT_NEAR(r.t, kPi / 2, 1e-9);
+  EXPECT_NEAR(y[0], 0.0, 1e-9);
+  EXPECT_NEAR(y[1], -1.0, 1e-9);
+
+  ev.direction = +1;  // rising: t = 3 pi / 2
+  y = {1.0, 0.0};
+  r = nm::integrate(kOscillator, 0.0, 10.0, y, o, nullptr, &ev);
+  ASSERT_EQ(r.status, nm::OdeStatus::Event);
+  EXPECT_NEAR(r.t, 1.5 * kPi, 1e-9);
+}
+
+TEST(Dopri5, NonTerminalEventsAreAllRecorded) {
+  nm::OdeOptions<V2> o;
+  o.rtol = 1e-11;
+  o.atol = {1e-13, 1e-13};
+  nm::OdeEvent<V2> ev;
+  ev.g = [](double, const V2& y) { return y[0]; };
+  ev.terminal = false;
+  std::vector<double> seen;
+  nm::OdeObserver<V2> obs;
+  obs.on_event = [&](double t, const V2& y) {
+    seen.push_back(t);
+    EXPECT_NEAR(y[0], 0.0, 1e-9);
+  };
+  V2 y{1.0, 0.0};
+  const nm::OdeResult r = nm::integrate(kOscillator, 0.0, 8.0, y, o, &obs, &ev);
+  ASSERT_EQ(r.status, nm::OdeStatus::Success);
+  ASSERT_EQ(r.event_times.size(), 3u);  // pi/2, 3pi/2, 5pi/2
+  ASSERT_EQ(seen.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(r.event_times[i], (0.5 + i) * kPi, 1e-9);
+  EXPECT_NEAR(y[0], std::cos(8.0), 1e-8);
+}
+
+TEST(Dopri5, FailureStatuses) {
+  nm::OdeOptions<V1> o;
+  o.rtol = 1e-8;
+  o.atol = {1e-10};
+  const auto blow_up = [](double, const V1& y, V1& dy) { dy[0] = y[0] * y[0]; };  // y = 1 / (1 - t)
+  V1 y{1.0};
+  nm::OdeResult r = nm::integrate(blow_up, 0.0, 2.0, y, o);
+  EXPECT_EQ(r.status, nm::OdeStatus::StepSizeUnderflow);
+  EXPECT_NEAR(r.t, 1.0, 1e-6);  // stuck at the pole
+
+  o.max_steps = 5;
+  y = {1.0};
+  r = nm::integrate(kGrowth, 0.0, 100.0, y, o);
+  EXPECT_EQ(r.status, nm::OdeStatus::TooManySteps);
+
+  y = {1.0};
+  r = nm::integrate(kGrowth, 0.0, std::nan(""), y, o);
+  EXPECT_EQ(r.status, nm::OdeStatus::InvalidArgument);
+  EXPECT_EQ(nm::to_string(nm::OdeStatus::StepSizeUnderflow), "step_size_underflow");
+}
+
+}  // namespace
