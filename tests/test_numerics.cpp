@@ -6,9 +6,12 @@
 
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include "wri/core/numerics/ode.hpp"
+#include "wri/core/numerics/pchip.hpp"
+#include "wri/core/numerics/tabulate.hpp"
 
 namespace {
 
@@ -207,6 +210,109 @@ TEST(Dopri5, FailureStatuses) {
   r = nm::integrate(kGrowth, 0.0, std::nan(""), y, o);
   EXPECT_EQ(r.status, nm::OdeStatus::InvalidArgument);
   EXPECT_EQ(nm::to_string(nm::OdeStatus::StepSizeUnderflow), "step_size_underflow");
+}
+
+TEST(Pchip, InterpolatesNodesAndPreservesMonotonicity) {
+  // A step with flat sides: no overshoot anywhere, monotone everywhere, flat where the data are.
+  const std::vector<double> x{0.0, 1.0, 2.0, 2.5, 3.0, 4.0, 6.0}, y{0.0, 0.0, 0.1, 0.9, 1.0, 1.0, 1.0};
+  const nm::Pchip p(x, y);
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_EQ(p(x[i]), y[i]);
+  double prev = p(0.0);
+  for (int k = 1; k <= 6000; ++k) {
+    const double xx = 6.0 * k / 6000, v = p(xx);
+    EXPECT_GE(v, prev - 1e-15) << xx;
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0 + 1e-15);
+    if (xx <= 1.0 || xx >= 3.0) {
+      EXPECT_NEAR(v, xx <= 1.0 ? 0.0 : 1.0, 1e-15) << xx;
+    }
+    prev = v;
+  }
+  EXPECT_EQ(p(-1.0), 0.0);  // ends held
+  EXPECT_EQ(p(7.0), 1.0);
+}
+
+TEST(Pchip, ExtremaOnlyAtNodes) {
+  // Data with one maximum at a node: the interpolant's maximum is that node's value.
+  const std::vector<double> x{0.0, 0.5, 2.0, 2.2, 5.0}, y{1.0, 3.0, 4.0, 2.0, 0.5};
+  const nm::Pchip p(x, y);
+  EXPECT_EQ(p.slopes()[2], 0.0);
+  for (int k = 0; k <= 5000; ++k) EXPECT_LE(p(5.0 * k / 5000), 4.0);
+}
+
+TEST(Pchip, EndSlopeRule) {
+  // The three-point formula s = ((2 h0 + h1) d0 - h0 d1) / (h0 + h1) where it keeps the shape.
+  EXPECT_DOUBLE_EQ(nm::pchip_end_slope(1.0, 2.0, 1.0, 0.5), (4.0 * 1.0 - 0.5) / 3.0);
+  // Zero where it has the wrong sign: s = (3 - 4) / 2 < 0 with d0 > 0.
+  EXPECT_EQ(nm::pchip_end_slope(1.0, 1.0, 1.0, 4.0), 0.0);
+  // Clamped to 3 d0 where the secants change sign and |s| > 3 |d0|: s = (3 + 5) / 2 = 4 > 3.
+  EXPECT_EQ(nm::pchip_end_slope(1.0, 1.0, 1.0, -5.0), 3.0);
+  EXPECT_EQ(nm::pchip_end_slope(1.0, 1.0, -1.0, 5.0), -3.0);
+  EXPECT_DOUBLE_EQ(nm::pchip_end_slope(1.0, 1.0, 1.0, -3.0), 3.0);  // |s| = 3 |d0|: kept (= 3 d0)
+  // A flat neighbour (d1 = 0) is a sign change for Moler's rule (sign(0) = 0), but the clamp cannot
+  // fire there: s = (2 h0 + h1) / (h0 + h1) d0 lies strictly between d0 and 2 d0 for every h0, h1.
+  // So the `d0 d1 <= 0` and `d0 d1 < 0` variants of the clamp give the same slopes.
+  for (double h0 : {1e-6, 0.1, 1.0, 10.0, 1e6})
+    for (double h1 : {1e-6, 0.1, 1.0, 10.0, 1e6})
+      for (double d0 : {-7.0, -1e-3, 2.5, 1e8}) {
+        const double s = nm::pchip_end_slope(h0, h1, d0, 0.0);
+        EXPECT_EQ(s, ((2.0 * h0 + h1) * d0) / (h0 + h1));
+        EXPECT_LT(std::abs(s), 2.0 * std::abs(d0) * (1.0 + 1e-15));
+      }
+}
+
+TEST(Pchip, InteriorSlopeIsTheWeightedHarmonicMean) {
+  EXPECT_EQ(nm::pchip_interior_slope(1.0, 2.0, 1.0, -1.0), 0.0);
+  EXPECT_EQ(nm::pchip_interior_slope(1.0, 2.0, 0.0, 1.0), 0.0);
+  const double h0 = 1.0, h1 = 2.0, d0 = 1.0, d1 = 3.0, w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+  EXPECT_DOUBLE_EQ(nm::pchip_interior_slope(h0, h1, d0, d1), (w1 + w2) / (w1 / d0 + w2 / d1));
+  // Reproduces a straight line exactly (slopes = the line's).
+  const nm::Pchip line({0.0, 0.3, 1.0, 2.0}, {1.0, 1.6, 3.0, 5.0});
+  for (double s : line.slopes()) EXPECT_NEAR(s, 2.0, 1e-14);
+  EXPECT_THROW(nm::Pchip({0.0, 0.0}, {1.0, 2.0}), std::invalid_argument);
+  EXPECT_THROW(nm::Pchip({}, {}), std::invalid_argument);
+}
+
+TEST(HermiteTable, FollowsCornersWithLocalNodes) {
+  // Two kinks (x = 0.3 in the first component, x = -0.45 in the second) and a smooth part.
+  using T = nm::HermiteTable<2>;
+  auto f = [](double x) { return T::Value{std::abs(x - 0.3) + std::sin(x), std::max(0.0, x + 0.45) * (1.0 + x * x)}; };
+  nm::TabulateOptions o;
+  o.tolerance = 1e-6;
+  int evaluations = 0;
+  const auto counted = [&](double x) {
+    ++evaluations;
+    return f(x);
+  };
+  const auto err = [](const T::Value& e, const T::Value& a, const T&) {
+    return std::max(std::abs(a[0] - e[0]), std::abs(a[1] - e[1]));  // absolute: values are O(1)
+  };
+  const T t(counted, -1.0, 1.0, o, err);
+  EXPECT_LE(t.max_check_error(), o.tolerance);
+  // Accurate everywhere, corners included (a few times the check tolerance between checks).
+  double worst = 0.0;
+  for (int k = 0; k <= 20000; ++k) {
+    const double x = -1.0 + 2.0 * k / 20000;
+    const T::Value a = t(x), e = f(x);
+    worst = std::max({worst, std::abs(a[0] - e[0]), std::abs(a[1] - e[1])});
+  }
+  EXPECT_LT(worst, 1e-5);
+  // Nodes at the corners' scale only near them: the interval widths next to each kink are far
+  // below the widths away from them.
+  const auto& x = t.nodes();
+  double narrow_kink = 1.0, wide = 0.0;
+  for (std::size_t i = 0; i + 1 < x.size(); ++i) {
+    const double w = x[i + 1] - x[i], m = 0.5 * (x[i] + x[i + 1]);
+    if (std::abs(m - 0.3) < 0.01) narrow_kink = std::min(narrow_kink, w);
+    if (std::abs(m - 0.3) > 0.2 && std::abs(m + 0.45) > 0.2) wide = std::max(wide, w);
+  }
+  EXPECT_LT(narrow_kink, 1e-3);
+  EXPECT_GT(wide, 1e-2);
+  // A uniform grid as fine as the corners need would take over ten times the nodes.
+  EXPECT_LT(static_cast<double>(t.node_count()), 0.1 * 2.0 / narrow_kink);
+  EXPECT_GE(evaluations, static_cast<int>(t.node_count()));
+  // The nodes hold the exact values.
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_EQ(t(x[i])[0], f(x[i])[0]);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <fmt/core.h>
 
 #include "wri/core/describing_function.hpp"
+#include "wri/core/numerics/tabulate.hpp"
 #include "wri/core/steady_loop.hpp"
 
 namespace wri {
@@ -186,7 +187,8 @@ AmplitudePoint BacklashModel::complex_stiffness(double a, Definition definition,
 
 namespace {
 
-/// k(Z), eta(Z) of a backlash model: exact loop evaluations on adaptively refined nodes in ln Z,
+/// k(Z), eta(Z) of a backlash model: exact loop evaluations on adaptively refined nodes in ln Z
+/// (numerics::HermiteTable, wri/core/numerics/tabulate.hpp),
 /// interpolated by monotone cubic Hermite (Fritsch-Carlson) in k' and k'' separately. Corners of
 /// k(Z) (where the gap closes, where an inner element starts to slip) only refine the nodes
 /// locally; the Chebyshev panels of TabulatedDescribingFunction cannot follow them. Below the
@@ -199,83 +201,40 @@ class BacklashTable final : public AmplitudeModel {
   BacklashTable(Exact exact, Definition d, double k0, double z0, double z_lo, double z_hi,
                 std::unique_ptr<AmplitudeModel> below)
       : m_exact(std::move(exact)), m_def(d), m_k0(k0), m_z0(z0), m_below(std::move(below)) {
-    const double xa = std::log(z_lo), xb = std::log(z_hi);
-    const int n0 = std::max(4, static_cast<int>(std::ceil(kNodesPerEFold * (xb - xa)))) + 1;
-    for (int i = 0; i < n0; ++i) {
-      const double x = i + 1 == n0 ? xb : xa + (xb - xa) * i / (n0 - 1);
-      m_x.push_back(x);
-      m_v.push_back(eval(x));
-    }
-    const double scale = std::max(k0, m_v.back().storage);
-    // Refine until the Hermite interpolant with its final slopes matches the loop at the middle
-    // of every interval. Inserting a node changes the slopes of its neighbours, so the intervals
-    // next to an insertion are checked again.
-    std::vector<char> verified(m_x.size() - 1, 0);
-    for (int pass = 0; pass < 60; ++pass) {
-      slopes();
-      std::vector<double> nx;
-      std::vector<ComplexStiffness> nv;
-      std::vector<char> nver;
-      bool inserted = false, stale = false;
-      for (std::size_t i = 0; i + 1 < m_x.size(); ++i) {
-        nx.push_back(m_x[i]);
-        nv.push_back(m_v[i]);
-        if (stale) {  // right of an insertion: check next pass, with the new slopes
-          nver.push_back(0);
-          stale = false;
-          continue;
-        }
-        if (verified[i] || m_x.size() >= kMaxNodes || m_x[i + 1] - m_x[i] < kMinWidth) {
-          nver.push_back(1);
-          continue;
-        }
-        const double xm = 0.5 * (m_x[i] + m_x[i + 1]);
-        const ComplexStiffness e = eval(xm), a = interp(i, xm);
-        const double ref = std::max(std::abs(e.storage), kRelativeFloor * scale);
-        const double err = std::max(std::abs(a.storage - e.storage), std::abs(a.loss - e.loss)) / ref;
-        if (err <= kTableTolerance) {
-          nver.push_back(1);
-          m_max_error = std::max(m_max_error, err);
-          continue;
-        }
-        nx.push_back(xm);
-        nv.push_back(e);
-        nver.push_back(0);
-        nver.push_back(0);
-        if (i > 0) nver[nver.size() - 3] = 0;  // the left neighbour's slope at x_i changes
-        inserted = true;
-        stale = true;  // and the right neighbour's
-      }
-      nx.push_back(m_x.back());
-      nv.push_back(m_v.back());
-      m_x = std::move(nx);
-      m_v = std::move(nv);
-      verified = std::move(nver);
-      if (!inserted && std::all_of(verified.begin(), verified.end(), [](char v) { return v != 0; })) break;
-    }
-    slopes();
+    numerics::TabulateOptions o;
+    o.nodes_per_unit = kNodesPerEFold;
+    o.min_intervals = 4;
+    o.max_nodes = kMaxNodes;
+    o.min_width = kMinWidth;
+    o.tolerance = kTableTolerance;
+    o.max_passes = 60;
+    const auto err = [k0](const Value& e, const Value& a, const Table& initial) {
+      const double scale = std::max(k0, initial.values().back()[0]);
+      const double ref = std::max(std::abs(e[0]), kRelativeFloor * scale);
+      return std::max(std::abs(a[0] - e[0]), std::abs(a[1] - e[1])) / ref;
+    };
+    m_table = Table([this](double x) { return eval(x); }, std::log(z_lo), std::log(z_hi), o, err);
   }
   Definition definition() const noexcept override { return m_def; }
   double small_amplitude_storage() const noexcept override { return m_k0; }
   AmplitudePoint at(double z) const noexcept override {
     if (!(z > m_z0)) return {{0.0, 0.0}, RangeStatus::Inside};
     const double x = std::log(z);
-    if (x < m_x.front()) {
+    if (x < m_table.nodes().front()) {
       if (m_below) return m_below->at(z);
       return {m_exact(z), RangeStatus::Inside};
     }
-    if (x > m_x.back()) return {m_exact(z), RangeStatus::Inside};
-    const std::size_t i = std::min<std::size_t>(
-        m_x.size() - 2, static_cast<std::size_t>(std::upper_bound(m_x.begin(), m_x.end(), x) - m_x.begin()) - 1);
-    ComplexStiffness k = interp(i, x);
-    k.loss = std::max(0.0, k.loss);  // a passive isolator dissipates: no interpolation undershoot below 0
-    k.storage = std::max(0.0, k.storage);
-    return {k, RangeStatus::Inside};
+    if (x > m_table.nodes().back()) return {m_exact(z), RangeStatus::Inside};
+    const Value v = m_table(x);
+    // a passive isolator dissipates: no interpolation undershoot below 0
+    return {{std::max(0.0, v[0]), std::max(0.0, v[1])}, RangeStatus::Inside};
   }
-  std::size_t node_count() const noexcept { return m_x.size(); }
-  double max_check_error() const noexcept { return m_max_error; }
+  std::size_t node_count() const noexcept { return m_table.node_count(); }
+  double max_check_error() const noexcept { return m_table.max_check_error(); }
 
  private:
+  using Table = numerics::HermiteTable<2>;  // {k', k''}
+  using Value = Table::Value;
   static constexpr double kNodesPerEFold = 6.0;
   static constexpr std::size_t kMaxNodes = 3000;
   static constexpr double kMinWidth = 1e-7;
@@ -284,59 +243,18 @@ class BacklashTable final : public AmplitudeModel {
   /// loop and the quadrature cannot resolve finer.
   static constexpr double kRelativeFloor = 0.1;
 
-  ComplexStiffness eval(double x) const {
+  Value eval(double x) const {
     const double z = std::exp(x);
     if (!(z > m_z0)) return {0.0, 0.0};
-    return m_exact(z);
-  }
-  static double pchip_slope(double h0, double h1, double d0, double d1) {
-    if (d0 * d1 <= 0.0) return 0.0;
-    const double w1 = 2.0 * h1 + h0, w2 = h1 + 2.0 * h0;
-    return (w1 + w2) / (w1 / d0 + w2 / d1);
-  }
-  void slopes() {
-    const std::size_t n = m_x.size();
-    m_ds.assign(n, 0.0);
-    m_dl.assign(n, 0.0);
-    auto fill = [&](std::vector<double>& out, auto get) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (i == 0 || i + 1 == n) {  // three-point end slope, kept shape-preserving
-          if (n < 3) {
-            out[i] = (get(1) - get(0)) / (m_x[1] - m_x[0]);
-            continue;
-          }
-          const bool left = i == 0;
-          const std::size_t a = left ? 0 : n - 1, b = left ? 1 : n - 2, c = left ? 2 : n - 3;
-          const double h0 = std::abs(m_x[b] - m_x[a]), h1 = std::abs(m_x[c] - m_x[b]);
-          const double d0 = (get(b) - get(a)) / (m_x[b] - m_x[a]), d1 = (get(c) - get(b)) / (m_x[c] - m_x[b]);
-          double d = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
-          if (d * d0 <= 0.0) d = 0.0;
-          else if (d0 * d1 < 0.0 && std::abs(d) > 3.0 * std::abs(d0)) d = 3.0 * d0;
-          out[i] = d;
-          continue;
-        }
-        const double h0 = m_x[i] - m_x[i - 1], h1 = m_x[i + 1] - m_x[i];
-        out[i] = pchip_slope(h0, h1, (get(i) - get(i - 1)) / h0, (get(i + 1) - get(i)) / h1);
-      }
-    };
-    fill(m_ds, [&](std::size_t i) { return m_v[i].storage; });
-    fill(m_dl, [&](std::size_t i) { return m_v[i].loss; });
-  }
-  ComplexStiffness interp(std::size_t i, double x) const noexcept {
-    const double h = m_x[i + 1] - m_x[i], t = (x - m_x[i]) / h;
-    const double h00 = (1 + 2 * t) * (1 - t) * (1 - t), h10 = t * (1 - t) * (1 - t);
-    const double h01 = t * t * (3 - 2 * t), h11 = t * t * (t - 1);
-    return {h00 * m_v[i].storage + h10 * h * m_ds[i] + h01 * m_v[i + 1].storage + h11 * h * m_ds[i + 1],
-            h00 * m_v[i].loss + h10 * h * m_dl[i] + h01 * m_v[i + 1].loss + h11 * h * m_dl[i + 1]};
+    const ComplexStiffness k = m_exact(z);
+    return {k.storage, k.loss};
   }
 
   Exact m_exact;
   Definition m_def;
   double m_k0, m_z0;
   std::unique_ptr<AmplitudeModel> m_below;
-  std::vector<double> m_x, m_ds, m_dl;
-  std::vector<ComplexStiffness> m_v;
-  double m_max_error = 0.0;
+  Table m_table;
 };
 
 }  // namespace

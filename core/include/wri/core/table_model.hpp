@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "wri/core/isolator_model.hpp"
+#include "wri/core/numerics/pchip.hpp"
 
 namespace wri {
 
@@ -18,18 +19,8 @@ struct CharacterisationPoint {
   double loss_factor = 0.0;
 };
 
-/// Monotone cubic Hermite interpolant (Fritsch-Carlson slopes) through strictly increasing x.
-class Pchip {
- public:
-  Pchip() = default;
-  Pchip(std::vector<double> x, std::vector<double> y);
-  double operator()(double x) const noexcept;  ///< holds the end values outside [x0, xn]
-  double x_front() const noexcept { return m_x.front(); }
-  double x_back() const noexcept { return m_x.back(); }
-
- private:
-  std::vector<double> m_x, m_y, m_d;
-};
+/// Monotone cubic Hermite interpolant (wri/core/numerics/pchip.hpp).
+using Pchip = numerics::Pchip;
 
 class TableModel final : public IsolatorModel {
  public:
