@@ -24,6 +24,7 @@
 #include "sweep_common.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
+#include "wri/core/numerics/json_read.hpp"
 #include "wri/iterative/iterative.hpp"
 
 namespace wri::app {
@@ -35,25 +36,13 @@ namespace fs = std::filesystem;
 constexpr double kStandardG = 9.80665;
 
 /// Where a case came from, for messages: "cases.jsonl:12".
-struct Origin {
-  std::string where;  // file:line
-  [[noreturn]] void fail(const std::string& path, const std::string& msg) const {
-    if (path.empty()) throw InputError(fmt::format("{}: {}", where, msg));
-    throw InputError(fmt::format("{}: at {}: {}", where, path, msg));
-  }
+struct Origin : numerics::JsonReader {
+  using JsonReader::JsonReader;
+  const std::string& where() const noexcept { return source(); }  // file:line
   double number(const json& j, const std::string& key, bool positive) const {
-    const json& v = j.at(key);
-    if (!v.is_number()) fail(key, fmt::format("expected a number, got {}", v.dump()));
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(key, "expected a finite number");
-    if (positive && !(x > 0.0)) fail(key, fmt::format("must be > 0, got {}", x));
-    if (!positive && !(x >= 0.0)) fail(key, fmt::format("must be >= 0, got {}", x));
-    return x;
+    return JsonReader::number(j.at(key), key, positive ? numerics::JsonSign::Positive : numerics::JsonSign::NonNegative);
   }
-  std::string text(const json& j, const std::string& key) const {
-    if (!j.at(key).is_string()) fail(key, fmt::format("expected a string, got {}", j.at(key).dump()));
-    return j.at(key).get<std::string>();
-  }
+  std::string text(const json& j, const std::string& key) const { return JsonReader::text(j.at(key), key); }
 };
 
 /// One case: what `wri sweep SYSTEM ...` would be given.
@@ -129,7 +118,7 @@ Case parse_case(const Origin& o, const json& j, const std::string& base_dir) {
     }
   } else if (sys.is_object()) {
     // the keys and rules of a system file (io::system_from_json), table files relative to the .jsonl
-    c.system = io::system_from_json(sys, o.where, "system", base_dir);
+    c.system = io::system_from_json(sys, o.where(), "system", base_dir);
   } else {
     o.fail("system", "expected a file path (string) or a system object");
   }
@@ -329,7 +318,7 @@ int run(const BatchCli& o) {
         j = json::parse(line.text);
       } catch (const json::parse_error& e) {
         // e.byte is 1-based within the line: the column.
-        throw InputError(fmt::format("{}:{}: not valid JSON: {}", origin.where, e.byte, e.what()));
+        throw InputError(fmt::format("{}:{}: not valid JSON: {}", origin.where(), e.byte, e.what()));
       }
       if (j.is_object() && j.contains("id") && j.at("id").is_string()) {
         const std::string id = j.at("id").get<std::string>();
@@ -358,7 +347,7 @@ int run(const BatchCli& o) {
       fmt::print(stderr, "wri batch: {} error: {}\n", counter, e.what());
     } catch (const std::invalid_argument& e) {
       ++failed;
-      fmt::print(stderr, "wri batch: {} error: {}: {}\n", counter, origin.where, e.what());
+      fmt::print(stderr, "wri batch: {} error: {}: {}\n", counter, origin.where(), e.what());
     }
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

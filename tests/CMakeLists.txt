@@ -2,7 +2,7 @@
 file(GLOB WRI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # The shared numerical tools are below every solver: their tests link wri::core only.
 list(FILTER WRI_TEST_SOURCES EXCLUDE REGEX "/test_numerics\\.cpp$")
-wri_add_test_file(${CMAKE_CURRENT_SOURCE_DIR}/test_numerics.cpp LIBS wri::core)
+wri_add_test_file(${CMAKE_CURRENT_SOURCE_DIR}/test_numerics.cpp LIBS wri::core NLopt::nlopt)
 foreach(file ${WRI_TEST_SOURCES})
   wri_add_test_file(${file} LIBS wri::core wri::iterative wri::hbm wri::ruzicka wri::random wri::study wri::validation fmt::fmt)
 endforeach()

@@ -6,9 +6,14 @@
 
 #include <array>
 #include <cmath>
+#include <new>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
+#include <nlopt.hpp>
+
+#include "wri/core/numerics/nlopt_run.hpp"
 #include "wri/core/numerics/ode.hpp"
 #include "wri/core/numerics/pchip.hpp"
 #include "wri/core/numerics/tabulate.hpp"
@@ -271,6 +276,112 @@ TEST(Pchip, InteriorSlopeIsTheWeightedHarmonicMean) {
   for (double s : line.slopes()) EXPECT_NEAR(s, 2.0, 1e-14);
   EXPECT_THROW(nm::Pchip({0.0, 0.0}, {1.0, 2.0}), std::invalid_argument);
   EXPECT_THROW(nm::Pchip({}, {}), std::invalid_argument);
+}
+
+TEST(NloptRun, EveryCodeHasAStatusAndAText) {
+  struct Row {
+    int code;
+    nm::NloptStatus status;
+    const char* text;
+  };
+  const Row rows[] = {{NLOPT_SUCCESS, nm::NloptStatus::Success, "success"},
+                      {NLOPT_STOPVAL_REACHED, nm::NloptStatus::StopvalReached, "stopval_reached"},
+                      {NLOPT_FTOL_REACHED, nm::NloptStatus::FtolReached, "ftol_reached"},
+                      {NLOPT_XTOL_REACHED, nm::NloptStatus::XtolReached, "xtol_reached"},
+                      {NLOPT_MAXEVAL_REACHED, nm::NloptStatus::MaxevalReached, "maxeval_reached"},
+                      {NLOPT_MAXTIME_REACHED, nm::NloptStatus::MaxtimeReached, "maxtime_reached"},
+                      {NLOPT_FAILURE, nm::NloptStatus::Failure, "failure"},
+                      {NLOPT_INVALID_ARGS, nm::NloptStatus::InvalidArgs, "invalid_args"},
+                      {NLOPT_OUT_OF_MEMORY, nm::NloptStatus::OutOfMemory, "out_of_memory"},
+                      {NLOPT_ROUNDOFF_LIMITED, nm::NloptStatus::RoundoffLimited, "roundoff_limited"},
+                      {NLOPT_FORCED_STOP, nm::NloptStatus::ForcedStop, "forced_stop"},
+                      {0, nm::NloptStatus::Unknown, "unknown"},
+                      {7, nm::NloptStatus::Unknown, "unknown"}};
+  for (const Row& r : rows) {
+    EXPECT_EQ(nm::nlopt_status(r.code), r.status) << r.code;
+    EXPECT_EQ(nm::to_string(r.status), r.text);
+    EXPECT_EQ(nm::converged(r.status), r.code > 0 && r.code <= 6) << r.code;
+  }
+}
+
+// (x - 1)^2 + (y + 2)^2, and a mode that makes it stop in a chosen way.
+struct Bowl {
+  int mode = 0;  // 0: plain, 1: throw runtime_error, 2: invalid_argument, 3: bad_alloc, 4: forced_stop,
+                 // 5: roundoff_limited, 6: force_stop() on the opt
+  nlopt::opt* opt = nullptr;
+  int calls = 0;
+};
+double bowl(unsigned, const double* x, double*, void* data) {
+  auto* b = static_cast<Bowl*>(data);
+  if (++b->calls > 3) {
+    switch (b->mode) {
+      case 1: throw std::runtime_error("objective broke");
+      case 2: throw std::invalid_argument("objective got a bad point");
+      case 3: throw std::bad_alloc();
+      case 4: throw nlopt::forced_stop();
+      case 5: throw nlopt::roundoff_limited();
+      case 6: b->opt->force_stop(); break;
+      default: break;
+    }
+  }
+  return (x[0] - 1.0) * (x[0] - 1.0) + (x[1] + 2.0) * (x[1] + 2.0);
+}
+
+nm::NloptOutcome run_bowl(int mode, void (*setup)(nlopt::opt&) = nullptr) {
+  nlopt::opt opt(nlopt::LN_COBYLA, 2);
+  Bowl b{mode, &opt, 0};
+  opt.set_min_objective(bowl, &b);
+  opt.set_xtol_rel(1e-8);
+  opt.set_maxeval(2000);
+  if (setup) setup(opt);
+  std::vector<double> x{0.0, 0.0};
+  return nm::run_nlopt(opt, x);
+}
+
+TEST(NloptRun, ReturnedCodesAndEveryExceptionMapToAStatus) {
+  nm::NloptOutcome r = run_bowl(0);
+  EXPECT_TRUE(nm::converged(r.status)) << r.text();
+  EXPECT_NEAR(r.value, 0.0, 1e-10);
+  EXPECT_TRUE(r.message.empty());
+
+  r = run_bowl(0, [](nlopt::opt& o) { o.set_maxeval(5); });
+  EXPECT_EQ(r.status, nm::NloptStatus::MaxevalReached);
+  EXPECT_EQ(r.code, NLOPT_MAXEVAL_REACHED);
+  EXPECT_EQ(r.text(), "maxeval_reached");
+
+  r = run_bowl(0, [](nlopt::opt& o) { o.set_stopval(4.0); });
+  EXPECT_EQ(r.status, nm::NloptStatus::StopvalReached);
+
+  r = run_bowl(1);  // NLopt turns the objective's exception into NLOPT_FAILURE and throws it
+  EXPECT_EQ(r.status, nm::NloptStatus::Failure);
+  EXPECT_EQ(r.code, NLOPT_FAILURE);
+  EXPECT_TRUE(std::isnan(r.value));
+  EXPECT_EQ(r.text().rfind("failure: ", 0), 0u) << r.text();
+
+  r = run_bowl(2);
+  EXPECT_EQ(r.status, nm::NloptStatus::InvalidArgs);
+  EXPECT_EQ(r.text().rfind("invalid_args: ", 0), 0u) << r.text();
+
+  r = run_bowl(3);
+  EXPECT_EQ(r.status, nm::NloptStatus::OutOfMemory);
+
+  r = run_bowl(4);
+  EXPECT_EQ(r.status, nm::NloptStatus::ForcedStop);
+  EXPECT_EQ(r.text(), "forced_stop");
+
+  r = run_bowl(5);
+  EXPECT_EQ(r.status, nm::NloptStatus::RoundoffLimited);
+  EXPECT_EQ(r.text(), "roundoff_limited");
+
+  r = run_bowl(6);
+  EXPECT_EQ(r.status, nm::NloptStatus::ForcedStop);
+
+  // Bad arguments to NLopt itself (a lower bound above the upper one).
+  r = run_bowl(0, [](nlopt::opt& o) {
+    o.set_lower_bounds({1.0, 1.0});
+    o.set_upper_bounds({0.0, 0.0});
+  });
+  EXPECT_EQ(r.status, nm::NloptStatus::InvalidArgs) << r.text();
 }
 
 TEST(HermiteTable, FollowsCornersWithLocalNodes) {

@@ -6,6 +6,7 @@
 #include <nlopt.hpp>
 #include "wri/core/io.hpp"
 #include "wri/core/masing.hpp"
+#include "wri/core/numerics/nlopt_run.hpp"
 #include "wri/iterative/iterative.hpp"
 using namespace wri;
 
@@ -48,8 +49,8 @@ int main(int argc, char** argv) {
     opt.add_inequality_constraint([](unsigned, const double* x, double*, void*) { return evaluate(x).onset / 80.0 - 1.0; }, nullptr, 1e-6);
     opt.set_xtol_rel(1e-4), opt.set_maxeval(80);
     std::vector<double> x{0.0, 0.0};
-    double peak = 0.0;
-    try { opt.optimize(x, peak); } catch (const std::exception& e) { std::fprintf(stderr, "n = %d: %s\n", n, e.what()); }
+    const wri::numerics::NloptOutcome run = wri::numerics::run_nlopt(opt, x);  // never throws
+    if (!wri::numerics::converged(run.status)) std::fprintf(stderr, "n = %d: %s\n", n, run.text().c_str());
     const Eval e = evaluate(x.data());
     const bool ok = e.sag <= 1e-3 * (1 + 1e-5) && e.onset <= 80.0 * (1 + 1e-5) && e.peak < 1e3;
     std::printf("n = %d: s = %.5g, P = %.4g N, peak |T| = %.5g%s\n", n, std::exp(x[0]), x[1], e.peak, ok ? "" : " (infeasible)");

@@ -17,6 +17,7 @@
 #include "wri/core/dahl.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/masing.hpp"
+#include "wri/core/numerics/json_read.hpp"
 
 namespace wri::io {
 namespace fs = std::filesystem;
@@ -236,48 +237,17 @@ bool parse_number(const std::string& s, double& v) {
 }
 
 // ----------------------------------------------------------------------------- JSON
-std::string join_path(const std::string& where, const std::string& key) {
-  if (where.empty()) return key;
-  if (!key.empty() && key.front() == '[') return where + key;
-  return where + "." + key;
-}
+std::string join_path(const std::string& where, const std::string& key) { return numerics::json_join(where, key); }
 
-enum class Sign { Any, Positive, NonNegative };
+using Sign = numerics::JsonSign;
 
-struct JsonContext {
-  const std::string& file;
-  [[noreturn]] void fail(const std::string& where, const std::string& msg) const {
-    if (where.empty()) throw InputError(fmt::format("{}: {}", file, msg));
-    throw InputError(fmt::format("{}: at {}: {}", file, where, msg));
-  }
-  void only_keys(const json& obj, const std::string& where, std::initializer_list<const char*> allowed) const {
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      bool ok = it.key() == "name" || it.key() == "description" || it.key() == "comment";
-      for (const char* a : allowed) ok = ok || it.key() == a;
-      if (!ok) {
-        std::string list;
-        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-        fail(join_path(where, it.key()), fmt::format("unknown key '{}' (expected one of: {})", it.key(), list));
-      }
-    }
-  }
+struct JsonContext : numerics::JsonReader {
+  explicit JsonContext(const std::string& file) : JsonReader(file) {}
   double number(const json& obj, const std::string& where, const char* key, Sign sign, bool required = true,
                 double fallback = 0.0) const {
-    const std::string path = join_path(where, key);
-    if (!obj.contains(key)) {
-      if (required) fail(where, fmt::format("missing key '{}'", key));
-      return fallback;
-    }
-    return value(obj.at(key), path, sign);
+    return number_at(obj, where, key, sign, required, fallback);
   }
-  double value(const json& v, const std::string& path, Sign sign) const {
-    if (!v.is_number()) fail(path, fmt::format("expected a number, got {}", v.dump()));
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(path, "expected a finite number");
-    if (sign == Sign::Positive && !(x > 0.0)) fail(path, fmt::format("must be > 0, got {}", x));
-    if (sign == Sign::NonNegative && !(x >= 0.0)) fail(path, fmt::format("must be >= 0, got {}", x));
-    return x;
-  }
+  double value(const json& v, const std::string& path, Sign sign) const { return JsonReader::number(v, path, sign); }
   std::array<double, 3> poly(const json& obj, const std::string& where) const {
     const std::string path = join_path(where, "poly");
     if (!obj.contains("poly")) fail(where, "missing key 'poly' ([g1, g2, g3])");
@@ -315,41 +285,7 @@ struct JsonContext {
   }
 };
 
-std::string position_of(const std::string& text, std::size_t byte) {
-  int line = 1, col = 1;
-  for (std::size_t i = 0; i < text.size() && i + 1 < byte; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return fmt::format("{}:{}", line, col);
-}
-
-json parse_json_text(const std::string& text, const std::string& path) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    std::string what = e.what();
-    const auto p = what.find("parse error");
-    throw InputError(fmt::format("{}:{}: not valid JSON: {}", path, position_of(text, e.byte),
-                                 p == std::string::npos ? what : what.substr(p)));
-  } catch (const json::exception& e) {  // e.g. out_of_range 406: "number overflow parsing '1e999'"
-    std::string what = e.what();
-    const auto close = what.rfind('\'');
-    const auto open = close == std::string::npos || close == 0 ? std::string::npos : what.rfind('\'', close - 1);
-    std::string where;
-    if (open != std::string::npos) {
-      const std::size_t at = text.find(what.substr(open + 1, close - open - 1));
-      if (at != std::string::npos) where = ":" + position_of(text, at + 1);
-    }
-    const auto b = what.find("] ");
-    throw InputError(fmt::format("{}{}: not a usable JSON number or value: {}", path, where,
-                                 b == std::string::npos ? what : what.substr(b + 2)));
-  }
-}
+json parse_json_text(const std::string& text, const std::string& path) { return numerics::json_parse(text, path); }
 
 json parse_json_file(const std::string& path) { return parse_json_text(read_text(path), path); }
 

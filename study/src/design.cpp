@@ -16,6 +16,8 @@
 
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
+#include "wri/core/numerics/json_read.hpp"
+#include "wri/core/numerics/nlopt_run.hpp"
 #include "wri/iterative/iterative.hpp"
 #include "wri/study/design.hpp"
 #include "wri/study/sweep.hpp"
@@ -29,18 +31,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Constraint value standing for "never isolates inside the band".
 constexpr double kNoIsolation = 1e3;
 
-struct SpecReader {
-  const std::string& file;
-  [[noreturn]] void fail(const std::string& where, const std::string& msg) const {
-    if (where.empty()) throw InputError(fmt::format("{}: {}", file, msg));
-    throw InputError(fmt::format("{}: at {}: {}", file, where, msg));
-  }
-  double number(const json& v, const std::string& where) const {
-    if (!v.is_number()) fail(where, fmt::format("expected a number, got {}", v.dump()));
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(where, "expected a finite number");
-    return x;
-  }
+struct SpecReader : numerics::JsonReader {
+  using JsonReader::JsonReader;
+  double number(const json& v, const std::string& where) const { return JsonReader::number(v, where); }
   double positive(const json& j, const std::string& key) const {
     if (!j.contains(key)) fail("", fmt::format("missing key '{}'", key));
     const double x = number(j.at(key), key);
@@ -278,17 +271,24 @@ double cobyla_onset(unsigned, const double* x, double*, void* data) {
   return onset_constraint(st->at(x), st->run->spec);
 }
 
-/// NLopt's result in words (the C++ API throws for the failures; those are caught by the caller).
-std::string nlopt_result_text(nlopt::result r) {
-  switch (r) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "stopval reached";
-    case nlopt::FTOL_REACHED: return "ftol reached";
-    case nlopt::XTOL_REACHED: return "xtol reached";
-    case nlopt::MAXEVAL_REACHED: return "max_evaluations reached";
-    case nlopt::MAXTIME_REACHED: return "maxtime reached";
-    default: return fmt::format("nlopt code {}", static_cast<int>(r));
+/// COBYLA's outcome in words for the report (every NLopt status, numerics/nlopt_run.hpp).
+std::string cobyla_outcome_text(const numerics::NloptOutcome& o) {
+  using S = numerics::NloptStatus;
+  switch (o.status) {
+    case S::Success: return "success";
+    case S::StopvalReached: return "stopval reached";
+    case S::FtolReached: return "ftol reached";
+    case S::XtolReached: return "xtol reached";
+    case S::MaxevalReached: return "max_evaluations reached";
+    case S::MaxtimeReached: return "maxtime reached";
+    case S::RoundoffLimited: return "stopped by roundoff (the best point so far is kept)";
+    case S::Failure:
+    case S::InvalidArgs:
+    case S::OutOfMemory:
+    case S::ForcedStop: return fmt::format("NLopt failed: {} (the best point so far is kept)", o.message);
+    case S::Unknown: break;
   }
+  return fmt::format("nlopt code {}", o.code);
 }
 
 }  // namespace
@@ -345,14 +345,7 @@ DesignResult optimise_design(const DesignSpec& s, const std::function<void(const
       const double span_p = s.preload_max - s.preload_min;
       opt.set_initial_step({std::max(0.1 * (ls_max - ls_min), 1e-6), std::max(0.1 * span_p, 1e-9)});
       std::vector<double> x{std::log(start.scale), start.preload_N};
-      double f = 0.0;
-      try {
-        outcome = nlopt_result_text(opt.optimize(x, f));
-      } catch (const nlopt::roundoff_limited&) {
-        outcome = "stopped by roundoff (the best point so far is kept)";
-      } catch (const std::exception& e) {
-        outcome = fmt::format("NLopt failed: {} (the best point so far is kept)", e.what());
-      }
+      outcome = cobyla_outcome_text(numerics::run_nlopt(opt, x));
     }
     CountOutcome c;
     c.isolators = n;
