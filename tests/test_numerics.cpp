@@ -13,6 +13,8 @@
 
 #include <nlopt.hpp>
 
+#include "wri/core/input_error.hpp"
+#include "wri/core/numerics/json_read.hpp"
 #include "wri/core/numerics/nlopt_run.hpp"
 #include "wri/core/numerics/ode.hpp"
 #include "wri/core/numerics/pchip.hpp"
@@ -424,6 +426,50 @@ TEST(HermiteTable, FollowsCornersWithLocalNodes) {
   EXPECT_GE(evaluations, static_cast<int>(t.node_count()));
   // The nodes hold the exact values.
   for (std::size_t i = 0; i < x.size(); ++i) EXPECT_EQ(t(x[i])[0], f(x[i])[0]);
+}
+
+// The message of the InputError that f throws.
+template <class F>
+std::string input_error(const F& f) {
+  try {
+    f();
+  } catch (const wri::InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+TEST(JsonReader, MessagesNameTheSourceAndThePath) {
+  EXPECT_EQ(nm::json_join("", "isolator"), "isolator");
+  EXPECT_EQ(nm::json_join("isolator", "elements"), "isolator.elements");
+  EXPECT_EQ(nm::json_join("isolator.elements", "[2]"), "isolator.elements[2]");
+
+  const nm::JsonReader r("sys.json");
+  EXPECT_EQ(input_error([&] { r.fail("", "expected a JSON object"); }), "sys.json: expected a JSON object");
+  EXPECT_EQ(input_error([&] { r.fail("a.b[1]", "bad"); }), "sys.json: at a.b[1]: bad");
+
+  const nlohmann::json j = nlohmann::json::parse(R"({"k": "x", "m": -2, "z": 0, "s": 3, "extra": 1})");
+  EXPECT_EQ(input_error([&] { r.number(j["k"], "k"); }), "sys.json: at k: expected a number, got \"x\"");
+  EXPECT_EQ(input_error([&] { r.number(j["m"], "m", nm::JsonSign::Positive); }), "sys.json: at m: must be > 0, got -2");
+  EXPECT_EQ(input_error([&] { r.number(j["m"], "m", nm::JsonSign::NonNegative); }),
+            "sys.json: at m: must be >= 0, got -2");
+  EXPECT_EQ(r.number(j["z"], "z", nm::JsonSign::NonNegative), 0.0);
+  EXPECT_EQ(r.number_at(j, "", "s", nm::JsonSign::Positive), 3.0);
+  EXPECT_EQ(r.number_at(j, "", "absent", nm::JsonSign::Any, false, 7.5), 7.5);
+  EXPECT_EQ(input_error([&] { r.number_at(j, "isolator", "absent", nm::JsonSign::Any); }),
+            "sys.json: at isolator: missing key 'absent'");
+  EXPECT_EQ(input_error([&] { r.text(j["s"], "s"); }), "sys.json: at s: expected a string, got 3");
+  EXPECT_EQ(input_error([&] { r.only_keys(j, "iso", {"k", "m", "z", "s"}); }),
+            "sys.json: at iso.extra: unknown key 'extra' (expected one of: k, m, z, s)");
+}
+
+TEST(JsonReader, ParseErrorsGiveLineAndColumn) {
+  const std::string bad = "{\n  \"a\": 1,\n  \"b\": ]\n}";
+  const std::string m = input_error([&] { nm::json_parse(bad, "f.json"); });
+  EXPECT_EQ(m.rfind("f.json:3:8: not valid JSON: parse error", 0), 0u) << m;
+  const std::string big = input_error([&] { nm::json_parse("{\"a\": 1e999}", "g.json"); });
+  EXPECT_EQ(big.rfind("g.json:1:7: not a usable JSON number or value: ", 0), 0u) << big;
+  EXPECT_EQ(nm::json_parse("[1, 2]", "h.json").size(), 2u);
 }
 
 }  // namespace
