@@ -40,7 +40,8 @@ struct Origin : numerics::JsonReader {
   using JsonReader::JsonReader;
   const std::string& where() const noexcept { return source(); }  // file:line
   double number(const json& j, const std::string& key, bool positive) const {
-    return JsonReader::number(j.at(key), key, positive ? numerics::JsonSign::Positive : numerics::JsonSign::NonNegative);
+    using numerics::JsonSign;
+    return JsonReader::number(j.at(key), key, positive ? JsonSign::Positive : JsonSign::NonNegative);
   }
   std::string text(const json& j, const std::string& key) const { return JsonReader::text(j.at(key), key); }
 };

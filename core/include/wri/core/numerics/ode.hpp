@@ -339,9 +339,9 @@ OdeResult integrate(const Rhs& f, double t0, double t1, State& y, const OdeOptio
         if ((rising && event->direction >= 0) || (falling && event->direction <= 0)) {
           // Illinois on the dense output, bracket [t, t_new].
           double a = t, ga = g_prev, b = t_new, gb = g_new;
-          const double tol = event->time_tolerance > 0.0
-                                 ? event->time_tolerance
-                                 : 4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(t_new), std::abs(h));
+          constexpr double eps = std::numeric_limits<double>::epsilon();
+          const double tol = event->time_tolerance > 0.0 ? event->time_tolerance
+                                                         : 4.0 * eps * std::max(std::abs(t_new), std::abs(h));
           int side = 0;
           for (int it = 0; it < 200 && std::abs(b - a) > tol; ++it) {
             double c = (a * gb - b * ga) / (gb - ga);
