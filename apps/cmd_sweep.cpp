@@ -16,6 +16,7 @@
 #include "sweep_common.hpp"
 #include "wri/core/io.hpp"
 #include "wri/core/table_model.hpp"
+#include "wri/hbm/solver.hpp"
 #include "wri/iterative/iterative.hpp"
 #include "wri/ruzicka/solver.hpp"
 
@@ -227,7 +228,9 @@ const Registration registration{Command{
       sub.add_option("--z-min", o->z_min, "amplitude grid start [m] (0: 1e-2 x the model's characteristic displacement)");
       sub.add_option("--z-max", o->z_max, "amplitude grid end [m] (0: 1e4 x the characteristic displacement)");
       sub.add_option("--nodes-per-decade", o->nodes_per_decade, "amplitude grid density")->capture_default_str();
-      sub.add_option("--harmonics", o->harmonics, "hbm: highest harmonic H, 1 .. 127")->capture_default_str();
+      sub.add_option("--harmonics", o->harmonics,
+                     fmt::format("hbm: highest harmonic H, 1 .. {}", hbm::Options::kMaxHarmonics))
+          ->capture_default_str();
       sub.add_option("--samples", o->samples, "hbm: time samples per period N, a power of two > 2H (0: the solver's "
                                               "default for H and the model)")->capture_default_str();
       sub.add_flag("--odd-only", o->odd_only, "hbm: odd harmonics only (odd-symmetric law, no preload)");

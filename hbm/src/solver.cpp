@@ -18,6 +18,9 @@ constexpr double kPi = 3.14159265358979323846;
 /// A Floquet multiplier counts as on the unit circle up to this (neutral memory modes: the
 /// offset of a Jenkins element that never slips is kept exactly, |mu| = 1).
 constexpr double kFloquetTol = 1e-6;
+/// Hill's method splits into the even and the odd harmonics when the Jacobian's entries between
+/// them are at most this fraction of its largest (rounding of the vanishing harmonics).
+constexpr double kHillDecoupled = 1e-13;
 /// Least default N of the generic AFT path.
 constexpr int kGenericMinSamples = 4096;
 
@@ -30,6 +33,26 @@ int default_samples(int h, bool jenkins) {
   return n;
 }
 
+/// Degree d of the law when its force is a polynomial in u (a Masing model without Jenkins
+/// elements: g1 u + g2 u^2 + g3 u^3), else 0. Its sampled force has harmonics up to d H, so AFT
+/// with N > (d + 1) H samples aliases nothing onto the harmonics kept (residual and Jacobian exact).
+int polynomial_degree(const IsolatorModel& model, bool generic) {
+  if (detail::takes_generic_path(model, generic)) return 0;
+  const auto* ms = dynamic_cast<const MasingModel*>(&model);
+  if (!ms || !ms->elements().empty()) return 0;
+  int d = 1;
+  for (int i = 0; i < 3; ++i)
+    if (ms->poly()[static_cast<std::size_t>(i)] != 0.0) d = i + 1;
+  return d;
+}
+
+/// Least power of two N > (d + 1) H (at least 8): the exact AFT of a polynomial law of degree d.
+int exact_polynomial_samples(int h, int degree) {
+  int n = 8;
+  while (n <= (degree + 1) * h) n *= 2;
+  return n;
+}
+
 int default_samples(int h, const IsolatorModel& model, bool generic) {
   // The generic path does not know whether the law has corners, and free play has more of them than
   // Jenkins elements (contact, release, inner slip): backlash stalled at 6 of 12 cold points at
@@ -39,8 +62,17 @@ int default_samples(int h, const IsolatorModel& model, bool generic) {
     while (n < 16 * (h + 1)) n *= 2;
     return n;
   }
+  if (const int d = polynomial_degree(model, generic); d > 0) return exact_polynomial_samples(h, d);
   const auto* ms = dynamic_cast<const MasingModel*>(&model);
   return default_samples(h, ms && !ms->elements().empty());
+}
+
+/// Samples of the response's time series (the peak acceleration): the AFT count, except for a
+/// polynomial law at its default (exact) count, which keeps the count of the smooth laws so that
+/// the sampled peak does not depend on how few samples the force needs.
+int output_samples(int h, int n, const Options& o, const IsolatorModel& model) {
+  if (o.samples > 0 || polynomial_degree(model, o.generic_aft) == 0) return n;
+  return std::max(n, default_samples(h, false));
 }
 
 }  // namespace
@@ -97,6 +129,8 @@ HarmonicBalance::Impl::Impl(const System& s, Options o)
       n(o.samples > 0 ? o.samples : default_samples(o.harmonics, *s.isolator, o.generic_aft)),
       n_full(2 * o.harmonics + 1), fft(o.harmonics, n) {
   const IsolatorModel& model = *system.isolator;
+  n_out = output_samples(h, n, o, model);
+  if (n_out != n) fft_out = std::make_unique<RealFourier>(h, n_out);
   const HysteresisLaw* hl = model.hysteresis_law();
   law = detail::make_aft_law(model, system.preload_m, n, options.generic_aft);  // throws for tables
   iso = system.isolators;
@@ -165,7 +199,7 @@ HarmonicBalance::Impl::Impl(const System& s, Options o)
   f_hat.assign(static_cast<std::size_t>(n_full), 0.0);
   u.assign(static_cast<std::size_t>(n), 0.0);
   f.assign(static_cast<std::size_t>(n), 0.0);
-  t_work.assign(static_cast<std::size_t>(n), 0.0);
+  t_work.assign(static_cast<std::size_t>(n_out), 0.0);
   jac.resize(n_q, n_q);
   q_work.resize(n_q);
   for (Eigen::VectorXd* v : {&nw_r, &nw_r_try, &nw_dx, &nw_x_try}) v->resize(n_q);
@@ -359,7 +393,7 @@ Point HarmonicBalance::Impl::make_point(const Eigen::Ref<const Eigen::VectorXd>&
     q_full[static_cast<std::size_t>(2 * hh)] = s * pt.coefficients[static_cast<std::size_t>(2 * hh)];
   }
   q_full[1] += -w * w * y;
-  fft.to_time(q_full.data(), t_work.data());
+  (fft_out ? *fft_out : fft).to_time(q_full.data(), t_work.data());
   // Largest |x''| over the samples, refined by the parabola through the largest and its two
   // neighbours (the series is smooth: error O((2 pi / N)^4) relative).
   std::size_t jm = 0;
@@ -406,28 +440,46 @@ void HarmonicBalance::Impl::hill(Point& pt) {
     pt.stability = mu <= 1.0 + kFloquetTol ? Stability::Stable : Stability::Unstable;
     return;
   }
-  // lambda^2 m p + lambda (2 m D + c) p + J p = 0 as a first-order system of size 2 n_q.
-  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n_q, n_q);
-  for (int k = 0; k < n_q; ++k) {
-    const int i = active[static_cast<std::size_t>(k)], hh = harmonic_of[static_cast<std::size_t>(k)];
-    if (i == 0) continue;
-    if (i % 2 == 1) d(k, k + 1) = hh * w;   // (a cos + b sin)' = h w b cos - h w a sin
-    else d(k, k - 1) = -hh * w;
+  // lambda^2 m p + lambda (2 m D + c) p + J p = 0 as a first-order system of size 2 n_q. D and
+  // the losses act within each harmonic; J couples harmonics h and k through the harmonics h +- k of
+  // the tangent stiffness. When the even and the odd harmonics do not couple (an odd-symmetric law
+  // at zero preload: the steady state and so the tangent have only odd resp. even harmonics, and J
+  // holds rounding there), the problem is two of half the size, with the same eigenvalues to
+  // rounding at a quarter of the cost.
+  std::vector<int> even, odd;
+  for (int k = 0; k < n_q; ++k) (harmonic_of[static_cast<std::size_t>(k)] % 2 == 0 ? even : odd).push_back(k);
+  const double j_max = jac.cwiseAbs().maxCoeff();
+  double cross = 0.0;
+  for (int i : even)
+    for (int k : odd) cross = std::max({cross, std::abs(jac(i, k)), std::abs(jac(k, i))});
+  std::vector<std::vector<int>> blocks;
+  if (!even.empty() && !odd.empty() && cross <= kHillDecoupled * j_max) {
+    blocks = {even, odd};
+  } else {
+    blocks.emplace_back(n_q);
+    for (int k = 0; k < n_q; ++k) blocks[0][static_cast<std::size_t>(k)] = k;
   }
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * n_q, 2 * n_q);
-  a.topRightCorner(n_q, n_q).setIdentity();
-  a.bottomLeftCorner(n_q, n_q) = -jac / mass;
-  a.bottomRightCorner(n_q, n_q) = -2.0 * d;
-  a.bottomRightCorner(n_q, n_q).diagonal().array() -= damping / mass;
-  // A structural loss k''_s acts on harmonic h as the dashpot k''_s / (h w) (J already holds its
-  // k''_s cross terms); the static term has none (docs/hbm.md "Structural loss").
-  for (int k = 0; k < n_q && structural > 0.0; ++k) {
-    const int hh = harmonic_of[static_cast<std::size_t>(k)];
-    if (hh > 0) a(n_q + k, n_q + k) -= structural / (hh * w) / mass;
+  std::vector<std::complex<double>> ev;
+  ev.reserve(static_cast<std::size_t>(2 * n_q));
+  for (const std::vector<int>& idx : blocks) {
+    const int nb = static_cast<int>(idx.size());
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * nb, 2 * nb);
+    a.topRightCorner(nb, nb).setIdentity();
+    for (int r = 0; r < nb; ++r) {
+      const int k = idx[static_cast<std::size_t>(r)];
+      for (int c = 0; c < nb; ++c) a(nb + r, c) = -jac(k, idx[static_cast<std::size_t>(c)]) / mass;
+      // D: (a cos + b sin)' = h w b cos - h w a sin; a_h and b_h are neighbours in one block
+      const int i = active[static_cast<std::size_t>(k)], hh = harmonic_of[static_cast<std::size_t>(k)];
+      if (i != 0) a(nb + r, nb + (i % 2 == 1 ? r + 1 : r - 1)) = -2.0 * (i % 2 == 1 ? hh * w : -hh * w);
+      a(nb + r, nb + r) -= damping / mass;
+      // A structural loss k''_s acts on harmonic h as the dashpot k''_s / (h w) (J already holds its
+      // k''_s cross terms); the static term has none (docs/hbm.md "Structural loss").
+      if (structural > 0.0 && hh > 0) a(nb + r, nb + r) -= structural / (hh * w) / mass;
+    }
+    Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
+    if (es.info() != Eigen::Success) return;
+    ev.insert(ev.end(), es.eigenvalues().data(), es.eigenvalues().data() + 2 * nb);
   }
-  Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
-  if (es.info() != Eigen::Success) return;
-  std::vector<std::complex<double>> ev(es.eigenvalues().data(), es.eigenvalues().data() + 2 * n_q);
   std::sort(ev.begin(), ev.end(), [](auto x, auto y) { return std::abs(x.imag()) < std::abs(y.imag()); });
   double mx = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < n_q; ++k) mx = std::max(mx, ev[static_cast<std::size_t>(k)].real());

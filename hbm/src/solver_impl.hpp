@@ -36,6 +36,8 @@ struct HarmonicBalance::Impl {
   RealFourier fft;
   std::unique_ptr<RealFourier> fft2;  // harmonics up to 2H of the tangent (when N > 4H)
   std::vector<double> d_hat;          // its 4H + 1 coefficients
+  int n_out = 64;                     // samples of the output time series (peak acceleration)
+  std::unique_ptr<RealFourier> fft_out;  // when n_out != n
   std::unique_ptr<detail::AftLaw> law;
   double iso = 1.0, mass = 0.0, damping = 0.0, u_s = 0.0, f_s = 0.0, k0 = 0.0, w0 = 0.0;
   bool free_at_rest = false;  // no stiffness at small amplitude (free play open at u_s)

@@ -236,6 +236,8 @@ double curve_onset(hbm::HarmonicBalance& hb, const hbm::Excitation& e, const hbm
 }  // namespace
 
 void check_hbm_settings(const HbmSettings& s) {
+  constexpr int kMaxHarmonics = hbm::Options::kMaxHarmonics, kMaxSamples = hbm::Options::kMaxSamples;
+  constexpr long kMaxSampleMatrix = hbm::Options::kMaxSampleMatrix;
   if (s.harmonics < 1 || s.harmonics > kMaxHarmonics)
     throw SettingError("harmonics", fmt::format("H must be a whole number 1 .. {} (got {})", kMaxHarmonics,
                                                           s.harmonics));

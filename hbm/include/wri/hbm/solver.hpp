@@ -87,18 +87,27 @@ struct Curve;                // continuation.hpp
 struct ContinuationOptions;  // continuation.hpp
 
 struct Options {
-  /// Limits checked by is_valid(): H, N, and N (2H + 1), the size of each of the three AFT work
-  /// matrices (synthesis, analysis, (df/du) Q; 2^24 doubles = 128 MB).
-  static constexpr int kMaxHarmonics = 256;
-  static constexpr int kMaxSamples = 1 << 22;
-  static constexpr long kMaxSampleMatrix = 1L << 24;
+  /// The limits of harmonic balance, checked by is_valid() and by every front end (the study
+  /// layer's check_hbm_settings, so `wri sweep` and the library accept the same values): H, N, and
+  /// N (2H + 1), the size of each of the three AFT work matrices (synthesis, analysis,
+  /// (df/du) Q; 2^23 doubles = 64 MB).
+  static constexpr int kMaxHarmonics = 127;
+  static constexpr int kMaxSamples = 1 << 20;
+  static constexpr long kMaxSampleMatrix = 1L << 23;
 
   /// H, the highest harmonic kept, 1 .. kMaxHarmonics.
   int harmonics = 1;
-  /// N, time samples per period for AFT; 0 chooses the next power of two >= 16 (H + 1), at
-  /// least 1024 for laws with Jenkins elements (their AFT map has a kink wherever a slip onset
-  /// crosses a sample), 4096 on the generic path (free play) and 256 otherwise (H = 63: 1024 for
-  /// the specialised paths; H = 127: 2048).
+  /// N, time samples per period for AFT; 0 chooses by law:
+  /// - a polynomial spring of degree d (a Masing model without Jenkins elements, g1 u + g2 u^2 +
+  ///   g3 u^3): the least power of two > (d + 1) H, at least 8; its force has harmonics up to d H,
+  ///   so the residual and the Jacobian are exact (no aliasing onto the harmonics kept). The
+  ///   response's time series (Point::peak_acceleration_ratio) keeps the count of the smooth laws
+  ///   below, so that output does not depend on N;
+  /// - otherwise the next power of two >= 16 (H + 1), at least 1024 for laws with Jenkins
+  ///   elements (their AFT map has a kink wherever a slip onset crosses a sample), 4096 on the
+  ///   generic path (free play) and 256 for the other smooth laws (H = 63: 1024 for the
+  ///   specialised paths; H = 127: 2048).
+  /// A given N (> 0) is used as it is, for the force and the time series.
   int samples = 0;
   /// Keep only odd harmonics (no constant term). Allowed only when the law is odd-symmetric and
   /// the preload is zero; then the even harmonics of the steady state vanish by symmetry.

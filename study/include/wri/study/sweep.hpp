@@ -279,13 +279,9 @@ struct HbmSettings {
   bool down = false;      ///< continuation from the high end
 };
 
-/// Largest H accepted, and the limits on N (a power of two, > 2H, at most kMaxSamples, and
-/// N (2H + 1) <= kMaxSampleMatrix so the AFT work matrices stay below ~64 MB).
-constexpr int kMaxHarmonics = 127;
-constexpr int kMaxSamples = 1 << 20;
-constexpr long kMaxSampleMatrix = 1L << 23;
-
-/// Throws SettingError naming "harmonics" or "samples" when a value breaks the rules above.
+/// Throws SettingError naming "harmonics" or "samples" when a value breaks the limits of harmonic
+/// balance (hbm::Options::kMaxHarmonics, kMaxSamples, kMaxSampleMatrix: H in 1 .. 127, N at most
+/// 2^20 and N (2H + 1) at most 2^23) or when N is not a power of two > 2H.
 void check_hbm_settings(const HbmSettings& settings);
 
 /// The sweep by harmonic balance (hbm/): per level and direction, pseudo-arclength continuation
