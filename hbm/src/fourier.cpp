@@ -1,6 +1,7 @@
 #include "wri/hbm/fourier.hpp"
 
 #include <algorithm>
+#include <map>
 #include <mutex>
 #include <stdexcept>
 
@@ -12,16 +13,46 @@ std::mutex& planner_mutex() {  // FFTW's planner is not thread-safe; execution i
   static std::mutex m;
   return m;
 }
+
+/// The forward and backward plan of one sample count, made once per process and shared by every
+/// RealFourier of that size (planning cost more than a whole sweep of a small problem). Each
+/// object executes them on its own arrays (FFTW's new-array execute: same size, out of place,
+/// fftw_alloc alignment), so the transforms are those of a plan made for the object. The plans
+/// stay until the process ends (reachable: not a leak).
+struct SharedPlans {
+  fftw_plan forward = nullptr, backward = nullptr;
+};
+
+const SharedPlans& plans_for(int samples) {  // call with planner_mutex() held
+  static auto* registry = new std::map<int, SharedPlans>();
+  const auto it = registry->find(samples);
+  if (it != registry->end()) return it->second;
+  double* time = fftw_alloc_real(static_cast<std::size_t>(samples));
+  fftw_complex* freq = fftw_alloc_complex(static_cast<std::size_t>(samples / 2 + 1));
+  if (!time || !freq) {
+    fftw_free(time);
+    fftw_free(freq);
+    throw std::bad_alloc();
+  }
+  SharedPlans p;
+  p.forward = fftw_plan_dft_r2c_1d(samples, time, freq, FFTW_ESTIMATE);
+  p.backward = fftw_plan_dft_c2r_1d(samples, freq, time, FFTW_ESTIMATE);
+  fftw_free(time);
+  fftw_free(freq);
+  if (!p.forward || !p.backward) {
+    if (p.forward) fftw_destroy_plan(p.forward);
+    if (p.backward) fftw_destroy_plan(p.backward);
+    throw std::runtime_error("FFTW could not create a plan");
+  }
+  return registry->emplace(samples, p).first->second;
+}
 }  // namespace
 
 struct RealFourier::Plans {
   double* time = nullptr;
   fftw_complex* freq = nullptr;
-  fftw_plan forward = nullptr, backward = nullptr;
+  fftw_plan forward = nullptr, backward = nullptr;  // shared (plans_for): not destroyed here
   ~Plans() {
-    std::lock_guard<std::mutex> lock(planner_mutex());
-    if (forward) fftw_destroy_plan(forward);
-    if (backward) fftw_destroy_plan(backward);
     if (time) fftw_free(time);
     if (freq) fftw_free(freq);
   }
@@ -31,13 +62,13 @@ RealFourier::RealFourier(int harmonics, int samples) : m_h(harmonics), m_n(sampl
   if (harmonics < 0) throw std::invalid_argument("harmonics must be >= 0");
   if (samples <= 2 * harmonics) throw std::invalid_argument("samples must exceed 2 * harmonics (aliasing)");
   m_plans = std::make_unique<Plans>();
-  std::lock_guard<std::mutex> lock(planner_mutex());
   m_plans->time = fftw_alloc_real(static_cast<std::size_t>(samples));
   m_plans->freq = fftw_alloc_complex(static_cast<std::size_t>(samples / 2 + 1));
   if (!m_plans->time || !m_plans->freq) throw std::bad_alloc();
-  m_plans->forward = fftw_plan_dft_r2c_1d(samples, m_plans->time, m_plans->freq, FFTW_ESTIMATE);
-  m_plans->backward = fftw_plan_dft_c2r_1d(samples, m_plans->freq, m_plans->time, FFTW_ESTIMATE);
-  if (!m_plans->forward || !m_plans->backward) throw std::runtime_error("FFTW could not create a plan");
+  std::lock_guard<std::mutex> lock(planner_mutex());
+  const SharedPlans& p = plans_for(samples);
+  m_plans->forward = p.forward;
+  m_plans->backward = p.backward;
 }
 
 RealFourier::~RealFourier() = default;

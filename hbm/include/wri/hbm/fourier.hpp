@@ -1,8 +1,9 @@
 #pragma once
 /// \file fourier.hpp
 /// The frequency <-> time half of alternating frequency-time (AFT) evaluation: a real FFT of one
-/// period, planned once per sample count with FFTW and reused (the plan is the only FFTW object in
-/// wri; this file is FFTW's one wrapper).
+/// period, planned once per sample count and process with FFTW and shared by every RealFourier of
+/// that count, each executing it on its own arrays (the plan is the only FFTW object in wri; this
+/// file is FFTW's one wrapper).
 ///
 /// Harmonic convention: x(theta) = a_0 + sum_{h=1..H} (a_h cos(h theta) + b_h sin(h theta)), with
 /// theta_j = 2 pi j / N. The coefficient vector is [a_0, a_1, b_1, ..., a_H, b_H] (2H + 1 values).
