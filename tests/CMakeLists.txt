@@ -3,6 +3,8 @@ file(GLOB WRI_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.
 foreach(file ${WRI_TEST_SOURCES})
   wri_add_test_file(${file} LIBS wri::core wri::iterative wri::hbm wri::ruzicka wri::random wri::study wri::validation fmt::fmt)
 endforeach()
+# Hill's method checked against Eigen's eigenvalues of the whole quadratic problem (header-only).
+target_link_libraries(test_hbm_samples PRIVATE Eigen3::Eigen)
 
 # find_package(wri) from an installed tree, linking wri::core (install_and_run.cmake).
 add_test(NAME package_config

@@ -28,6 +28,9 @@ constexpr double kM = 1.0, kK = 1e4, kG3 = 1e10, kC = 2.0, kF = 0.2;
 constexpr double kRelationTol = 1e-8;
 /// A located fold: frequency and amplitude against the independent solution of G = dG/dA = 0.
 constexpr double kFoldTol = 1e-6;
+/// The residual recomputed through residual() differs from Newton's own (scaled) one by rounding
+/// of terms of the size of F: a few eps of F.
+constexpr double kResidualRounding = 1e-15;
 
 System duffing() {
   System s;
@@ -90,7 +93,7 @@ TEST(HbmContinuation, DuffingFirstHarmonicRelationAndFolds) {
       ASSERT_TRUE(p.converged());
       const double a = p.first_harmonic_amplitude(), w = 2 * kPi * p.frequency_hz;
       EXPECT_LE(std::abs(relation(a, w)) / (kF * kF), kRelationTol) << p.frequency_hz;
-      EXPECT_LE(max_residual(solver, p) / kF, o.residual_tolerance) << p.frequency_hz;
+      EXPECT_LE(max_residual(solver, p) / kF, o.residual_tolerance + kResidualRounding) << p.frequency_hz;
     }
     ASSERT_EQ(c.folds.size(), 2u);
     for (const hbm::Fold& f : c.folds) {

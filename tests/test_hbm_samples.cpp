@@ -4,9 +4,12 @@
 // law keeps its count. And one set of HBM limits, shared by the solver and the study layer.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <memory>
 #include <string>
 #include <vector>
@@ -162,6 +165,57 @@ TEST(HbmSamples, DuffingSolutionsWithTheExactCountEqualLargeCount) {
     ASSERT_TRUE(p.converged() && q.converged()) << f;
     EXPECT_LE(max_diff(p.coefficients, q.coefficients), kRoundOff * max_abs(q.coefficients)) << f;
     EXPECT_NEAR(p.peak_acceleration_ratio, q.peak_acceleration_ratio, kRoundOff * q.peak_acceleration_ratio);
+  }
+}
+
+/// Hill's exponent against the quadratic eigenproblem solved independently: relative to w.
+constexpr double kHillExponentTol = 1e-9;
+
+/// max Re lambda over the 2H + 1 eigenvalues with the smallest |Im| of the full (undivided) Hill
+/// problem lambda^2 m + lambda (2 m D + c) + J, by Eigen's real Schur decomposition.
+double hill_reference(hbm::HarmonicBalance& hb, const System& s, const hbm::Point& p) {
+  const int nq = hb.unknowns(), h = hb.harmonics();
+  const double w = 2 * kPi * p.frequency_hz, m = s.mass_kg;
+  std::vector<double> r, jac;
+  EXPECT_TRUE(hb.residual(p.excitation, w, p.coefficients, r, &jac));
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * nq, 2 * nq);
+  a.topRightCorner(nq, nq).setIdentity();
+  a.bottomLeftCorner(nq, nq) = -Eigen::Map<const Eigen::MatrixXd>(jac.data(), nq, nq) / m;
+  for (int k = 0; k < nq; ++k) a(nq + k, nq + k) = -s.viscous_Ns_per_m / m;
+  for (int hh = 1; hh <= h; ++hh) {  // D: (a cos + b sin)' = h w b cos - h w a sin
+    a(nq + 2 * hh - 1, nq + 2 * hh) = -2.0 * hh * w;
+    a(nq + 2 * hh, nq + 2 * hh - 1) = 2.0 * hh * w;
+  }
+  Eigen::EigenSolver<Eigen::MatrixXd> es(a, false);
+  EXPECT_EQ(es.info(), Eigen::Success);
+  std::vector<std::complex<double>> ev(es.eigenvalues().data(), es.eigenvalues().data() + 2 * nq);
+  std::sort(ev.begin(), ev.end(), [](auto x, auto y) { return std::abs(x.imag()) < std::abs(y.imag()); });
+  double mx = -1e300;
+  for (int k = 0; k < nq; ++k) mx = std::max(mx, ev[static_cast<std::size_t>(k)].real());
+  return mx;
+}
+
+// Hill's method as the solver computes it (even and odd harmonics apart when they do not couple)
+// gives the exponent of the whole quadratic problem, on Duffing's curve (both parities decoupled)
+// and with a preload and a quadratic term (coupled).
+TEST(HbmSamples, HillExponentEqualsTheWholeQuadraticProblem) {
+  for (const System& s : {nlvib_duffing(), nlvib_duffing({1.0, 0.4, 0.1}, 0.3)}) {
+    hbm::Options o;
+    o.harmonics = 7;
+    hbm::HarmonicBalance hb(s, o);
+    hbm::ContinuationOptions co;
+    co.stability = true;
+    const hbm::Curve c =
+        hbm::continue_in_frequency(hb, hbm::Excitation::force(0.18), 0.5 / (2 * kPi), 1.6 / (2 * kPi), co);
+    ASSERT_FALSE(c.points.empty());
+    int checked = 0;
+    for (const hbm::Point& p : c.points) {
+      if (!p.converged()) continue;
+      const double w = 2 * kPi * p.frequency_hz;
+      EXPECT_NEAR(p.max_exponent_real, hill_reference(hb, s, p), kHillExponentTol * w) << p.frequency_hz;
+      ++checked;
+    }
+    EXPECT_GT(checked, 20);
   }
 }
 
