@@ -16,7 +16,10 @@
 #include <tuple>
 #include <vector>
 
+#include <fmt/core.h>
+
 #include "cli_support.hpp"
+#include "wri/hbm/solver.hpp"
 
 namespace fs = std::filesystem;
 
@@ -216,6 +219,18 @@ TEST_F(SweepHbm, BadOptionsExitTwoNamingTheOptionAndWriteNothing) {
     const CliRun r = sweep(base + " " + args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_NE(r.err.find(option), std::string::npos) << args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(path("o.csv"))) << args;
+  }
+  // The limits are hbm::Options' (one set): one past each is refused with the limit named.
+  for (const auto& [args, text] : std::vector<std::pair<std::string, std::string>>{
+           {fmt::format("--solver hbm --harmonics {}", wri::hbm::Options::kMaxHarmonics + 1),
+            fmt::format("1 .. {}", wri::hbm::Options::kMaxHarmonics)},
+           {fmt::format("--solver hbm --harmonics 1 --samples {}", 2 * wri::hbm::Options::kMaxSamples),
+            fmt::format("at most {}", wri::hbm::Options::kMaxSamples)},
+       }) {
+    const CliRun r = sweep(base + " " + args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(text), std::string::npos) << args << "\n" << r.err;
     EXPECT_FALSE(fs::exists(path("o.csv"))) << args;
   }
   // --odd-only where the law is not odd-symmetric (a preload): a usage error naming it.
