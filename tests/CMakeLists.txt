@@ -6,6 +6,8 @@ wri_add_test_file(${CMAKE_CURRENT_SOURCE_DIR}/test_numerics.cpp LIBS wri::core N
 foreach(file ${WRI_TEST_SOURCES})
   wri_add_test_file(${file} LIBS fmt::fmt SOLVERS iterative hbm ruzicka random modal)
 endforeach()
+# Hill's method checked against Eigen's eigenvalues of the whole quadratic problem (header-only).
+target_link_libraries(test_hbm_samples PRIVATE Eigen3::Eigen)
 
 # find_package(wri) from an installed tree, linking wri::core (install_and_run.cmake).
 add_test(NAME package_config
