@@ -136,33 +136,33 @@ def test_bad_design_arguments_raise():
 
 
 def test_optimise_releases_the_gil():
-    """The main thread counts while the optimiser runs in another thread (~0.3 s). Were the GIL held
-    through the call, the main thread could count only while the other thread runs Python (a few
-    switch intervals of 5 ms); released, it counts through the whole call: many times what it
-    counts in 20 ms alone (the same loop)."""
+    """The main thread runs Python while the optimiser runs in another thread (~0.3 s of C++ that
+    calls no Python). Were the GIL held through the call, the main thread could not run a single
+    Python line between the call's start and end (it would wait for the GIL the whole time); released,
+    it runs throughout. So: the main thread ran in the middle third of the call. Robust to load: the
+    OS deschedules a runnable thread for milliseconds, not for a third of the call."""
     spec = wri.design_spec(SOURCE / "apps" / "examples" / "optimise-typeB.json")
-    state = {"inside": False}
+    window = {}
     done = threading.Event()
 
     def work():
-        state["inside"] = True
         try:
+            window["start"] = time.perf_counter()
             wri.optimise(spec)
+            window["end"] = time.perf_counter()
         finally:
-            state["inside"] = False
             done.set()
 
-    alone, end = 0, time.perf_counter() + 0.02
-    while time.perf_counter() < end:
-        alone += 1
-    inside = 0
+    ticks = []
     t = threading.Thread(target=work)
     t.start()
     while not done.is_set():
-        if state["inside"] and time.perf_counter() > 0:
-            inside += 1
+        ticks.append(time.perf_counter())
     t.join()
-    assert inside > 3 * alone, (inside, alone)
+    start, end = window["start"], window["end"]
+    third = (end - start) / 3
+    middle = [x for x in ticks if start + third < x < end - third]
+    assert middle, (end - start, len(ticks))
 
 
 def test_optimise_progress_and_stopping():
