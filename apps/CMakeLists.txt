@@ -12,7 +12,5 @@ install(TARGETS wri RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # C++ API example (apps/examples/; its own CMakeLists.txt builds it against an installed wri).
 add_executable(wri_example_peak_transmissibility examples/peak_transmissibility.cpp)
 target_link_libraries(wri_example_peak_transmissibility PRIVATE wri::iterative)
-# wri optimise (cmd_optimise.cpp) drives NLopt.
-target_link_libraries(wri PRIVATE NLopt::nlopt)
 add_executable(wri_example_optimise_design examples/optimise_design.cpp)
 target_link_libraries(wri_example_optimise_design PRIVATE wri::iterative NLopt::nlopt)

@@ -6,6 +6,8 @@ wri_add_test_file(${CMAKE_CURRENT_SOURCE_DIR}/test_numerics.cpp LIBS wri::core N
 foreach(file ${WRI_TEST_SOURCES})
   wri_add_test_file(${file} LIBS fmt::fmt SOLVERS iterative hbm ruzicka random modal)
 endforeach()
+# The calibration engine's failure records, from real NLopt runs.
+target_link_libraries(test_calibration_engine PRIVATE NLopt::nlopt)
 # Hill's method checked against Eigen's eigenvalues of the whole quadratic problem (header-only).
 target_link_libraries(test_hbm_samples PRIVATE Eigen3::Eigen)
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <nlopt.hpp>
 
 #include "wri/calibration/engine.hpp"
 #include "wri/calibration/material.hpp"
@@ -41,18 +42,40 @@ TEST(CalibrationEngine, PairedTIsTheMeanDifferenceOverItsStandardError) {
 // What the material fit does with NLopt's C++ interface: a failed run (std::runtime_error, e.g.
 // "nlopt failure") is recorded per stage and counted, and the calibration goes on.
 TEST(CalibrationEngine, AnNloptFailureIsRecordedNotSwallowed) {
+  // Real NLopt runs through the one wrapper: one that converges, one whose objective fails (NLopt
+  // stops and reports FAILURE), one with impossible bounds (INVALID_ARGS).
+  const auto quadratic = [](unsigned n, const double* x, double* g, void*) {
+    double f = 0.0;
+    for (unsigned i = 0; i < n; ++i) {
+      f += (x[i] - 1.0) * (x[i] - 1.0);
+      if (g) g[i] = 2.0 * (x[i] - 1.0);
+    }
+    return f;
+  };
+  const auto failing = [](unsigned, const double*, double*, void*) -> double {
+    throw std::runtime_error("the model could not be evaluated");
+  };
+  const auto run = [](nlopt::func f, std::vector<double> lo, std::vector<double> hi) {
+    nlopt::opt opt(nlopt::LD_SLSQP, 2);
+    opt.set_lower_bounds(lo);
+    opt.set_upper_bounds(hi);
+    opt.set_min_objective(f, nullptr);
+    opt.set_xtol_rel(1e-10);
+    std::vector<double> x{0.5, 0.5};
+    return wri::numerics::run_nlopt(opt, x);
+  };
   std::vector<FitFailure> log;
-  EXPECT_TRUE(run_recorded([] {}, log, "baseline"));
+  EXPECT_TRUE(record_outcome(run(quadratic, {0, 0}, {2, 2}), log, "baseline"));
   EXPECT_TRUE(log.empty());
-  const auto fail = [] { throw std::runtime_error("nlopt failure"); };
-  EXPECT_FALSE(run_recorded(fail, log, "candidate viscous"));
-  EXPECT_FALSE(run_recorded(fail, log, "candidate viscous"));
-  EXPECT_FALSE(run_recorded(fail, log, "baseline"));
+  EXPECT_FALSE(record_outcome(run(failing, {0, 0}, {2, 2}), log, "candidate viscous"));
+  EXPECT_FALSE(record_outcome(run(failing, {0, 0}, {2, 2}), log, "candidate viscous"));
+  EXPECT_FALSE(record_outcome(run(quadratic, {1, 1}, {0, 0}), log, "baseline"));
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[0].stage, "candidate viscous");
-  EXPECT_EQ(log[0].what, "nlopt failure");
+  EXPECT_EQ(log[0].what.rfind("failure", 0), 0u) << log[0].what;
   EXPECT_EQ(log[0].count, 2);
   EXPECT_EQ(log[1].stage, "baseline");
+  EXPECT_EQ(log[1].what.rfind("invalid_args", 0), 0u) << log[1].what;
   EXPECT_EQ(log[1].count, 1);
 }
 

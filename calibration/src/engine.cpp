@@ -50,6 +50,12 @@ double relative_gain(double before, double after) noexcept {
   return before > 0.0 ? (before - after) / before : 0.0;
 }
 
+bool record_outcome(const numerics::NloptOutcome& outcome, std::vector<FitFailure>& log, const std::string& stage) {
+  if (numerics::converged(outcome.status) || outcome.status == numerics::NloptStatus::RoundoffLimited) return true;
+  record_failure(log, stage, outcome.text());
+  return false;
+}
+
 void record_failure(std::vector<FitFailure>& log, const std::string& stage, const std::string& what) {
   for (FitFailure& f : log)
     if (f.stage == stage) {

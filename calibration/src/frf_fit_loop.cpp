@@ -9,6 +9,7 @@
 #include <nlopt.hpp>
 
 #include "wri/calibration/frf_fit.hpp"
+#include "wri/core/numerics/nlopt_run.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/iterative/solver.hpp"
 
@@ -146,23 +147,6 @@ double objective(const std::vector<double>& x, std::vector<double>& grad, void* 
     }
   }
   return f;
-}
-
-std::string nlopt_result_text(nlopt::result r) {
-  switch (r) {
-    case nlopt::SUCCESS: return "success";
-    case nlopt::STOPVAL_REACHED: return "stopval_reached";
-    case nlopt::FTOL_REACHED: return "ftol_reached";
-    case nlopt::XTOL_REACHED: return "xtol_reached";
-    case nlopt::MAXEVAL_REACHED: return "maxeval_reached";
-    case nlopt::MAXTIME_REACHED: return "maxtime_reached";
-    case nlopt::FAILURE: return "failure";
-    case nlopt::INVALID_ARGS: return "invalid_args";
-    case nlopt::OUT_OF_MEMORY: return "out_of_memory";
-    case nlopt::ROUNDOFF_LIMITED: return "roundoff_limited";
-    case nlopt::FORCED_STOP: return "forced_stop";
-    default: return "unknown";
-  }
 }
 
 std::vector<std::size_t> default_held_out(std::size_t levels) {
@@ -316,16 +300,7 @@ FitResult fit(const FrfData& data, const System& declared, const std::vector<std
     opt.set_ftol_rel(options.relative_tolerance);
     opt.set_min_objective(objective, &obj);
     if (!obj.best_x.empty()) x = obj.best_x;
-    double f = 0.0;
-    try {
-      r.status = nlopt_result_text(opt.optimize(x, f));
-    } catch (const nlopt::roundoff_limited&) {
-      r.status = "roundoff_limited";
-    } catch (const nlopt::forced_stop&) {
-      r.status = "forced_stop";
-    } catch (const std::runtime_error& e) {
-      r.status = std::string("failure: ") + e.what();
-    }
+    r.status = numerics::run_nlopt(opt, x).text();
     if (!(obj.best < 0.999 * previous)) break;
     previous = obj.best;
   }

@@ -376,13 +376,7 @@ CalibratedModel fit_fixed_gap(const Problem& p, const std::vector<char>& use, co
     opt.set_xtol_rel(1e-10);
     opt.set_ftol_rel(1e-14);
     opt.set_maxeval(max_evaluations);
-    double f = 0.0;
-    run_recorded([&] {
-      try {
-        opt.optimize(x, f);
-      } catch (const nlopt::roundoff_limited&) {  // the best point so far is kept in x
-      }
-    }, p.failures, p.stage);
+    record_outcome(numerics::run_nlopt(opt, x), p.failures, p.stage);  // x: the best point so far
   }
   CalibratedModel out = init;
   unpack(l, s, x.data(), out);

@@ -26,6 +26,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "wri/core/numerics/nlopt_run.hpp"
+
 namespace wri::calibration {
 
 /// The data a calibration learns from.
@@ -112,21 +114,11 @@ struct FitFailure {
 /// Adds a failure of `stage` to `log` (counted into the entry of the same stage if there is one).
 void record_failure(std::vector<FitFailure>& log, const std::string& stage, const std::string& what);
 
-/// Runs one optimiser call: `run()` may throw what NLopt's C++ interface throws for a failed run
-/// (std::runtime_error; a caller that treats round-off as success catches nlopt::roundoff_limited
-/// inside `run`). Such a failure is recorded in `log` under `stage` and false returned; the caller
-/// goes on from the best point the optimiser reached (NLopt leaves it in its x): no failure is
-/// lost silently. Anything else (a bad argument, no memory) propagates.
-template <class Run>
-bool run_recorded(Run&& run, std::vector<FitFailure>& log, const std::string& stage) {
-  try {
-    run();
-    return true;
-  } catch (const std::runtime_error& e) {
-    record_failure(log, stage, e.what());
-    return false;
-  }
-}
+/// The outcome of one optimiser run (numerics::run_nlopt): true when a stopping criterion was met
+/// or round-off stopped it (the best point is kept); otherwise the failure is recorded in `log`
+/// under `stage` with NLopt's text and false returned. The caller goes on from the point the
+/// optimiser left in its x (the best one so far): no failure is lost silently.
+bool record_outcome(const numerics::NloptOutcome& outcome, std::vector<FitFailure>& log, const std::string& stage);
 
 /// summary.json pieces shared by both front ends:
 /// [{"name", "evidence", "parameters", "error_after"}], [{"name", "reason", "error_after" (null when
