@@ -15,7 +15,7 @@
 
 namespace {
 
-using wri::ruzicka::Excitation;
+using wri::Excitation;
 using wri::ruzicka::Regime;
 using cplx = std::complex<double>;
 
@@ -57,7 +57,7 @@ TEST(RuzickaSystem, MapsOntoTheDimensionlessFamily) {
   const double Y = 0.075e-3;  // Fig. 3.15: Psi = 2
   int slipping = 0, locked = 0;
   for (double f : frequencies()) {
-    const auto r = solver.solve(Excitation::displacement(Y), f);
+    const auto r = solver.solve(Excitation::base_displacement(Y), f);
     EXPECT_LT(rel(r.psi, 2.0), kClosedFormTol);
     EXPECT_LT(rel(r.beta, f / solver.natural_frequency_hz()), kClosedFormTol);
     const auto pt = wri::ruzicka::evaluate(11.0, r.psi, r.beta);
@@ -77,9 +77,9 @@ TEST(RuzickaSystem, MapsOntoTheDimensionlessFamily) {
 TEST(RuzickaSystem, EquivalentSystemReproducesTheResponse) {
   const wri::ruzicka::Solver solver(thesis_bilinear());
   const double m = solver.parameters().mass_kg;
-  for (const Excitation& e : {Excitation::displacement(0.02e-3), Excitation::displacement(0.075e-3),
-                              Excitation::displacement(1e-3), Excitation::acceleration(9.81),
-                              Excitation::acceleration(0.5 * 9.81)}) {
+  for (const Excitation& e : {Excitation::base_displacement(0.02e-3), Excitation::base_displacement(0.075e-3),
+                              Excitation::base_displacement(1e-3), Excitation::base_acceleration(9.81),
+                              Excitation::base_acceleration(0.5 * 9.81)}) {
     for (double f : frequencies()) {
       const auto r = solver.solve(e, f);
       ASSERT_NE(r.regime, Regime::Unbounded);
@@ -107,8 +107,8 @@ TEST(RuzickaSystem, EquivalentSystemReproducesTheResponse) {
 TEST(RuzickaSystem, TotalsForSeveralIsolators) {
   const wri::ruzicka::Solver one(thesis_bilinear(1)), four(thesis_bilinear(4));
   for (double f : frequencies()) {
-    const auto a = one.solve(Excitation::displacement(0.05e-3), f);
-    const auto b = four.solve(Excitation::displacement(0.05e-3), f);
+    const auto a = one.solve(Excitation::base_displacement(0.05e-3), f);
+    const auto b = four.solve(Excitation::base_displacement(0.05e-3), f);
     EXPECT_EQ(a.regime, b.regime);
     EXPECT_LT(rel(b.transmissibility, a.transmissibility), kClosedFormTol);
     EXPECT_LT(std::abs(b.storage_N_per_m - a.storage_N_per_m), kClosedFormTol * 240000.0);
@@ -120,8 +120,8 @@ TEST(RuzickaSystem, BaseAccelerationIsDisplacementAOverOmegaSquared) {
   const double A = 2.0 * 9.81;
   for (double f : frequencies()) {
     const double w = 2 * kPi * f;
-    const auto a = solver.solve(Excitation::acceleration(A), f);
-    const auto d = solver.solve(Excitation::displacement(A / (w * w)), f);
+    const auto a = solver.solve(Excitation::base_acceleration(A), f);
+    const auto d = solver.solve(Excitation::base_displacement(A / (w * w)), f);
     EXPECT_EQ(a.regime, d.regime);
     EXPECT_LT(rel(a.transmissibility, d.transmissibility), kClosedFormTol);
     EXPECT_LT(rel(a.psi, 3.0 * w * w / (20000.0 * A)), kClosedFormTol);  // Psi = F w^2 / (K A)
@@ -150,18 +150,18 @@ TEST(RuzickaSystem, BandEdgesInHertz) {
   const wri::ruzicka::Solver solver(thesis_bilinear());
   const double f0 = solver.natural_frequency_hz();
   // Displacement, Psi = 2: break-loose at f0 beta_bl (eq. 3.35), no lock-in (r < N).
-  const auto band = solver.band(Excitation::displacement(0.075e-3));
+  const auto band = solver.band(Excitation::base_displacement(0.075e-3));
   ASSERT_TRUE(band.break_loose_hz.has_value());
   EXPECT_LT(rel(*band.break_loose_hz, f0 * wri::ruzicka::break_loose_ratio(11.0, 2.0)), kClosedFormTol);
   EXPECT_FALSE(band.lock_in_hz.has_value());
   EXPECT_FALSE(band.unbounded);
-  for (double Y : {0.005e-3, 0.01e-3, 0.075e-3, 0.5e-3}) expect_edges(solver, Excitation::displacement(Y));
-  EXPECT_TRUE(solver.band(Excitation::displacement(0.5e-3)).unbounded);   // Psi = 0.3
-  EXPECT_TRUE(solver.band(Excitation::displacement(0.005e-3)).lock_in_hz); // Psi = 30, r > N
+  for (double Y : {0.005e-3, 0.01e-3, 0.075e-3, 0.5e-3}) expect_edges(solver, Excitation::base_displacement(Y));
+  EXPECT_TRUE(solver.band(Excitation::base_displacement(0.5e-3)).unbounded);   // Psi = 0.3
+  EXPECT_TRUE(solver.band(Excitation::base_displacement(0.005e-3)).lock_in_hz); // Psi = 30, r > N
   // Acceleration: beta^2 = N + 1 -/+ N / r_1, r_1 = 4F/(pi m A); the edges are fixed points of
   // the frequency-dependent Psi.
   for (double g : {0.05, 0.3, 1.0, 3.0}) {
-    const Excitation e = Excitation::acceleration(g * 9.81);
+    const Excitation e = Excitation::base_acceleration(g * 9.81);
     expect_edges(solver, e);
     const double r1 = 4 * 3.0 / (kPi * 2.59 * g * 9.81);
     const auto b = solver.band(e);
@@ -179,7 +179,7 @@ TEST(RuzickaSystem, UnboundedIsAStatusNotANumber) {
   const wri::ruzicka::Solver solver(thesis_bilinear());
   const double f0 = solver.natural_frequency_hz();
   // Displacement 0.2 mm: Psi = 0.75, r = 0.955 < 1.
-  const auto r = solver.solve(Excitation::displacement(0.2e-3), f0);
+  const auto r = solver.solve(Excitation::base_displacement(0.2e-3), f0);
   EXPECT_EQ(r.regime, Regime::Unbounded);
   for (double v : {r.transmissibility, r.phase_deg, r.relative_amplitude_m, r.slider_amplitude_m,
                    r.storage_N_per_m, r.loss_factor})
@@ -187,9 +187,9 @@ TEST(RuzickaSystem, UnboundedIsAStatusNotANumber) {
   EXPECT_EQ(r.frequency_hz, f0);
   EXPECT_LT(rel(r.psi, 0.75), kClosedFormTol);
   // 1 g: r_1 = 4F/(pi m A) = 0.15 at f0.
-  EXPECT_EQ(solver.solve(Excitation::acceleration(9.81), f0).regime, Regime::Unbounded);
+  EXPECT_EQ(solver.solve(Excitation::base_acceleration(9.81), f0).regime, Regime::Unbounded);
   // 0.05 g: r_1 = 3.0 > 1, bounded.
-  EXPECT_EQ(solver.solve(Excitation::acceleration(0.05 * 9.81), f0).regime, Regime::Locked);
+  EXPECT_EQ(solver.solve(Excitation::base_acceleration(0.05 * 9.81), f0).regime, Regime::Locked);
 }
 
 class FakeModel final : public wri::IsolatorModel {
@@ -236,8 +236,8 @@ TEST(RuzickaSystem, PreloadDoesNotChangeTheBilinearResponse) {
   s.preload_m = -2e-3;
   const wri::ruzicka::Solver preloaded(s);
   for (double f : frequencies()) {
-    const auto a = plain.solve(Excitation::displacement(0.075e-3), f);
-    const auto b = preloaded.solve(Excitation::displacement(0.075e-3), f);
+    const auto a = plain.solve(Excitation::base_displacement(0.075e-3), f);
+    const auto b = preloaded.solve(Excitation::base_displacement(0.075e-3), f);
     EXPECT_EQ(a.transmissibility, b.transmissibility);
     EXPECT_EQ(a.regime, b.regime);
   }
@@ -255,24 +255,34 @@ TEST(RuzickaSystem, OneShotSolveEqualsTheSolver) {
   const wri::System s = thesis_bilinear();
   const wri::ruzicka::Solver solver(s);
   for (double f : {5.0, 21.0, 60.0}) {
-    const auto a = wri::ruzicka::solve(s, Excitation::acceleration(9.81), f);
-    const auto b = solver.solve(Excitation::acceleration(9.81), f);
+    const auto a = wri::ruzicka::solve(s, Excitation::base_acceleration(9.81), f);
+    const auto b = solver.solve(Excitation::base_acceleration(9.81), f);
     EXPECT_EQ(a.transmissibility, b.transmissibility);
     EXPECT_EQ(a.regime, b.regime);
   }
   wri::System viscous = s;
   viscous.viscous_Ns_per_m = 5.0;
-  EXPECT_THROW(wri::ruzicka::solve(viscous, Excitation::displacement(1e-4), 10.0), std::invalid_argument);
+  EXPECT_THROW(wri::ruzicka::solve(viscous, Excitation::base_displacement(1e-4), 10.0), std::invalid_argument);
 }
 
 TEST(RuzickaSystem, BadFrequencyOrAmplitudeThrows) {
   const wri::ruzicka::Solver solver(thesis_bilinear());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (double f : {0.0, -1.0, nan})
-    EXPECT_THROW(solver.solve(Excitation::displacement(1e-4), f), std::invalid_argument);
+    EXPECT_THROW(solver.solve(Excitation::base_displacement(1e-4), f), std::invalid_argument);
   for (double a : {0.0, -1e-4, nan}) {
-    EXPECT_THROW(solver.solve(Excitation::displacement(a), 10.0), std::invalid_argument);
-    EXPECT_THROW(solver.band(Excitation::acceleration(a)), std::invalid_argument);
+    EXPECT_THROW(solver.solve(Excitation::base_displacement(a), 10.0), std::invalid_argument);
+    EXPECT_THROW(solver.band(Excitation::base_acceleration(a)), std::invalid_argument);
+  }
+  // A force on the mass is not in Ruzicka's form: refused, by solve and band alike.
+  for (const auto& call : {+[](const wri::ruzicka::Solver& r) { r.solve(Excitation::force(1.0), 10.0); },
+                           +[](const wri::ruzicka::Solver& r) { r.band(Excitation::force(1.0)); }}) {
+    try {
+      call(solver);
+      ADD_FAILURE() << "a force excitation was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("base excitation"), std::string::npos) << e.what();
+    }
   }
   wri::ruzicka::BilinearParameters p{2.59, 20000.0, -1.0, 3.0};
   EXPECT_THROW(wri::ruzicka::Solver{p}, std::invalid_argument);

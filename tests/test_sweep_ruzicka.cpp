@@ -63,7 +63,7 @@ TEST(SweepRuzicka, RowsAreTheClosedForm) {
     ASSERT_EQ(row.size(), 14u);
     EXPECT_EQ(row[0], "ruzicka");
     const double f = std::stod(row[3]);
-    const auto ref = solver.solve(wri::ruzicka::Excitation::displacement(0.075e-3), f);
+    const auto ref = solver.solve(wri::Excitation::base_displacement(0.075e-3), f);
     EXPECT_NEAR(std::stod(row[6]), ref.transmissibility, kPrinted * ref.transmissibility) << "at " << f << " Hz";
     EXPECT_NEAR(std::stod(row[5]), ref.relative_amplitude_m, kPrinted * ref.relative_amplitude_m);
     EXPECT_NEAR(std::stod(row[8]), ref.storage_N_per_m, kPrinted * ref.storage_N_per_m);
@@ -97,7 +97,7 @@ TEST(SweepRuzicka, UnboundedResonanceIsReported) {
     }
   }
   EXPECT_NE(r.err.find("unbounded resonance"), std::string::npos) << r.err;
-  const auto at_f0 = solver.solve(wri::ruzicka::Excitation::displacement(0.2e-3), f0);
+  const auto at_f0 = solver.solve(wri::Excitation::base_displacement(0.2e-3), f0);
   if (at_f0.regime == wri::ruzicka::Regime::Unbounded) {
     EXPECT_TRUE(std::isnan(at_f0.transmissibility));
   }
@@ -111,7 +111,7 @@ TEST(SweepRuzicka, BaseAccelerationUsesDisplacementAOverOmegaSquared) {
   const wri::ruzicka::Solver solver(wri::io::read_system(sys));
   for (const auto& row : rows_of(r.out)) {
     const double f = std::stod(row[3]), w = 2.0 * M_PI * f;
-    const auto ref = solver.solve(wri::ruzicka::Excitation::displacement(0.5 * 9.80665 / (w * w)), f);
+    const auto ref = solver.solve(wri::Excitation::base_displacement(0.5 * 9.80665 / (w * w)), f);
     EXPECT_NEAR(std::stod(row[6]), ref.transmissibility, kPrinted * ref.transmissibility);
   }
 }

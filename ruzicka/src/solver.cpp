@@ -33,10 +33,14 @@ void check_parameters(const BilinearParameters& p) {
 }
 
 void check_excitation(const Excitation& e) {
-  if (!std::isfinite(e.amplitude) || !(e.amplitude > 0.0))
+  if (!e.is_base())
+    throw std::invalid_argument(
+        "ruzicka: Ruzicka's closed form is for base excitation (displacement or acceleration), not a force on the "
+        "mass");
+  if (!std::isfinite(e.level) || !(e.level > 0.0))
     throw std::invalid_argument(fmt::format(
-        "ruzicka: excitation amplitude must be finite and > 0 (got {} {})", e.amplitude,
-        e.kind == Excitation::Kind::BaseDisplacement ? "m" : "m/s^2"));
+        "ruzicka: excitation amplitude must be finite and > 0 (got {} {})", e.level,
+        e.kind == ExcitationKind::BaseDisplacement ? "m" : "m/s^2"));
 }
 
 }  // namespace
@@ -100,9 +104,7 @@ Response Solver::solve(const Excitation& excitation, double frequency_hz) const 
   const double w = kTwoPi * frequency_hz;
   Response out;
   out.frequency_hz = frequency_hz;
-  out.base_displacement_m = excitation.kind == Excitation::Kind::BaseDisplacement
-                                ? excitation.amplitude
-                                : excitation.amplitude / (w * w);
+  out.base_displacement_m = excitation.base_amplitude_m(w);
   out.beta = frequency_hz / natural_frequency_hz();
   out.psi = m_p.F_N / (m_p.K_N_per_m * out.base_displacement_m);
   const Point pt = evaluate(m_p.N(), out.psi, out.beta);
@@ -126,15 +128,15 @@ FrequencyBand Solver::band(const Excitation& excitation) const {
   const double N = m_p.N();
   const double f0 = natural_frequency_hz();
   FrequencyBand out;
-  if (excitation.kind == Excitation::Kind::BaseDisplacement) {
-    const double psi = m_p.F_N / (m_p.K_N_per_m * excitation.amplitude);
+  if (excitation.kind == ExcitationKind::BaseDisplacement) {
+    const double psi = m_p.F_N / (m_p.K_N_per_m * excitation.level);
     out.break_loose_hz = f0 * break_loose_ratio(N, psi);
     if (const auto li = lock_in_ratio(N, psi)) out.lock_in_hz = f0 * *li;
     out.unbounded = resonance_unbounded(psi);
     return out;
   }
   // r = r_1 beta^2; r |N + 1 - s| <= N s  <=>  |N + 1 - s| <= N / r_1.
-  const double r1 = 4.0 * m_p.F_N / (kPi * m_p.mass_kg * excitation.amplitude);
+  const double r1 = 4.0 * m_p.F_N / (kPi * m_p.mass_kg * excitation.level);
   if (r1 > 0.0) {
     const double half_width = N / r1;
     if (N + 1.0 - half_width > 0.0) out.break_loose_hz = f0 * std::sqrt(N + 1.0 - half_width);

@@ -40,8 +40,7 @@ SweepResult sweep_ruzicka(const System& system, const ExcitationSpec& spec, cons
   const std::size_t tasks = levels * blocks, window = 4 * static_cast<std::size_t>(std::max(1, threads));
   std::vector<std::vector<ruzicka::Response>> chunk(window);
   const auto excitation = [&](std::size_t l) {
-    return spec.kind == ExcitationKind::BaseDisplacement ? ruzicka::Excitation::displacement(spec.levels[l])
-                                                         : ruzicka::Excitation::acceleration(spec.levels[l]);
+    return Excitation{spec.kind, spec.levels[l]};
   };
   LevelReport rep;
   // the peak's grid point, and the first grid point from the peak on with |T| < 1 (kNone: none yet)
@@ -53,7 +52,7 @@ SweepResult sweep_ruzicka(const System& system, const ExcitationSpec& spec, cons
     parallel_for(t1 - t0, threads, [&](std::size_t k) {
       const std::size_t task = t0 + k, begin = (task % blocks) * kRuzickaBlock;
       const std::size_t end = std::min(grid.size(), begin + kRuzickaBlock);
-      const ruzicka::Excitation e = excitation(task / blocks);
+      const Excitation e = excitation(task / blocks);
       chunk[k].resize(end - begin);
       for (std::size_t i = begin; i < end; ++i) chunk[k][i - begin] = solver.solve(e, grid[i]);
     });
@@ -111,7 +110,7 @@ SweepResult sweep_ruzicka(const System& system, const ExcitationSpec& spec, cons
       }
       rep.onset_refined = false;  // grid values of the closed form (peak_refined stays false)
       if (rep.peak_hz) rep.peak_at_grid_end = *rep.peak_hz == grid.front() || *rep.peak_hz == grid.back();
-      const ruzicka::Excitation e = excitation(l);
+      const Excitation e = excitation(l);
       const ruzicka::FrequencyBand band = solver.band(e);
       if (band.unbounded) rep.peak_unbounded = true, rep.unbounded_near_hz = solver.natural_frequency_hz();
       if (band.unbounded)

@@ -136,11 +136,8 @@ MethodCurve ruzicka_curve(const System& system, const Excitation& excitation, co
   const auto t0 = std::chrono::steady_clock::now();
   MethodCurve c = empty_curve("Ruzicka", f);
   const ruzicka::Solver solver(system);
-  const ruzicka::Excitation e = excitation.kind == ExcitationKind::BaseAcceleration
-                                    ? ruzicka::Excitation::acceleration(excitation.level)
-                                    : ruzicka::Excitation::displacement(excitation.level);
   for (std::size_t i = 0; i < f.size(); ++i) {
-    const ruzicka::Response r = solver.solve(e, f[i]);
+    const ruzicka::Response r = solver.solve(excitation, f[i]);
     if (r.regime == ruzicka::Regime::Unbounded) continue;
     c.value[i] = r.transmissibility;
     c.valid[i] = true;

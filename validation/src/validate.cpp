@@ -626,7 +626,7 @@ class Run {
       int n_locked = 0, n_slip = 0;
       const auto dense = geometric_grid(2, 120, 400);
       for (double fi : dense) {
-        const ruzicka::Response resp = rs.solve(ruzicka::Excitation::displacement(e.level), fi);
+        const ruzicka::Response resp = rs.solve(Excitation::base_displacement(e.level), fi);
         const double b = fi / rs.natural_frequency_hz(), s2 = b * b;
         if (resp.regime == ruzicka::Regime::Locked) {
           err_locked = std::max(err_locked, rel(resp.transmissibility, (N + 1) / std::abs(N + 1 - s2)));

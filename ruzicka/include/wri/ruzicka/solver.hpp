@@ -24,8 +24,7 @@
 /// 4F/pi rather than F. The two solvers therefore differ near resonance; that difference is
 /// Ruzicka's approximation error, to be reported, not tuned away.
 ///
-/// Not in Ruzicka's form: viscous damping (rejected) and force excitation (no Excitation for
-/// it). A static preload is ignored: a bilinear Masing model's loop about any operating point is
+/// Not in Ruzicka's form: viscous damping and force excitation (both rejected). A static preload is ignored: a bilinear Masing model's loop about any operating point is
 /// the same loop (the spring is linear and the slider's history is re-centred by the first
 /// reversal), so its steady response does not depend on u_s.
 ///
@@ -33,23 +32,16 @@
 
 #include <optional>
 
+#include "wri/core/excitation.hpp"
 #include "wri/core/system.hpp"
 #include "wri/ruzicka/dimensionless.hpp"
 
 namespace wri::ruzicka {
 
-/// Harmonic base excitation.
-struct Excitation {
-  enum class Kind {
-    BaseDisplacement,  ///< y = Y cos(w t), amplitude Y [m] at every frequency
-    BaseAcceleration,  ///< y'' amplitude A [m/s^2] at every frequency: Y = A / w^2
-  };
-  Kind kind = Kind::BaseDisplacement;
-  double amplitude = 0.0;  ///< Y [m] or A [m/s^2]
-
-  static Excitation displacement(double Y_m) { return {Kind::BaseDisplacement, Y_m}; }
-  static Excitation acceleration(double A_m_per_s2) { return {Kind::BaseAcceleration, A_m_per_s2}; }
-};
+/// The excitation is core's (wri::Excitation); Ruzicka's form takes the two base kinds. A force on
+/// the mass is refused (std::invalid_argument).
+using wri::Excitation;
+using wri::ExcitationKind;
 
 /// Ruzicka's elastically coupled Coulomb damper, totals for the isolator set.
 struct BilinearParameters {
