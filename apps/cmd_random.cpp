@@ -2,17 +2,15 @@
 // linearisation, with an optional Monte Carlo reference (random/, docs/random.md).
 #include <unistd.h>
 
-#include <algorithm>
-#include <array>
-#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <fmt/core.h>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "plot.hpp"
@@ -20,21 +18,13 @@
 #include "wri/core/io.hpp"
 #include "wri/random/linearisation.hpp"
 #include "wri/random/monte_carlo.hpp"
+#include "wri/random/study.hpp"
 
 namespace wri::app {
 namespace {
 
 namespace fs = std::filesystem;
 using namespace wri::random;
-
-constexpr double kPi = 3.14159265358979323846;
-/// Above this share of the Monte Carlo deflection's mean square below the input band, the drift is
-/// reported beside the comparison.
-constexpr double kDriftShare = 0.1;
-
-nlohmann::json band_shares(const std::array<double, 3>& s) {
-  return {{"below_band", s[0]}, {"in_band", s[1]}, {"above_band", s[2]}};
-}
 
 struct Options {
   std::string system;
@@ -47,8 +37,6 @@ struct Options {
   bool plot = false;
 };
 
-std::string number(double v) { return fmt::format("{:.10g}", v); }
-
 /// "F:L,..." on the command line (bad values are a bad command line), or a CSV file (bad data is bad input).
 Psd load_psd(const std::string& text) {
   std::error_code ec;
@@ -58,20 +46,6 @@ Psd load_psd(const std::string& text) {
   } catch (const std::invalid_argument& e) {
     throw CLI::ValidationError("--psd", e.what());
   }
-}
-
-nlohmann::json state_json(const EquivalentState& s, int n) {
-  return {{"rms_deflection_m", s.rms_deflection_m},
-          {"three_sigma_deflection_m", 3.0 * s.rms_deflection_m},
-          {"response_grms", s.response_grms},
-          {"rms_velocity_m_per_s", s.rms_velocity_m_per_s},
-          {"k_eq_N_per_m", s.k_eq},
-          {"loss_eq_N_per_m", s.loss_eq},
-          {"k_eq_total_N_per_m", n * s.k_eq},
-          {"eta_eq", s.eta_eq},
-          {"resonance_hz", s.resonance_hz},
-          {"outside_validity_probability", s.outside_probability},
-          {"slope", s.slope}};
 }
 
 int run(const Options& o) {
@@ -89,25 +63,25 @@ int run(const Options& o) {
     throw InputError(fmt::format("--out {}: folder {} is not writable", o.out, parent.string()));
   System sys = io::read_system(o.system);
   sys.validate();
-  if (o.monte_carlo > 0) {
-    if (!sys.isolator->hysteresis_law())
-      throw InputError(fmt::format("{}: --monte-carlo: the '{}' model has no time-domain hysteresis law (a measured "
-                                   "table holds only k(Z), eta(Z)); run without --monte-carlo",
-                                   o.system, sys.isolator->kind()));
-    if (sys.structural_loss_N_per_m > 0.0)
-      throw InputError(fmt::format("{}: --monte-carlo: the structural loss (structural_loss_N_per_m) has no "
-                                   "time-domain law; run without --monte-carlo", o.system));
-  }
-
-  LinearisationResult lin;
+  RandomRequest request;
+  request.monte_carlo = o.monte_carlo;
+  request.seed = static_cast<std::uint64_t>(o.seed);
+  request.record_seconds = o.record_seconds;
+  request.transient_seconds = o.transient_seconds;
+  if (::isatty(2))  // a counter for people, nothing in logs
+    request.progress = [](int done, int total) {
+      fmt::print(stderr, "\rwri random: Monte Carlo realisation {}/{}", done, total);
+      if (done == total) fmt::print(stderr, "\n");
+      return true;
+    };
+  RandomStudy run;
   try {
-    lin = solve_linearised(sys, psd);
-  } catch (const std::invalid_argument& e) {  // e.g. a table without first-harmonic values
-    throw InputError(fmt::format("{}: {}", o.system, e.what()));
+    run = run_random(sys, o.system, psd, request);
+  } catch (const std::invalid_argument& e) {  // out-of-range Monte Carlo settings (bad input: InputError)
+    throw CLI::ValidationError("--monte-carlo", e.what());
   }
-  if (lin.status == LinearisationStatus::OutsideValidity)
-    throw InputError(fmt::format("{}: the PSD ({:.4g} Grms) drives the isolators beyond the model's validity: {}",
-                                 o.system, psd.grms(), lin.message));
+  const LinearisationResult& lin = run.linearised;
+  const MonteCarloResult& mc = run.monte_carlo;
   if (!lin.ok()) {
     fmt::print(stderr, "wri random: error: {}: no solution ({}): {}; nothing written\n", o.system,
                to_string(lin.status), lin.message);
@@ -116,104 +90,9 @@ int run(const Options& o) {
   const EquivalentState& s = lin.solution;
   if (lin.status == LinearisationStatus::MultipleSolutions)
     fmt::print(stderr, "wri random: warning: {}; summary.json lists every one\n", lin.message);
-
-  MonteCarloResult mc;
-  if (o.monte_carlo > 0) {
-    MonteCarloOptions mo;
-    mo.realisations = o.monte_carlo;
-    mo.seed = static_cast<std::uint64_t>(o.seed);
-    mo.record_seconds = o.record_seconds;
-    // Transient: four decay times 1 / (zeta w) of the linearised system, zeta = eta / 2.
-    const double decay = 2.0 / (std::max(s.eta_eq, 1e-6) * 2.0 * kPi * s.resonance_hz);
-    mo.transient_seconds = o.transient_seconds >= 0.0 ? o.transient_seconds : std::clamp(4.0 * decay, 0.5, 20.0);
-    mo.welch_segment_seconds = std::min(4.0, mo.record_seconds);
-    std::string why;
-    if (!mo.is_valid(&why)) throw CLI::ValidationError("--monte-carlo", why);
-    if (::isatty(2))  // a counter for people, nothing in logs
-      mo.progress = [](int done, int total) {
-        fmt::print(stderr, "\rwri random: Monte Carlo realisation {}/{}", done, total);
-        if (done == total) fmt::print(stderr, "\n");
-        return true;
-      };
-    mc = run_monte_carlo(sys, psd, mo);
-    if (mc.status == MonteCarloStatus::OutsideValidity)
-      throw InputError(fmt::format("{}: Monte Carlo: {}", o.system, mc.message));
-    if (!mc.ok()) {
-      fmt::print(stderr, "wri random: error: Monte Carlo {}: {}; nothing written\n", to_string(mc.status), mc.message);
-      return kNotConverged;
-    }
-  }
-
-  // psd.csv: the linearised spectra on their grid.
-  std::string csv = "frequency_hz,input_g2_per_Hz,response_g2_per_Hz,transmissibility,deflection_m2_per_Hz\n";
-  for (std::size_t i = 0; i < lin.frequency_hz.size(); ++i)
-    csv += fmt::format("{},{},{},{},{}\n", number(lin.frequency_hz[i]), number(lin.input_g2_per_Hz[i]),
-                       number(lin.response_g2_per_Hz[i]), number(lin.response_g2_per_Hz[i] / lin.input_g2_per_Hz[i]),
-                       number(lin.deflection_m2_per_Hz[i]));
-  nlohmann::json j;
-  j["system"] = o.system;
-  j["axis"] = "single (mass on n identical isolators, base motion along their axis)";
-  j["isolators"] = sys.isolators;
-  j["input_grms"] = lin.input_grms;
-  j["psd_breakpoints"] = nlohmann::json::array();
-  for (const PsdBreakpoint& b : psd.breakpoints())
-    j["psd_breakpoints"].push_back({{"frequency_hz", b.frequency_hz}, {"g2_per_Hz", b.level}});
-  j["method"] = "equivalent-linearisation: Caughey average of the first-harmonic k(Z) over a Rayleigh amplitude";
-  j["converged"] = true;
-  j["status"] = to_string(lin.status);
-  if (!lin.message.empty()) j["message"] = lin.message;
-  const nlohmann::json primary = state_json(s, sys.isolators);
-  for (auto it = primary.begin(); it != primary.end(); ++it) j[it.key()] = it.value();
-  j["solutions"] = nlohmann::json::array();
-  for (const EquivalentState& e : lin.solutions) j["solutions"].push_back(state_json(e, sys.isolators));
-  j["sigma_evaluations"] = lin.sigma_evaluations;
-  std::string mc_csv;
-  if (mc.ok()) {
-    const double tol = 0.05;
-    const bool gaussian = std::abs(mc.kurtosis - 3.0) <= 0.5;
-    const double e_acc = s.response_grms / mc.response_grms.value - 1.0;
-    const double e_def = s.rms_deflection_m / mc.rms_deflection_m.value - 1.0;
-    j["monte_carlo"] = {{"response_grms", mc.response_grms.value},
-                        {"response_grms_ci95", {mc.response_grms.ci95_low, mc.response_grms.ci95_high}},
-                        {"rms_deflection_m", mc.rms_deflection_m.value},
-                        {"rms_deflection_m_ci95", {mc.rms_deflection_m.ci95_low, mc.rms_deflection_m.ci95_high}},
-                        {"input_grms", mc.input_grms.value},
-                        {"input_grms_ci95", {mc.input_grms.ci95_low, mc.input_grms.ci95_high}},
-                        {"response_grms_in_band", mc.response_grms_in_band.value},
-                        {"rms_deflection_in_band_m", mc.rms_deflection_in_band_m.value},
-                        {"rms_deflection_in_band_m_ci95",
-                         {mc.rms_deflection_in_band_m.ci95_low, mc.rms_deflection_in_band_m.ci95_high}},
-                        {"deflection_mean_square_shares", band_shares(mc.deflection_band_shares)},
-                        {"acceleration_mean_square_shares", band_shares(mc.acceleration_band_shares)},
-                        {"kurtosis", mc.kurtosis},
-                        {"peak_deflection_m", mc.peak_deflection_m},
-                        {"realisations", mc.realisations},
-                        {"seed", o.seed},
-                        {"sample_rate_hz", mc.sample_rate_hz},
-                        {"record_seconds", mc.record_seconds},
-                        {"transient_seconds", mc.transient_seconds},
-                        {"seconds", mc.seconds}};
-    const double below = mc.deflection_band_shares[0];
-    j["comparison"] = {{"response_grms_error", e_acc},
-                       {"rms_deflection_error", e_def},
-                       {"response_grms_in_band_error", s.response_grms / mc.response_grms_in_band.value - 1.0},
-                       {"rms_deflection_in_band_error", s.rms_deflection_m / mc.rms_deflection_in_band_m.value - 1.0},
-                       {"drift_note", below > kDriftShare
-                                          ? fmt::format("{:.0f} % of the Monte Carlo deflection's mean square lies "
-                                                        "below the input band (the slow drift of the isolators' "
-                                                        "offset), which no linear system driven by this input can "
-                                                        "produce",
-                                                        100.0 * below)
-                                          : std::string()},
-                       {"near_gaussian", gaussian},
-                       {"within_5_percent", std::abs(e_acc) <= tol && std::abs(e_def) <= tol},
-                       {"note", gaussian ? "kurtosis within 3 +- 0.5: the linearisation is expected within 5 %"
-                                         : "kurtosis outside 3 +- 0.5: the response is not Gaussian, the "
-                                           "linearisation's Rayleigh assumption does not hold"}};
-    mc_csv = "frequency_hz,input_g2_per_Hz,response_g2_per_Hz,deflection_m2_per_Hz\n";
-    for (std::size_t i = 0; i < mc.frequency_hz.size(); ++i)
-      mc_csv += fmt::format("{},{},{},{}\n", number(mc.frequency_hz[i]), number(mc.input_g2_per_Hz[i]),
-                            number(mc.response_g2_per_Hz[i]), number(mc.deflection_m2_per_Hz[i]));
+  if (o.monte_carlo > 0 && !mc.ok()) {
+    fmt::print(stderr, "wri random: error: Monte Carlo {}: {}; nothing written\n", to_string(mc.status), mc.message);
+    return kNotConverged;
   }
 
   // Staged beside DIR, then moved in file by file: DIR never holds a part of this run's output.
@@ -232,9 +111,9 @@ int run(const Options& o) {
     io::write_file_atomically((stage / name).string(), text);
     files.push_back(name);
   };
-  stage_text("psd.csv", csv);
-  if (mc.ok()) stage_text("psd_monte_carlo.csv", mc_csv);
-  stage_text("summary.json", j.dump(2) + "\n");
+  stage_text("psd.csv", linearised_psd_csv(lin));
+  if (mc.ok()) stage_text("psd_monte_carlo.csv", monte_carlo_psd_csv(mc));
+  stage_text("summary.json", random_summary_json(o.system, sys, psd, run));
   if (o.plot) {
     Plot p;
     p.title = fmt::format("acceleration: input {:.3g} Grms, response {:.3g} Grms linearised{}", lin.input_grms,

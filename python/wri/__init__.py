@@ -14,13 +14,15 @@ import os as _os
 
 import numpy as _np
 
-from ._wri import (CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, PointStatus,
-                   SolutionStatus, System, grid, point_status_name, solution_status_name)
+from ._wri import (CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, LinearisationStatus,
+                   MonteCarloStatus, PointStatus, Psd, RandomResult, SolutionStatus, System, grid, point_status_name,
+                   solution_status_name)
 from . import _wri
 
 __all__ = ["System", "load", "system", "describe", "sweep", "SweepResult", "RowStatus", "Solver",
            "SolutionStatus", "PointStatus", "grid", "KINDS", "SOLVERS", "design_spec", "evaluate_design", "optimise",
-           "DesignSpec", "DesignEvaluation", "DesignResult", "DesignStatus", "CountOutcome"]
+           "DesignSpec", "DesignEvaluation", "DesignResult", "DesignStatus", "CountOutcome", "psd", "random",
+           "Psd", "RandomResult", "LinearisationStatus", "MonteCarloStatus"]
 
 KINDS = ("base_displacement", "base_acceleration", "force")
 SOLVERS = ("iterative", "hbm", "ruzicka", "all")
@@ -205,3 +207,40 @@ def optimise(spec, progress=None, progress_interval=0.1):
     exception it raises stops the run and propagates.
     """
     return _wri._optimise(design_spec(spec), progress, float(progress_interval))
+
+
+def psd(spec, levels=None):
+    """A base-acceleration PSD, as ``wri random --psd`` takes it.
+
+    ``spec``: breakpoints "F:LEVEL,..." (Hz:g^2/Hz, log-log between them; a level may be a slope
+    such as "-6dB" per octave), the name of a CSV file (frequency,level), a Psd, or with ``levels``
+    the breakpoint frequencies [Hz] and levels [g^2/Hz] as arrays. Bad input raises ValueError.
+    """
+    return _as_psd(spec, levels)
+
+
+def _as_psd(spec, levels=None):
+    if isinstance(spec, Psd):
+        return spec
+    if levels is not None:
+        return _wri._psd_points(_np.asarray(spec, dtype=float), _np.asarray(levels, dtype=float))
+    return _wri._psd_text(_os.fspath(spec))
+
+
+def random(system, psd, monte_carlo=0, seed=1, record=16.0, transient=None, progress=None,
+           progress_interval=0.1):
+    """Response of a system to a base-acceleration PSD, as ``wri random`` (same numbers, same
+    summary.json and psd.csv).
+
+    Equivalent linearisation (Caughey's average of the first-harmonic k(Z) over a Rayleigh
+    amplitude, iterated to self-consistency); with ``monte_carlo`` = N >= 2 also the time-domain
+    reference (N realisations of ``record`` seconds after ``transient`` seconds, by default four
+    decay times of the linearised system). Returns a RandomResult: ``status`` (LinearisationStatus;
+    no self-consistent response is a status, not an exception), ``solution`` and ``solutions``
+    (dicts), the spectra as arrays, ``monte_carlo`` (a dict, or None), ``summary_json()``,
+    ``psd_csv()`` and ``monte_carlo_csv()`` (the bytes ``wri random --out`` writes). ``progress(done,
+    total)`` is called per Monte Carlo realisation (GIL held, rate-limited); an exception it raises
+    stops the run and propagates. The GIL is released during the run.
+    """
+    return _wri._random(_as_system(system), _as_psd(psd), int(monte_carlo), int(seed), float(record),
+                        None if transient is None else float(transient), progress, float(progress_interval))
