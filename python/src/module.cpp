@@ -30,6 +30,8 @@
 namespace py = pybind11;
 using namespace wri;
 
+void register_calibrate(py::module_& m);  // calibrate.cpp
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -768,4 +770,6 @@ PYBIND11_MODULE(_wri, m) {
           return out;
         },
         py::arg("spec"), py::arg("progress"), py::arg("progress_interval"));
+
+  register_calibrate(m);
 }
