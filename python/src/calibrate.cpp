@@ -187,7 +187,8 @@ DataSet data_of(const std::vector<TableArrays>& tables, const std::vector<TestAr
   std::map<int, std::vector<const Observation*>> by_group;
   for (const auto& o : d.points) by_group[o.group].push_back(&o);
   for (auto& [g, v] : by_group) {
-    std::sort(v.begin(), v.end(), [](const Observation* a, const Observation* b) { return a->amplitude_m < b->amplitude_m; });
+    std::sort(v.begin(), v.end(),
+              [](const Observation* a, const Observation* b) { return a->amplitude_m < b->amplitude_m; });
     for (std::size_t i = 1; i < v.size(); ++i)
       if (!(v[i]->amplitude_m > v[i - 1]->amplitude_m * (1.0 + 1e-9)) && v[i]->test < 0 && v[i - 1]->test < 0)
         throw InputError(fmt::format("{}:{}: amplitude {} m at this condition is also on {}:{}", v[i]->file, v[i]->line,
@@ -253,8 +254,8 @@ TestArrays test_of(const py::dict& t, const std::string& name) {
   a.force = to_vector(t["force"], name + ": force");
   if (t.contains("test") && !t["test"].is_none()) a.test_id = t["test"].cast<std::string>();
   if (a.displacement.size() != a.time.size() || a.force.size() != a.time.size())
-    throw std::invalid_argument(fmt::format("{}: time, displacement and force have different lengths ({}, {}, {})", name,
-                                            a.time.size(), a.displacement.size(), a.force.size()));
+    throw std::invalid_argument(fmt::format("{}: time, displacement and force have different lengths ({}, {}, {})",
+                                            name, a.time.size(), a.displacement.size(), a.force.size()));
   return a;
 }
 

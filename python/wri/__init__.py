@@ -3,7 +3,8 @@
 Systems come from the model files of the command line (``load``) or from dictionaries with the
 same keys (``system``); ``describe`` gives k'(Z), k''(Z) and eta(Z) of one isolator; ``sweep`` runs
 the sweeps of ``wri sweep`` (same rows, same numbers, same per-level summary); ``Solver`` solves one
-frequency at a time for optimisation loops. Bad input raises ValueError with the message the
+frequency at a time for optimisation loops; ``calibrate`` fits a model to measured tables and sine
+tests as ``wri calibrate`` does. Bad input raises ValueError with the message the
 command line prints; a point that did not converge is a status, never a silent NaN. The solves
 release the GIL, so threads (concurrent.futures) run them in parallel. See docs/python.md.
 """
@@ -14,13 +15,15 @@ import os as _os
 
 import numpy as _np
 
-from ._wri import (CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, PointStatus,
-                   SolutionStatus, System, grid, point_status_name, solution_status_name)
+from ._wri import (CalibrationResult, CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, Effect,
+                   FitFailure, PointStatus, Rejected, RejectionKind, SolutionStatus, System, grid, point_status_name,
+                   solution_status_name)
 from . import _wri
 
 __all__ = ["System", "load", "system", "describe", "sweep", "SweepResult", "RowStatus", "Solver",
            "SolutionStatus", "PointStatus", "grid", "KINDS", "SOLVERS", "design_spec", "evaluate_design", "optimise",
-           "DesignSpec", "DesignEvaluation", "DesignResult", "DesignStatus", "CountOutcome"]
+           "DesignSpec", "DesignEvaluation", "DesignResult", "DesignStatus", "CountOutcome", "calibrate",
+           "CalibrationResult", "Effect", "Rejected", "RejectionKind", "FitFailure"]
 
 KINDS = ("base_displacement", "base_acceleration", "force")
 SOLVERS = ("iterative", "hbm", "ruzicka", "all")
@@ -205,3 +208,51 @@ def optimise(spec, progress=None, progress_interval=0.1):
     exception it raises stops the run and propagates.
     """
     return _wri._optimise(design_spec(spec), progress, float(progress_interval))
+
+
+def calibrate(data, max_effects=5, min_cycles=3):
+    """The material calibration of ``wri calibrate --data ...`` (docs/calibration.md); returns a
+    CalibrationResult.
+
+    ``data``: a data file's path (a characterisation table or a hysteresis time series, as the
+    command line reads it) or a list of paths (``--data`` repeated); or, instead of files, one dict
+    of NumPy arrays or a list of them:
+
+    - a table: ``{"amplitude": [m], "k_dyn": [N/m], "loss_factor": [-]}``, optionally
+      ``"frequency"`` [Hz] and ``"preload"`` [m] (arrays, or one number for every row) and
+      ``"definition"`` ('secant' or 'first_harmonic', one string or one per row; default secant);
+    - one sine test: ``{"time": [s], "displacement": [m], "force": [N]}``, optionally ``"test"``
+      (its id); a NaN displacement or force is a gap in the record, as an empty cell in a file.
+
+    Each dict may carry ``"name"``, which messages name where the command line names the file
+    (default ``<data[i]>``); a row is named by its 1-based index where a file's line is. Bad
+    input raises ValueError with the command line's message. The GIL is released throughout.
+    """
+    items = data if isinstance(data, (list, tuple)) else [data]
+    if not items:
+        raise ValueError("data: give at least one data file, table or sine test")
+    dicts = [isinstance(x, dict) for x in items]
+    if all(dicts):
+        names = [str(x.get("name", "<data[{}]>".format(i))) for i, x in enumerate(items)]
+        return _wri._calibrate_arrays(list(items), names, int(max_effects), int(min_cycles))
+    if any(dicts):
+        raise ValueError("data: give either data files or dicts of arrays, not both")
+    return _wri._calibrate_files([_os.fspath(x) for x in items], int(max_effects), int(min_cycles))
+
+
+def _calibration_model(self):
+    """The final model, as a dict (model.json)."""
+    return _json.loads(self.model_json())
+
+
+def _calibration_isolator(self, name="<calibrated>"):
+    """The final model as a System (a bare isolator) for describe, or inside a system dict."""
+    return system(self.model_json(), name=name)
+
+
+CalibrationResult.model = property(_calibration_model)
+CalibrationResult.baseline = property(lambda self: _json.loads(self.baseline_json()),
+                                      doc="The baseline model, as a dict (baseline.json)")
+CalibrationResult.summary = property(lambda self: _json.loads(self.summary_json()),
+                                     doc="summary.json as a dict")
+CalibrationResult.isolator = _calibration_isolator
