@@ -250,3 +250,38 @@ def test_calibrate_releases_the_gil():
     third = (end - start) / 3
     middle = [x for x in ticks if start + third < x < end - third]
     assert middle, (end - start, len(ticks))
+
+
+def test_calibrate_shipped_table_equals_cli(tmp_path):
+    """validation/cases/typeB-characterisation.csv (units in brackets), the example of docs/python.md."""
+    data = str(SOURCE / "validation" / "cases" / "typeB-characterisation.csv")
+    want = cli(tmp_path, data)
+    r = wri.calibrate(data)
+    assert (r.summary_json(), r.model_json(), r.baseline_json()) == \
+        (want["summary.json"], want["model.json"], want["baseline.json"])
+    # the same table in SI units as arrays: the reader converts mm and N/mm to SI rounded to 15
+    # digits (io.cpp in_si: 0.1 mm reads as 0.0001 m does), so the arrays are converted alike
+    t = np.genfromtxt(data, delimiter=",", skip_header=3, usecols=(0, 1, 2))
+
+    def si(x, factor):
+        return np.array([float("%.15g" % (v * factor)) for v in x])
+    a = wri.calibrate({"amplitude": si(t[:, 0], 1e-3), "k_dyn": si(t[:, 1], 1e3), "loss_factor": t[:, 2],
+                       "definition": "secant"})
+    assert without_locations(a.summary) == without_locations(r.summary)
+
+
+def test_docs_calibration_example_runs(capsys):
+    """The calibration example of docs/python.md runs as printed (from the top of the source tree)."""
+    import os
+    import re
+    text = (SOURCE / "docs" / "python.md").read_text()
+    code = re.search(r"```python\n(.*?)```", text[text.index("## Calibration"):], re.S).group(1)
+    old = os.getcwd()
+    os.chdir(SOURCE)
+    try:
+        exec(compile("import numpy as np\nimport wri\n" + code, "docs/python.md", "exec"), {})
+    finally:
+        os.chdir(old)
+    out = capsys.readouterr().out
+    assert "wri.CalibrationResult(baseline error 0.0189, final 0.0189, noise 0.0070; not explained" in out
+    assert "viscous RejectionKind.NOT_TESTABLE not testable" in out
