@@ -181,6 +181,10 @@ def test_calibrate_bad_table_raises_the_cli_message(tmp_path):
         wri.calibrate({"amplitude": [1e-4], "loss_factor": [0.1]})
     with pytest.raises(ValueError, match="not both"):
         wri.calibrate([str(bad), cols])
+    with pytest.raises(ValueError, match=r"^lab: unknown key 'frequncy' \(a table has amplitude, definition, "):
+        wri.calibrate(dict(cols, frequncy=2.0))
+    with pytest.raises(TypeError, match="expected a file's path, a dict of arrays or a list of them, got ndarray"):
+        wri.calibrate(np.zeros((4, 3)))
 
 
 def test_calibrate_bad_sine_test_raises_the_cli_message(tmp_path):

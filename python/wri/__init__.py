@@ -210,6 +210,10 @@ def optimise(spec, progress=None, progress_interval=0.1):
     return _wri._optimise(design_spec(spec), progress, float(progress_interval))
 
 
+_TABLE_KEYS = frozenset(("amplitude", "k_dyn", "loss_factor", "frequency", "preload", "definition", "name"))
+_SINE_TEST_KEYS = frozenset(("time", "displacement", "force", "test", "name"))
+
+
 def calibrate(data, max_effects=5, min_cycles=3):
     """The material calibration of ``wri calibrate --data ...`` (docs/calibration.md); returns a
     CalibrationResult.
@@ -234,9 +238,20 @@ def calibrate(data, max_effects=5, min_cycles=3):
     dicts = [isinstance(x, dict) for x in items]
     if all(dicts):
         names = [str(x.get("name", "<data[{}]>".format(i))) for i, x in enumerate(items)]
+        for name, x in zip(names, items):
+            keys = _SINE_TEST_KEYS if "time" in x else _TABLE_KEYS
+            unknown = sorted(set(x) - keys)
+            if unknown:
+                raise ValueError("{}: unknown key{} {} (a {} has {})".format(
+                    name, "s" if len(unknown) > 1 else "", ", ".join(map(repr, unknown)),
+                    "sine test" if "time" in x else "table", ", ".join(sorted(keys))))
         return _wri._calibrate_arrays(list(items), names, int(max_effects), int(min_cycles))
     if any(dicts):
         raise ValueError("data: give either data files or dicts of arrays, not both")
+    for x in items:
+        if not isinstance(x, (str, bytes, _os.PathLike)):
+            raise TypeError("data: expected a file's path, a dict of arrays or a list of them, got {}".format(
+                type(x).__name__))
     return _wri._calibrate_files([_os.fspath(x) for x in items], int(max_effects), int(min_cycles))
 
 
