@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -265,11 +267,56 @@ void check_options(int max_effects, int min_cycles) {
   if (min_cycles < 1) throw std::invalid_argument("min_cycles: must be >= 1");
 }
 
-PyCalibration run(const DataSet& d, const std::vector<std::string>& sources, int max_effects) {
+/// A Python progress(text) behind the library's Progress: called with the GIL held, on the calling
+/// thread, with each line `wri calibrate` prints after "calibrate: ". What it raises stops the
+/// calibration (the library sees Stopped) and is raised by rethrow().
+class TextProgress {
+ public:
+  struct Stopped : std::exception {
+    const char* what() const noexcept override { return "stopped by the progress callback"; }
+  };
+  explicit TextProgress(py::object fn) : m_fn(std::move(fn)) {
+    if (!m_fn.is_none() && !PyCallable_Check(m_fn.ptr()))
+      throw std::invalid_argument("progress: expected a callable progress(text) or None");
+  }
+  Progress callback() {
+    if (m_fn.is_none()) return {};
+    return [this](const std::string& text) {
+      py::gil_scoped_acquire gil;
+      try {
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();  // Ctrl-C on the main thread
+        m_fn(text);
+      } catch (py::error_already_set&) {
+        m_error = std::current_exception();
+        throw Stopped();
+      }
+    };
+  }
+  void rethrow() const {
+    if (m_error) std::rethrow_exception(m_error);
+  }
+
+ private:
+  py::object m_fn;
+  std::exception_ptr m_error;
+};
+
+/// Runs `load` (which returns the DataSet) and the calibration with the GIL released.
+template <class Load>
+PyCalibration run(const Load& load, const std::vector<std::string>& sources, int max_effects, py::object fn) {
+  TextProgress progress(std::move(fn));
   CalibrationOptions co;
   co.material.rules.max_effects = max_effects;
   PyCalibration out;
-  out.r = std::make_shared<const MaterialResult>(calibrate(d, co));
+  DataSet d;
+  try {
+    py::gil_scoped_release release;
+    d = load();
+    out.r = std::make_shared<const MaterialResult>(calibrate(d, co, progress.callback()));
+  } catch (...) {
+    progress.rethrow();  // the callback's exception first: it stopped the run
+    throw;
+  }
   out.sources = sources;
   // The amplitudes the model was fitted on (summary.json "amplitude_range_m"), as wri calibrate.
   for (const Observation& p : d.points) {
@@ -389,17 +436,17 @@ void register_calibrate(py::module_& m) {
       });
 
   m.def("_calibrate_files",
-        [](const std::vector<std::string>& files, int max_effects, int min_cycles) {
+        [](const std::vector<std::string>& files, int max_effects, int min_cycles, py::object progress) {
           check_options(max_effects, min_cycles);
-          py::gil_scoped_release release;
           loops::AnalysisOptions ao;
           ao.min_cycles = min_cycles;
-          return run(load_data(files, ao), files, max_effects);
+          return run([&] { return load_data(files, ao); }, files, max_effects, std::move(progress));
         },
-        py::arg("files"), py::arg("max_effects"), py::arg("min_cycles"));
+        py::arg("files"), py::arg("max_effects"), py::arg("min_cycles"), py::arg("progress"));
 
   m.def("_calibrate_arrays",
-        [](const py::list& items, const std::vector<std::string>& names, int max_effects, int min_cycles) {
+        [](const py::list& items, const std::vector<std::string>& names, int max_effects, int min_cycles,
+           py::object progress) {
           check_options(max_effects, min_cycles);
           if (items.empty()) throw std::invalid_argument("data: give at least one table or sine test");
           std::vector<TableArrays> tables;
@@ -415,10 +462,9 @@ void register_calibrate(py::module_& m) {
               order.push_back(0);
             }
           }
-          py::gil_scoped_release release;
           loops::AnalysisOptions ao;
           ao.min_cycles = min_cycles;
-          return run(data_of(tables, tests, order, ao), names, max_effects);
+          return run([&] { return data_of(tables, tests, order, ao); }, names, max_effects, std::move(progress));
         },
-        py::arg("items"), py::arg("names"), py::arg("max_effects"), py::arg("min_cycles"));
+        py::arg("items"), py::arg("names"), py::arg("max_effects"), py::arg("min_cycles"), py::arg("progress"));
 }

@@ -289,3 +289,32 @@ def test_docs_calibration_example_runs(capsys):
     out = capsys.readouterr().out
     assert "wri.CalibrationResult(baseline error 0.0189, final 0.0189, noise 0.0070; not explained" in out
     assert "viscous RejectionKind.NOT_TESTABLE not testable" in out
+
+
+def test_calibrate_progress_lines_and_stopping(tmp_path):
+    """progress(text) gets the lines wri calibrate prints after "calibrate: " during the calibration
+    (its first line, what was read, and its closing warning come from the command itself)."""
+    data = str(write_table(tmp_path / "table.csv", table_columns()))
+    p = run_wri("calibrate", "--data", data, "--out", tmp_path / "cli", "--no-plots")
+    want = [x[len("calibrate: "):] for x in p.stderr.splitlines()[1:]
+            if x.startswith("calibrate: ") and not x.startswith("calibrate: warning:")]
+    lines = []
+    r = wri.calibrate(data, progress=lines.append)
+    assert lines == want and any(x.startswith("added viscous") for x in lines)
+    assert r.summary_json() == wri.calibrate(data).summary_json()
+
+    class Enough(Exception):
+        pass
+
+    seen = []
+
+    def stop(text):
+        seen.append(text)
+        if text.startswith("baseline held-out error"):
+            raise Enough("stop after the baseline")
+
+    with pytest.raises(Enough, match="stop after the baseline"):
+        wri.calibrate(table_columns(), progress=stop)
+    assert seen[-1].startswith("baseline held-out error")
+    with pytest.raises(ValueError, match=r"^progress: expected a callable progress\(text\) or None$"):
+        wri.calibrate(data, progress=3)

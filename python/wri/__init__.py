@@ -214,7 +214,7 @@ _TABLE_KEYS = frozenset(("amplitude", "k_dyn", "loss_factor", "frequency", "prel
 _SINE_TEST_KEYS = frozenset(("time", "displacement", "force", "test", "name"))
 
 
-def calibrate(data, max_effects=5, min_cycles=3):
+def calibrate(data, max_effects=5, min_cycles=3, progress=None):
     """The material calibration of ``wri calibrate --data ...`` (docs/calibration.md); returns a
     CalibrationResult.
 
@@ -231,6 +231,9 @@ def calibrate(data, max_effects=5, min_cycles=3):
     Each dict may carry ``"name"``, which messages name where the command line names the file
     (default ``<data[i]>``); a row is named by its 1-based index where a file's line is. Bad
     input raises ValueError with the command line's message. The GIL is released throughout.
+    ``progress(text)``, if given, gets each line ``wri calibrate`` prints after ``calibrate: `` as
+    the calibration goes (with the GIL held, on the calling thread); an exception it raises stops
+    the calibration and propagates.
     """
     items = data if isinstance(data, (list, tuple)) else [data]
     if not items:
@@ -245,14 +248,14 @@ def calibrate(data, max_effects=5, min_cycles=3):
                 raise ValueError("{}: unknown key{} {} (a {} has {})".format(
                     name, "s" if len(unknown) > 1 else "", ", ".join(map(repr, unknown)),
                     "sine test" if "time" in x else "table", ", ".join(sorted(keys))))
-        return _wri._calibrate_arrays(list(items), names, int(max_effects), int(min_cycles))
+        return _wri._calibrate_arrays(list(items), names, int(max_effects), int(min_cycles), progress)
     if any(dicts):
         raise ValueError("data: give either data files or dicts of arrays, not both")
     for x in items:
         if not isinstance(x, (str, bytes, _os.PathLike)):
             raise TypeError("data: expected a file's path, a dict of arrays or a list of them, got {}".format(
                 type(x).__name__))
-    return _wri._calibrate_files([_os.fspath(x) for x in items], int(max_effects), int(min_cycles))
+    return _wri._calibrate_files([_os.fspath(x) for x in items], int(max_effects), int(min_cycles), progress)
 
 
 def _calibration_model(self):
