@@ -68,8 +68,18 @@ int group_of(DataSet& d, double f, double p, double f_tol = kSameCondition, doub
   return static_cast<int>(d.groups.size() - 1);
 }
 
+/// An array of numbers from `h` (a NumPy array, a list, a number).
+Array numbers(const py::handle& h, const std::string& what) {
+  Array a = Array::ensure(h);
+  if (!a) {
+    PyErr_Clear();
+    throw std::invalid_argument(fmt::format("{}: expected numbers", what));
+  }
+  return a;
+}
+
 std::vector<double> to_vector(const py::handle& h, const std::string& what) {
-  const Array a = py::cast<Array>(h);
+  const Array a = numbers(h, what);
   if (a.ndim() > 1) throw std::invalid_argument(fmt::format("{}: expected a 1-D array of numbers", what));
   return std::vector<double>(a.data(), a.data() + a.size());
 }
@@ -217,7 +227,7 @@ TableArrays table_of(const py::dict& t, const std::string& name) {
   const std::size_t n = a.amplitude.size();
   auto optional = [&](const char* key, std::vector<double>& out) {
     if (!t.contains(key) || t[key].is_none()) return;
-    const Array arr = py::cast<Array>(t[key]);
+    const Array arr = numbers(t[key], name + ": " + key);
     if (arr.ndim() == 0) {
       out.assign(n, *arr.data());  // one value for every row
       return;

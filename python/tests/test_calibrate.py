@@ -183,6 +183,8 @@ def test_calibrate_bad_table_raises_the_cli_message(tmp_path):
         wri.calibrate([str(bad), cols])
     with pytest.raises(ValueError, match=r"^lab: unknown key 'frequncy' \(a table has amplitude, definition, "):
         wri.calibrate(dict(cols, frequncy=2.0))
+    with pytest.raises(ValueError, match=r"^lab: k_dyn: expected numbers$"):
+        wri.calibrate(dict(cols, k_dyn=["a", "b", "c", "d"]))
     with pytest.raises(TypeError, match="expected a file's path, a dict of arrays or a list of them, got ndarray"):
         wri.calibrate(np.zeros((4, 3)))
 
