@@ -320,3 +320,14 @@ def test_calibrate_progress_lines_and_stopping(tmp_path):
     assert seen[-1].startswith("baseline held-out error")
     with pytest.raises(ValueError, match=r"^progress: expected a callable progress\(text\) or None$"):
         wri.calibrate(data, progress=3)
+
+
+def test_calibrate_threads_give_identical_results(tmp_path):
+    """Calibrations in parallel Python threads (the GIL released) give what they give one by one."""
+    import concurrent.futures as cf
+    data = [str(write_table(tmp_path / "a.csv", table_columns())), str(RIG),
+            str(write_table(tmp_path / "b.csv", table_columns(seed=8)))]
+    serial = [wri.calibrate(d).summary_json() for d in data]
+    with cf.ThreadPoolExecutor(3) as ex:
+        parallel = list(ex.map(lambda d: wri.calibrate(d).summary_json(), data * 2))
+    assert parallel == serial * 2
