@@ -36,6 +36,8 @@ using wri::python::PySystem;
 using wri::python::run_with_progress;
 using wri::python::to_vector;
 
+void register_calibrate(py::module_& m);  // calibrate.cpp
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -687,4 +689,5 @@ PYBIND11_MODULE(_wri, m) {
         py::arg("spec"), py::arg("progress"), py::arg("progress_interval"));
 
   wri::python::register_random(m);
+  register_calibrate(m);
 }

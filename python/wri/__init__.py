@@ -3,7 +3,8 @@
 Systems come from the model files of the command line (``load``) or from dictionaries with the
 same keys (``system``); ``describe`` gives k'(Z), k''(Z) and eta(Z) of one isolator; ``sweep`` runs
 the sweeps of ``wri sweep`` (same rows, same numbers, same per-level summary); ``Solver`` solves one
-frequency at a time for optimisation loops. Bad input raises ValueError with the message the
+frequency at a time for optimisation loops; ``calibrate`` fits a model to measured tables and sine
+tests as ``wri calibrate`` does. Bad input raises ValueError with the message the
 command line prints; a point that did not converge is a status, never a silent NaN. The solves
 release the GIL, so threads (concurrent.futures) run them in parallel. See docs/python.md.
 """
@@ -14,15 +15,17 @@ import os as _os
 
 import numpy as _np
 
-from ._wri import (CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, LinearisationStatus,
-                   MonteCarloStatus, PointStatus, Psd, RandomResult, SolutionStatus, System, grid, point_status_name,
+from ._wri import (CalibrationResult, CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, Effect,
+                   FitFailure, LinearisationStatus, MonteCarloStatus, PointStatus, Psd, RandomResult, Rejected,
+                   RejectionKind, SolutionStatus, System, grid, point_status_name,
                    solution_status_name)
 from . import _wri
 
 __all__ = ["System", "load", "system", "describe", "sweep", "SweepResult", "RowStatus", "Solver",
            "SolutionStatus", "PointStatus", "grid", "KINDS", "SOLVERS", "design_spec", "evaluate_design", "optimise",
            "DesignSpec", "DesignEvaluation", "DesignResult", "DesignStatus", "CountOutcome", "psd", "random",
-           "Psd", "RandomResult", "LinearisationStatus", "MonteCarloStatus"]
+           "Psd", "RandomResult", "LinearisationStatus", "MonteCarloStatus", "calibrate", "CalibrationResult",
+           "Effect", "Rejected", "RejectionKind", "FitFailure"]
 
 KINDS = ("base_displacement", "base_acceleration", "force")
 SOLVERS = ("iterative", "hbm", "ruzicka", "all")
@@ -244,3 +247,69 @@ def random(system, psd, monte_carlo=0, seed=1, record=16.0, transient=None, prog
     """
     return _wri._random(_as_system(system), _as_psd(psd), int(monte_carlo), int(seed), float(record),
                         None if transient is None else float(transient), progress, float(progress_interval))
+
+
+_TABLE_KEYS = frozenset(("amplitude", "k_dyn", "loss_factor", "frequency", "preload", "definition", "name"))
+_SINE_TEST_KEYS = frozenset(("time", "displacement", "force", "test", "name"))
+
+
+def calibrate(data, max_effects=5, min_cycles=3, progress=None):
+    """The material calibration of ``wri calibrate --data ...`` (docs/calibration.md); returns a
+    CalibrationResult.
+
+    ``data``: a data file's path (a characterisation table or a hysteresis time series, as the
+    command line reads it) or a list of paths (``--data`` repeated); or, instead of files, one dict
+    of NumPy arrays or a list of them:
+
+    - a table: ``{"amplitude": [m], "k_dyn": [N/m], "loss_factor": [-]}``, optionally
+      ``"frequency"`` [Hz] and ``"preload"`` [m] (arrays, or one number for every row) and
+      ``"definition"`` ('secant' or 'first_harmonic', one string or one per row; default secant);
+    - one sine test: ``{"time": [s], "displacement": [m], "force": [N]}``, optionally ``"test"``
+      (its id); a NaN displacement or force is a gap in the record, as an empty cell in a file.
+
+    Each dict may carry ``"name"``, which messages name where the command line names the file
+    (default ``<data[i]>``); a row is named by its 1-based index where a file's line is. Bad
+    input raises ValueError with the command line's message. The GIL is released throughout.
+    ``progress(text)``, if given, gets each line ``wri calibrate`` prints after ``calibrate: `` as
+    the calibration goes (with the GIL held, on the calling thread); an exception it raises stops
+    the calibration and propagates.
+    """
+    items = data if isinstance(data, (list, tuple)) else [data]
+    if not items:
+        raise ValueError("data: give at least one data file, table or sine test")
+    dicts = [isinstance(x, dict) for x in items]
+    if all(dicts):
+        names = [str(x.get("name", "<data[{}]>".format(i))) for i, x in enumerate(items)]
+        for name, x in zip(names, items):
+            keys = _SINE_TEST_KEYS if "time" in x else _TABLE_KEYS
+            unknown = sorted(set(x) - keys)
+            if unknown:
+                raise ValueError("{}: unknown key{} {} (a {} has {})".format(
+                    name, "s" if len(unknown) > 1 else "", ", ".join(map(repr, unknown)),
+                    "sine test" if "time" in x else "table", ", ".join(sorted(keys))))
+        return _wri._calibrate_arrays(list(items), names, int(max_effects), int(min_cycles), progress)
+    if any(dicts):
+        raise ValueError("data: give either data files or dicts of arrays, not both")
+    for x in items:
+        if not isinstance(x, (str, bytes, _os.PathLike)):
+            raise TypeError("data: expected a file's path, a dict of arrays or a list of them, got {}".format(
+                type(x).__name__))
+    return _wri._calibrate_files([_os.fspath(x) for x in items], int(max_effects), int(min_cycles), progress)
+
+
+def _calibration_model(self):
+    """The final model, as a dict (model.json)."""
+    return _json.loads(self.model_json())
+
+
+def _calibration_isolator(self, name="<calibrated>"):
+    """The final model as a System (a bare isolator) for describe, or inside a system dict."""
+    return system(self.model_json(), name=name)
+
+
+CalibrationResult.model = property(_calibration_model)
+CalibrationResult.baseline = property(lambda self: _json.loads(self.baseline_json()),
+                                      doc="The baseline model, as a dict (baseline.json)")
+CalibrationResult.summary = property(lambda self: _json.loads(self.summary_json()),
+                                     doc="summary.json as a dict")
+CalibrationResult.isolator = _calibration_isolator
