@@ -1,6 +1,8 @@
 #include "wri/core/describing_function.hpp"
 
 #include <algorithm>
+#include <exception>
+#include <limits>
 #include <cmath>
 #include <stdexcept>
 
@@ -97,7 +99,14 @@ ComplexStiffness TabulatedDescribingFunction::eval_panel(const Panel& p, double 
 }
 
 AmplitudePoint TabulatedDescribingFunction::at(double z) const noexcept {
-  if (!(z >= m_opt.z_min && z <= m_opt.z_max)) return {m_exact(z), RangeStatus::Inside};
+  if (!(z >= m_opt.z_min && z <= m_opt.z_max)) {
+    try {
+      return {m_exact(z), RangeStatus::Inside};
+    } catch (const std::exception&) {  // the law could not be evaluated there: non-finite, the solvers'
+      constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();  // sign of a failed model
+      return {{kNaN, kNaN}, RangeStatus::Inside};
+    }
+  }
   const double x = std::log(z);
   auto it = std::upper_bound(m_panels.begin(), m_panels.end(), x,
                              [](double v, const Panel& p) { return v < p.x0; });

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "wri/core/complex_stiffness.hpp"
 #include "wri/core/numerics/ode.hpp"
@@ -31,6 +32,30 @@ bool dopri5(const Rhs& f, double t0, double t1, std::array<double, N>& y, double
   o.rtol = rtol;
   o.atol = atol;
   return numerics::integrate(f, t0, t1, y, o).ok();
+}
+
+/// Step attempts of one integration of the steady loop. A smooth loop takes a few thousand; a law
+/// whose rate changes over a tiny fraction of the amplitude (a nearly rectangular loop) is stiff,
+/// and an explicit integrator would need millions of steps per half cycle, for every iterate.
+constexpr long kLoopMaxSteps = 200000;
+
+/// dopri5 for the steady-loop integrals (describing functions): throws std::invalid_argument when
+/// the law is too stiff to integrate (more than kLoopMaxSteps attempts), so that the parameter set
+/// is refused with its reason instead of giving a value that was not computed.
+template <std::size_t N, class Rhs>
+bool loop_dopri5(const Rhs& f, double t0, double t1, std::array<double, N>& y, double rtol,
+                 const std::array<double, N>& atol) {
+  numerics::OdeOptions<std::array<double, N>> o;
+  o.rtol = rtol;
+  o.atol = atol;
+  o.max_steps = kLoopMaxSteps;
+  const numerics::OdeResult r = numerics::integrate(f, t0, t1, y, o);
+  if (r.status == numerics::OdeStatus::TooManySteps)
+    throw std::invalid_argument(
+        "the hysteresis law is too stiff to integrate its steady loop at this amplitude (its rate changes over a "
+        "tiny fraction of the amplitude: more than 200000 integration steps); the loop is nearly rectangular, "
+        "which a Masing (Jenkins) model represents exactly");
+  return r.ok();
 }
 
 /// `z_abs` is the magnitude below which differences in z do not matter (absolute tolerance
@@ -106,10 +131,10 @@ struct RateLoop {
         if (finite && c > -1.0 && c < 1.0) th_split = half == 0 ? std::acos(c) : 2.0 * kPi - std::acos(c);
       }
       if (th_split > th0 && th_split < th1) {
-        dopri5<4>(rhs, th0, th_split, y, kLoopRtol, atol);
-        dopri5<4>(rhs, th_split, th1, y, kLoopRtol, atol);
+        loop_dopri5<4>(rhs, th0, th_split, y, kLoopRtol, atol);
+        loop_dopri5<4>(rhs, th_split, th1, y, kLoopRtol, atol);
       } else {
-        dopri5<4>(rhs, th0, th1, y, kLoopRtol, atol);
+        loop_dopri5<4>(rhs, th0, th1, y, kLoopRtol, atol);
       }
       if (half == 0) {
         z_bottom = z_bottom_of(z_top, y[0]);
