@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -267,6 +268,23 @@ TEST(BoucWenLargeN, LongStepAcrossYieldStaysFinite) {
     EXPECT_TRUE(std::isfinite(s[1])) << "n = " << n;
     EXPECT_NEAR(s[1], -y, 1e-6 * y) << "n = " << n;
   }
+}
+
+TEST(BoucWenStiff, ALoopTooStiffToIntegrateIsRefusedNotReturned) {
+  // beta |z|^(n-1) a ~ 5e6 per radian along the loop: an explicit integrator needs millions of
+  // steps per half cycle. The exact describing function refuses it with the reason (it used to
+  // integrate for minutes and return whatever the last iterate gave); the tabulated model gives
+  // the non-finite value the solvers report as a failed model.
+  const BoucWenModel bw(5e4, {5e4, 4.9392648192e10, -1100.2607421875, 1.0000152587890625});
+  try {
+    bw.complex_stiffness(1e-4, Definition::FirstHarmonic, 0.0);
+    ADD_FAILURE() << "a loop that cannot be integrated returned a value";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("too stiff"), std::string::npos) << e.what();
+  }
+  // a moderate law of the same family still integrates
+  const BoucWenModel ok(5e4, {5e4, 800.0, -1100.0, 1.0});
+  EXPECT_TRUE(std::isfinite(ok.complex_stiffness(1e-3, Definition::FirstHarmonic, 0.0).k.storage));
 }
 
 // ------------------------------------------------------------------------------------------
