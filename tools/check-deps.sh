@@ -107,7 +107,11 @@ done
   fi
 done
 while read -r p; do
-  [[ -n $p && $p != *-NOTFOUND ]] && realpath -e "$p" >> "$work/read"
+  [[ -n $p && $p != *-NOTFOUND ]] || continue
+  # a cache may hold a program by name (CMAKE_CXX_COMPILER:UNINITIALIZED=clang++ after a -D on the
+  # command line): the one on PATH is the one the build ran
+  [[ $p == */* ]] || p=$(command -v "$p" || echo "$p")
+  realpath -e "$p" >> "$work/read"
 done < "$work/programs"
 sort -u -o "$work/read" "$work/read"
 
