@@ -2,14 +2,12 @@
 same data file; arrays give the answer the file gives; bad input raises ValueError with the message
 the command line prints; the GIL is released."""
 import json
-import threading
-import time
 
 import numpy as np
 import pytest
 
 import wri
-from conftest import SOURCE, run_wri, wri_binary
+from conftest import SOURCE, run_wri, wri_binary, ran_during
 
 RIG = SOURCE / "tests" / "data" / "brfd-excerpt" / "1Hz80lbtension-every2nd.csv"
 
@@ -232,30 +230,11 @@ def test_calibrated_model_is_an_isolator(tmp_path):
 
 
 def test_calibrate_releases_the_gil():
-    """As test_design.py's test_optimise_releases_the_gil: the main thread ran Python in the middle
-    third of one calibration (~0.5 s of C++ that calls no Python) made in another thread."""
+    """The main thread runs Python in the middle third of one calibration (~0.5 s of C++) made in another
+    thread (conftest.ran_during)."""
     cols = table_columns(frequencies=(1.0, 2.0, 4.0, 8.0, 14.0, 20.0), amplitudes=14)
-    window = {}
-    done = threading.Event()
+    assert ran_during(lambda: wri.calibrate(cols))
 
-    def work():
-        try:
-            window["start"] = time.perf_counter()
-            wri.calibrate(cols)
-            window["end"] = time.perf_counter()
-        finally:
-            done.set()
-
-    ticks = []
-    t = threading.Thread(target=work)
-    t.start()
-    while not done.is_set():
-        ticks.append(time.perf_counter())
-    t.join()
-    start, end = window["start"], window["end"]
-    third = (end - start) / 3
-    middle = [x for x in ticks if start + third < x < end - third]
-    assert middle, (end - start, len(ticks))
 
 
 def test_calibrate_shipped_table_equals_cli(tmp_path):

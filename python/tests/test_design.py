@@ -3,13 +3,11 @@ optimum and the same printed numbers as `wri optimise`, statuses as enums, bad s
 command line's message, the GIL is released, and a progress callback can stop the run."""
 import json
 import math
-import threading
-import time
 
 import pytest
 
 import wri
-from conftest import SOURCE, run_wri
+from conftest import SOURCE, run_wri, ran_during
 
 CATALOGUE = SOURCE / "apps" / "examples" / "typeB-hardening.json"
 G = 9.80665
@@ -136,33 +134,11 @@ def test_bad_design_arguments_raise():
 
 
 def test_optimise_releases_the_gil():
-    """The main thread runs Python while the optimiser runs in another thread (~0.3 s of C++ that
-    calls no Python). Were the GIL held through the call, the main thread could not run a single
-    Python line between the call's start and end (it would wait for the GIL the whole time); released,
-    it runs throughout. So: the main thread ran in the middle third of the call. Robust to load: the
-    OS deschedules a runnable thread for milliseconds, not for a third of the call."""
+    """The main thread runs Python in the middle third of an optimisation (~0.3 s of C++) made in another
+    thread (conftest.ran_during)."""
     spec = wri.design_spec(SOURCE / "apps" / "examples" / "optimise-typeB.json")
-    window = {}
-    done = threading.Event()
+    assert ran_during(lambda: wri.optimise(spec))
 
-    def work():
-        try:
-            window["start"] = time.perf_counter()
-            wri.optimise(spec)
-            window["end"] = time.perf_counter()
-        finally:
-            done.set()
-
-    ticks = []
-    t = threading.Thread(target=work)
-    t.start()
-    while not done.is_set():
-        ticks.append(time.perf_counter())
-    t.join()
-    start, end = window["start"], window["end"]
-    third = (end - start) / 3
-    middle = [x for x in ticks if start + third < x < end - third]
-    assert middle, (end - start, len(ticks))
 
 
 def test_optimise_progress_and_stopping():

@@ -5,14 +5,12 @@ with the command line's message; a progress callback can stop the Monte Carlo ru
 released."""
 import json
 import math
-import threading
-import time
 
 import numpy as np
 import pytest
 
 import wri
-from conftest import CASES, run_wri
+from conftest import CASES, run_wri, ran_during
 
 PSD = "20:0.01,80:0.04,350:0.04,2000:0.007"
 
@@ -123,23 +121,7 @@ def test_progress_stops_the_monte_carlo_run():
 
 
 def test_random_releases_the_gil():
-    """As test_optimise_releases_the_gil: the main thread runs in the middle third of the call."""
-    window = {}
-    done = threading.Event()
-
-    def work():
-        try:
-            window["start"] = time.perf_counter()
-            wri.random(CASES / "thesis-bilinear.json", PSD, monte_carlo=2, record=4.0, transient=0.5)
-            window["end"] = time.perf_counter()
-        finally:
-            done.set()
-
-    ticks = []
-    t = threading.Thread(target=work)
-    t.start()
-    while not done.is_set():
-        ticks.append(time.perf_counter())
-    t.join()
-    third = (window["end"] - window["start"]) / 3
-    assert [x for x in ticks if window["start"] + third < x < window["end"] - third]
+    """The main thread runs Python in the middle third of a Monte Carlo run made in another thread
+    (conftest.ran_during)."""
+    assert ran_during(lambda: wri.random(CASES / "thesis-bilinear.json", PSD, monte_carlo=2, record=4.0,
+                                         transient=0.5))
