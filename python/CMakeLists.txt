@@ -38,9 +38,10 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND)
 endif()
 message(STATUS "wri: building the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
 
-pybind11_add_module(wri_python src/module.cpp src/random.cpp src/calibrate.cpp src/modes.cpp)
+pybind11_add_module(wri_python src/module.cpp src/random.cpp src/calibrate.cpp src/modes.cpp src/body.cpp src/shock.cpp
+                    src/structure.cpp)
 target_link_libraries(wri_python PRIVATE wri::core wri::iterative wri::study wri::random wri::modal wri::calibration
-                                         wri::validation fmt::fmt Python3::NumPy)
+                                         wri::validation wri::transient wri::structure fmt::fmt Python3::NumPy)
 set(WRI_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR}/wri)
 set_target_properties(wri_python PROPERTIES OUTPUT_NAME _wri LIBRARY_OUTPUT_DIRECTORY ${WRI_PYTHON_DIR})
 target_compile_options(wri_python PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
@@ -63,7 +64,7 @@ if(WRI_BUILD_BENCH AND benchmark_FOUND)
 endif()
 if(WRI_BUILD_BENCH AND benchmark_FOUND AND TARGET Python3::Python)
   add_executable(bench_python bench/bench_python.cpp)
-  target_link_libraries(bench_python PRIVATE wri::core wri::iterative pybind11::embed Python3::Python
+  target_link_libraries(bench_python PRIVATE wri::core wri::iterative wri::study pybind11::embed Python3::Python
                                              benchmark::benchmark)
   target_compile_definitions(bench_python PRIVATE WRI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                   WRI_PYTHON_BUILD_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -3,7 +3,10 @@
 // and through `wri.Solver.solve` from an embedded interpreter (the call path of a Python script:
 // the Python method, pybind11's argument conversion, the result dict); and the vectorised
 // `peak_transmissibility` per frequency. Counter `call_time`: seconds per call (per point for
-// the vectorised one). Run: python/bench/bench_python --benchmark_out=python.json
+// the vectorised one). A rigid body at one frequency (the canister, 10 mounts, base acceleration
+// 4 m/s^2 at 23 Hz): study::sweep_body on a one-point grid from C++ against `wri.sweep_body` on the
+// same grid (the body, built once, passed in; the result's rows as arrays).
+// Run: python/bench/bench_python --benchmark_out=python.json
 #include <benchmark/benchmark.h>
 #include <pybind11/embed.h>
 
@@ -11,6 +14,7 @@
 
 #include "wri/core/io.hpp"
 #include "wri/iterative/solver.hpp"
+#include "wri/study/sweep_body.hpp"
 
 namespace py = pybind11;
 
@@ -18,6 +22,8 @@ namespace {
 
 const std::string kCase = std::string(WRI_SOURCE_DIR) + "/validation/cases/typeB-masing23.json";
 constexpr double kLevel = 0.075e-3, kFrequency = 31.6;
+const std::string kBody = std::string(WRI_SOURCE_DIR) + "/validation/cases/canister.json";
+constexpr double kBodyLevel = 4.0, kBodyFrequency = 23.0;
 
 void BM_CppSolve(benchmark::State& state) {
   const wri::System system = wri::io::read_solver_system(kCase);
@@ -58,11 +64,41 @@ void BM_PythonPeakTransmissibility(benchmark::State& state) {
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+void BM_CppBodyPoint(benchmark::State& state) {
+  const wri::io::BodySystemFile file = wri::io::read_body_system(kBody);
+  const wri::study::ExcitationSpec spec{wri::study::ExcitationKind::BaseAcceleration, {kBodyLevel}};
+  const std::vector<double> grid{kBodyFrequency};
+  for (auto _ : state) {
+    wri::study::RowCollector rows;
+    const wri::study::SweepResult r = wri::study::sweep_body(file.system, spec, grid, {}, rows);
+    benchmark::DoNotOptimize(r.converged);
+  }
+  state.counters["call_time"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_PythonBodyPoint(benchmark::State& state) {
+  py::module_ wri = py::module_::import("wri");
+  py::object body = wri.attr("body")(kBody);
+  py::object sweep = wri.attr("sweep_body");
+  py::list levels, grid;
+  levels.append(kBodyLevel);
+  grid.append(kBodyFrequency);
+  for (auto _ : state) {
+    py::object r = sweep(body, levels, grid, "base_acceleration");
+    benchmark::DoNotOptimize(r.ptr());
+  }
+  state.counters["call_time"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 BENCHMARK(BM_CppSolve);
 BENCHMARK(BM_PythonSolve);
 BENCHMARK(BM_PythonPeakTransmissibility)->Arg(10)->Arg(1000);
+BENCHMARK(BM_CppBodyPoint);
+BENCHMARK(BM_PythonBodyPoint);
 
 int main(int argc, char** argv) {
   py::scoped_interpreter python;

@@ -8,12 +8,14 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <fmt/core.h>
 
+#include "wri/core/body_system.hpp"
 #include "wri/core/system.hpp"
 #include "wri/study/sweep.hpp"
 
@@ -98,6 +100,20 @@ struct PySystem {
   std::string source;
 };
 
+/// A rigid body as Python holds it: the library's BodySystem, where it came from (a path or the
+/// name given with a dict) and what the reader noticed but accepted.
+struct PyBody {
+  BodySystem system;
+  std::string source;
+  std::vector<std::string> warnings;
+};
+
+/// A base direction from Python (three finite numbers, not all zero), as given (not normalised);
+/// ValueError naming base_direction otherwise.
+Vec3 direction_arg(const std::vector<double>& v);
+/// "isolator", "single_axis", "rigid_body" or "structure": what a system file holds.
+std::string system_file_kind_name(const std::string& path);
+
 inline py::array_t<double> array_of(const std::vector<double>& v) {
   py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
   std::copy(v.begin(), v.end(), a.mutable_data());
@@ -110,9 +126,26 @@ inline std::vector<double> to_vector(const py::array_t<double, py::array::c_styl
   return std::vector<double>(a.data(), a.data() + a.size());
 }
 
+/// The excitation kind of a Python name (base_displacement, base_acceleration, force).
+study::ExcitationKind parse_kind(const std::string& kind);
+/// "auto" (none), or first-harmonic / secant.
+std::optional<Definition> parse_definition_arg(const std::string& text);
+/// ValueError naming `levels` / `freq` as the command line names --base-amplitude / --freq.
+void check_levels(const std::vector<double>& levels);
+void check_grid(const std::vector<double>& f);
+/// A sweep's rows and reports as the Python side unpacks them (wri/__init__.py: SweepResult).
+py::dict sweep_result_dict(const std::vector<study::SweepRow>& rows, const study::SweepResult& res,
+                           bool harmonic_columns);
+
 /// Registration of the random-vibration bindings (random.cpp).
 void register_random(py::module_& m);
 /// Registration of the modal bindings (modes.cpp).
 void register_modes(py::module_& m);
+/// Registration of the rigid-body bindings: systems, sweeps, random vibration (body.cpp).
+void register_body(py::module_& m);
+/// Registration of the shock bindings: pulses, the transient, shock response spectra (shock.cpp).
+void register_shock(py::module_& m);
+/// Registration of the flexible-structure bindings (structure.cpp).
+void register_structure(py::module_& m);
 
 }  // namespace wri::python

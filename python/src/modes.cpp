@@ -158,6 +158,20 @@ void register_modes(py::module_& m) {
       },
       py::arg("text"), py::arg("name"), py::arg("base_dir"), py::arg("state"));
   m.def(
+      "_modes_body",
+      [](const PyBody& b, const std::string& state) {
+        const StiffnessState st = parse_state(state);
+        py::gil_scoped_release release;
+        PyModes out{{}, b.source, state, b.warnings};
+        try {
+          out.set = modal::modes(b.system, st);
+        } catch (const std::invalid_argument& e) {
+          throw InputError(fmt::format("{}: in the {} state: {}", b.source, state, e.what()));
+        }
+        return out;
+      },
+      py::arg("body"), py::arg("state"));
+  m.def(
       "_modes_system",
       [](const PySystem& ps, const std::string& state) { return axis_modes(ps.system, ps.source, state); },
       py::arg("system"), py::arg("state"));

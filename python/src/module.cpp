@@ -38,7 +38,8 @@ using wri::python::to_vector;
 
 void register_calibrate(py::module_& m);  // calibrate.cpp
 
-namespace {
+// Shared with the other binding files (bindings.hpp).
+namespace wri::python {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -138,7 +139,7 @@ py::dict report_dict(const study::LevelReport& r) {
 }
 
 /// The sweep's rows and reports as the Python side unpacks them (wri/__init__.py: SweepResult).
-py::dict result_dict(const std::vector<study::SweepRow>& rows, const study::SweepResult& res, bool harmonic_columns) {
+py::dict sweep_result_dict(const std::vector<study::SweepRow>& rows, const study::SweepResult& res, bool harmonic_columns) {
   using study::SweepRow;
   py::dict d;
   d["solver"] = [&] {
@@ -176,6 +177,12 @@ py::dict result_dict(const std::vector<study::SweepRow>& rows, const study::Swee
   d["harmonic_columns"] = harmonic_columns;
   return d;
 }
+
+}  // namespace wri::python
+
+namespace {
+
+using namespace wri::python;
 
 struct SweepArgs {
   std::string kind = "base_displacement", solver = "iterative", definition = "auto", method = "robust",
@@ -257,7 +264,7 @@ py::dict run_sweep(const PySystem& ps, const std::vector<double>& levels, const 
                                   : study::sweep_iterative(sys, spec, grid, s, sink, p);
   });
   progress.finish(levels.size() * grid.size());
-  py::dict d = result_dict(sink.rows, res, hbm || all);
+  py::dict d = sweep_result_dict(sink.rows, res, hbm || all);
   if (keep_csv) {
     std::string csv;
     {
@@ -727,5 +734,8 @@ PYBIND11_MODULE(_wri, m) {
 
   wri::python::register_random(m);
   wri::python::register_modes(m);
+  wri::python::register_body(m);
+  wri::python::register_shock(m);
+  wri::python::register_structure(m);
   register_calibrate(m);
 }

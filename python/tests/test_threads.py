@@ -43,3 +43,30 @@ def test_python_threads_share_one_solver():
         parallel = list(ex.map(lambda y: solver.peak_transmissibility(F, y), LEVELS * 2))
     for (ta, sa), (tb, sb) in zip(serial, parallel):
         assert np.array_equal(ta, tb, equal_nan=True) and np.array_equal(sa, sb)
+
+
+def test_python_threads_give_identical_body_sweeps():
+    body = wri.body(CASES / "canister.json")
+    f = wri.grid(12, 40, 7, log=True)
+    levels = [2.0, 5.0, 8.0]
+    serial = [wri.sweep_body(body, [a], f, kind="base_acceleration", csv=True) for a in levels * 2]
+    with cf.ThreadPoolExecutor(max_workers=4) as ex:
+        parallel = list(ex.map(lambda a: wri.sweep_body(body, [a], f, kind="base_acceleration", csv=True),
+                               levels * 2))
+    for a, b in zip(serial, parallel):
+        same(a, b)
+        assert a.output == b.output
+
+
+def test_python_threads_give_identical_shocks_and_random_responses():
+    body = wri.body(CASES / "canister.json")
+    pulses = ["half-sine:10g:11ms", "haversine:20g:6ms", "sawtooth:15g:8ms"]
+    serial = [wri.shock(body, p, duration=0.06).summary_json() for p in pulses]
+    with cf.ThreadPoolExecutor(max_workers=3) as ex:
+        parallel = list(ex.map(lambda p: wri.shock(body, p, duration=0.06).summary_json(), pulses))
+    assert serial == parallel
+    psds = ["10:0.001,100:0.001", "10:0.004,100:0.004"]
+    serial = [wri.random_body(body, p).psd_csv() for p in psds]
+    with cf.ThreadPoolExecutor(max_workers=2) as ex:
+        parallel = list(ex.map(lambda p: wri.random_body(body, p).psd_csv(), psds))
+    assert serial == parallel

@@ -16,9 +16,10 @@ import os as _os
 
 import numpy as _np
 
-from ._wri import (CalibrationResult, CountOutcome, DesignEvaluation, DesignResult, DesignSpec, DesignStatus, Effect,
-                   FitFailure, FrfCalibrationResult, LinearisationStatus, Modes, MonteCarloStatus, PointStatus, Psd,
-                   RandomResult, Rejected, RejectionKind, SolutionStatus, System, grid, point_status_name,
+from ._wri import (BodyRandomResult, BodySystem, CalibrationResult, CountOutcome, DesignEvaluation, DesignResult,
+                   DesignSpec, DesignStatus, Effect, FitFailure, FrfCalibrationResult, LinearisationStatus, Modes,
+                   MonteCarloStatus, PointStatus, Psd, Pulse, RandomResult, Rejected, RejectionKind, ShockResult,
+                   SolutionStatus, StructureModes, System, TransientStatus, grid, point_status_name,
                    solution_status_name)
 from . import _wri
 
@@ -51,9 +52,18 @@ def system(spec, name="<dict>", base_dir="."):
 def _as_system(s):
     if isinstance(s, System):
         return s
+    if isinstance(s, BodySystem) or (isinstance(s, dict) and ("body" in s or "mounts" in s)) or (
+            isinstance(s, (str, _os.PathLike)) and _is_file(s) and _wri._system_file_kind(_os.fspath(s)) == "rigid_body"):
+        raise ValueError("system: {} is a rigid body on mounts; use wri.sweep_body, wri.random_body or wri.shock "
+                         "(docs/python.md)".format(s.source if isinstance(s, BodySystem) else
+                                                   "<dict>" if isinstance(s, dict) else _os.fspath(s)))
     if isinstance(s, dict):
         return system(s)
     return load(s)
+
+
+def _is_file(path):
+    return _os.path.isfile(_os.fspath(path))
 
 
 def describe(model, amplitudes, definition="first-harmonic", preload=None):
@@ -365,12 +375,18 @@ def modes(system, state="stuck", name="<dict>", base_dir="."):
     """
     if isinstance(system, System):
         return _wri._modes_system(system, state)
+    if isinstance(system, BodySystem):
+        return _wri._modes_body(system, state)
     if isinstance(system, dict):
+        if "structure" in system:
+            return structure_modes(system, state, name, base_dir)
         if "body" in system or "mounts" in system:
             return _wri._modes_body_text(_json.dumps(system, allow_nan=False), name, _os.fspath(base_dir), state)
         s = _wri._from_text(_json.dumps(system, allow_nan=False), name, _os.fspath(base_dir))
         _wri._check_solver_system(s)
         return _wri._modes_system(s, state)
+    if _is_file(system) and _wri._system_file_kind(_os.fspath(system)) == "structure":
+        return _wri._structure_modes_file(_os.fspath(system), state)
     return _wri._modes_file(_os.fspath(system), state)
 
 
@@ -382,3 +398,203 @@ def mac(a, b):
 
 
 __all__ += ["modes", "mac", "Modes", "DOFS"]
+
+
+# --- a rigid body on many isolators (docs/multibody.md) ---
+
+def body(spec, name="<dict>", base_dir="."):
+    """A rigid body on mounts: a body system file's path, or a dict with its keys (``"body"``,
+    ``"mounts"``, optionally ``"points"``, ``"viscous_Ns_per_m"``; docs/multibody.md §File format) or
+    its JSON text. ``name`` is what messages name where the command line names the file; ``base_dir``
+    resolves ``{"file": ...}`` axis models. Returns a BodySystem (``mounts``, ``points``, ``outputs``:
+    the default output labels, ``warnings``: what the reader noticed but accepted). Bad input raises
+    ValueError with the message of ``wri sweep BODY.json``.
+    """
+    if isinstance(spec, BodySystem):
+        return spec
+    if isinstance(spec, dict):
+        return _wri._body_from_text(_json.dumps(spec, allow_nan=False), name, _os.fspath(base_dir))
+    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+        return _wri._body_from_text(spec, name, _os.fspath(base_dir))
+    return _wri._body_load(_os.fspath(spec))
+
+
+def _direction(d):
+    v = _np.asarray(d, dtype=float).ravel()
+    return [float(x) for x in v]
+
+
+def _labels(outputs):
+    if outputs is None:
+        return None
+    if isinstance(outputs, str):
+        return [outputs]
+    return [str(x) for x in outputs]
+
+
+class BodySweepResult(SweepResult):
+    """The rows of a rigid body's sweep (``wri sweep BODY.json``): one entry per CSV row, as
+    SweepResult, with ``output`` (the row's output label: cg.z, point:NAME.x, mount:A1.tc) and
+    ``peak_accel_m_per_s2`` (base acceleration runs: the output's peak acceleration; NaN for a
+    rotation, a mount axis, or another excitation). ``z`` is the output's amplitude, ``transmissibility``
+    its ratio to the base amplitude (or to the force), ``storage`` and ``loss_factor`` empty (NaN).
+    ``of(label)`` selects one output's rows (a boolean mask).
+    """
+
+    _ARRAYS = SweepResult._ARRAYS + ("peak_accel_m_per_s2",)
+
+    def __init__(self, d):
+        SweepResult.__init__(self, d)
+        self.peak_accel_m_per_s2 = d["peak_accel_m_per_s2"]
+        self.output = d["output"]
+
+    def of(self, label):
+        """Boolean mask of the rows of output ``label``."""
+        return _np.array([o == label for o in self.output], dtype=bool)
+
+    def as_dict(self):
+        d = SweepResult.as_dict(self)
+        d["output"] = self.output
+        return d
+
+    def __repr__(self):
+        return "wri.BodySweepResult({} rows, {} of {} points converged)".format(len(self), self.converged_count,
+                                                                                self.points)
+
+
+def sweep_body(system, levels, freq, kind="base_displacement", solver="iterative", outputs=None,
+               base_direction=(0.0, 0.0, 1.0), definition="auto", harmonics=None, samples=None, direction=None,
+               residual_tolerance=None, max_iterations=None, csv=False, progress=None, progress_interval=0.1):
+    """The sweep of a rigid body on many isolators, as ``wri sweep BODY.json`` runs it; returns a
+    BodySweepResult (the same rows, numbers and summary; ``csv=True`` keeps the CSV's bytes).
+
+    ``system``: a body file's path, a dict with its keys, or a BodySystem (``wri.body``).
+    ``levels``, ``freq``, ``kind``: as ``sweep`` (the base moves along ``base_direction``, or the force
+    acts at the CG along it; any length, not zero). ``solver``: 'iterative' (Newton on every mount
+    axis's amplitude, continued both ways), 'hbm' (harmonic balance with arclength continuation;
+    ``harmonics``, ``samples``, ``direction`` = 'up', 'down' or 'both') or 'ruzicka' (where the body
+    reduces exactly to one axis). ``outputs``: labels (``cg.x`` .. ``cg.rz``, ``point:NAME.x``,
+    ``mount:NAME.tc``); default the CG's six motions, every point and every mount axis.
+    ``residual_tolerance`` and ``max_iterations``: the body Newton method's (``--residual-tolerance``,
+    ``--max-iterations``); None: its defaults. ``progress(done, total)`` as in ``sweep``.
+    """
+    b = body(system)
+    r = _wri._sweep_body(b, _np.atleast_1d(_np.asarray(levels, dtype=float)),
+                         _np.atleast_1d(_np.asarray(freq, dtype=float)), kind, solver, _labels(outputs),
+                         _direction(base_direction), definition, harmonics, samples, direction,
+                         None if residual_tolerance is None else float(residual_tolerance),
+                         None if max_iterations is None else int(max_iterations), bool(csv), progress,
+                         float(progress_interval))
+    return BodySweepResult(r)
+
+
+def random_body(system, psd, base_direction=(0.0, 0.0, 1.0), outputs=None, progress=None, progress_interval=0.1):
+    """The response of a rigid body to a random base acceleration, as ``wri random BODY.json``
+    (docs/random.md §Rigid body): every mount axis linearised at the RMS of its own deflection,
+    iterated to self-consistency from the stuck and the slipping state.
+
+    ``psd``: as ``random`` (``wri.psd``); ``base_direction``: the base's direction (any length, not
+    zero); ``outputs``: labels as ``sweep_body`` (default: every CG motion, point and mount axis).
+    Returns a BodyRandomResult: ``status`` (LinearisationStatus; no self-consistent state is a
+    status, not an exception), ``solution`` (None without one; a dict: ``response_grms``, ``axes``
+    with every mount axis's RMS, 3-sigma deflection and k_eq, ``outputs`` with RMS values,
+    ``modes_hz``), ``solutions``, the spectra (``frequency_hz``, ``input_g2_per_Hz``, ``output_psd``
+    and ``output_psd_units`` by label), ``summary_json()`` and ``psd_csv()`` (the bytes ``wri random``
+    writes). ``progress(iteration, max_iterations)`` is called per iteration (GIL held, rate-limited);
+    an exception it raises stops the run and propagates. The GIL is released during the solve.
+    """
+    return _wri._random_body(body(system), _as_psd(psd), _direction(base_direction), _labels(outputs), progress,
+                             float(progress_interval))
+
+
+# --- shock (docs/shock.md) ---
+
+def pulse(spec=None, peak_m_per_s2=None, duration_s=None, time_s=None, accel_m_per_s2=None):
+    """A base acceleration pulse, as ``wri shock --pulse`` takes it.
+
+    ``pulse("half-sine:50g:11ms")`` (SHAPE:PEAK:DURATION: half-sine, haversine or sawtooth; PEAK in g
+    or m/s^2, DURATION in s or ms), ``pulse("record.csv")`` (a measured record: columns time and
+    accel, docs/shock.md), ``pulse("haversine", peak_m_per_s2=490.3, duration_s=0.011)``, or a
+    measured record from arrays ``pulse(time_s=t, accel_m_per_s2=a)``. Bad input raises ValueError.
+    """
+    if isinstance(spec, Pulse):
+        return spec
+    if time_s is not None or accel_m_per_s2 is not None:
+        if spec is not None or time_s is None or accel_m_per_s2 is None:
+            raise ValueError("pulse: a measured record needs time_s and accel_m_per_s2, and no spec")
+        return _wri._pulse_measured(_np.asarray(time_s, dtype=float), _np.asarray(accel_m_per_s2, dtype=float))
+    if peak_m_per_s2 is not None or duration_s is not None:
+        if spec is None or peak_m_per_s2 is None or duration_s is None:
+            raise ValueError("pulse: a classical pulse needs its shape, peak_m_per_s2 and duration_s")
+        return _wri._pulse_classical(str(spec), float(peak_m_per_s2), float(duration_s))
+    if spec is None:
+        raise ValueError("pulse: give SHAPE:PEAK:DURATION (e.g. half-sine:50g:11ms), a CSV file or arrays")
+    return _wri._pulse_text(_os.fspath(spec))
+
+
+def shock(system, pulse, base_direction=(0.0, 0.0, 1.0), outputs=None, duration=0.0, sample_interval=0.0,
+          rtol=1e-9, srs_damping=0.05, srs_min=10.0, srs_max=2000.0, srs_per_octave=12):
+    """The transient of a rigid body (or a single-axis system) under a base acceleration pulse, as
+    ``wri shock`` computes it (docs/shock.md): the same samples, peaks, deflections, energy balance
+    and shock response spectra.
+
+    ``system``: a body file's path, a dict or BodySystem (``wri.body``), or a single-axis system (a
+    path, dict or System; it moves along z only). ``pulse``: a Pulse or what ``wri.pulse`` takes.
+    ``base_direction``: the direction of the base acceleration (any length). ``outputs``: labels as
+    ``sweep_body`` (cg and point outputs record absolute acceleration, mount outputs the axis's
+    deflection). ``duration`` (0: pulse end + 0.25 s), ``sample_interval`` (0: 1 / (10 srs_max), at most
+    the pulse duration / 200), ``rtol``, and the SRS's ``srs_damping``, ``srs_min``, ``srs_max``,
+    ``srs_per_octave``: the options of ``wri shock``.
+
+    Returns a ShockResult: ``status`` (TransientStatus; an integration that stopped is a status with
+    ``message``, and then ``srs`` and ``summary_json()`` are None), ``time_s``,
+    ``base_accel_m_per_s2``, ``values`` (label -> array, unit in ``units``), ``peak`` (label -> largest
+    |value|), ``largest_deflections`` (mount axis -> (max_m, min_m)), ``energy``, ``integrator``,
+    ``srs_frequency_hz`` and ``srs`` ("input" and every translational output -> maximax [m/s^2]),
+    ``summary`` (summary.json as a dict) and ``summary_json()`` (its text, naming ``source``). The GIL is
+    released during the integration.
+    """
+    p = globals()["pulse"](pulse)
+    if isinstance(system, (System, BodySystem)):
+        s = system
+    elif isinstance(system, dict):
+        s = body(system) if ("body" in system or "mounts" in system) else globals()["system"](system)
+    elif _is_file(system) and _wri._system_file_kind(_os.fspath(system)) == "rigid_body":
+        s = body(system)
+    else:
+        s = load(system)
+    if isinstance(s, System):
+        _wri._check_solver_system(s)
+    return _wri._shock(s, p, _direction(base_direction), _labels(outputs), float(duration), float(sample_interval),
+                       float(rtol), float(srs_damping), float(srs_min), float(srs_max), int(srs_per_octave))
+
+
+ShockResult.summary = property(lambda self: None if self.summary_json() is None else _json.loads(self.summary_json()),
+                               doc="summary.json of wri shock as a dict (None when the integration stopped)")
+BodyRandomResult.summary = property(
+    lambda self: None if self.summary_json() is None else _json.loads(self.summary_json()),
+    doc="summary.json of wri random as a dict (None without a solution)")
+
+
+# --- a flexible structure on isolators (docs/structure.md) ---
+
+def structure_modes(system, state="stuck", name="<dict>", base_dir="."):
+    """The modes of ``wri modes STRUCTURE.json --state STATE`` (docs/structure.md): the structure of a
+    finite-element model (Matrix Market K and M) reduced by Craig-Bampton at the attachment DOFs, on
+    its isolators at every axis's ``'stuck'`` or ``'slipping'`` stiffness.
+
+    ``system``: a structure system file's path, or a dict with its keys (``name`` is what messages
+    name, ``base_dir`` resolves the matrix and axis model files). Returns a StructureModes:
+    ``frequency`` [Hz], ``omega2``, ``mass_fraction`` (n, 3: base translation along x, y, z),
+    ``output_shapes`` (n, len(outputs): phi at each named output DOF, unit modal mass), ``outputs``,
+    ``axis_stiffness``, ``reduction`` (a dict: dofs, reduced_size, boundary_dofs,
+    fixed_interface_modes, fixed_interface_hz, residual_vectors, cutoff_hz) and ``warnings``. Bad input
+    raises ValueError with the message of ``wri modes``; the GIL is released.
+    """
+    if isinstance(system, dict):
+        return _wri._structure_modes_text(_json.dumps(system, allow_nan=False), name, _os.fspath(base_dir), state)
+    return _wri._structure_modes_file(_os.fspath(system), state)
+
+
+__all__ += ["body", "BodySystem", "sweep_body", "BodySweepResult", "random_body", "BodyRandomResult", "pulse", "Pulse",
+            "shock", "ShockResult", "TransientStatus", "structure_modes", "StructureModes"]

@@ -1,0 +1,353 @@
+// Shock from Python (docs/shock.md): base acceleration pulses (the classical shapes, a measured
+// record), the transient of a rigid body or a single-axis system (transient/body_transient.hpp) and
+// the shock response spectra of the input and of every translational acceleration output
+// (transient/srs.hpp), as `wri shock` computes them: the same sample interval, the same numbers
+// (time.csv, srs.csv) and the same summary.json. The GIL is released during the integration and
+// the spectra.
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "bindings.hpp"
+#include "wri/core/body_excitation.hpp"
+#include "wri/core/input_error.hpp"
+#include "wri/transient/body_transient.hpp"
+#include "wri/transient/pulse.hpp"
+#include "wri/transient/srs.hpp"
+
+namespace wri::python {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace wri::transient;
+
+/// The pulse of `wri shock --pulse`: SHAPE:PEAK:DURATION, or a CSV file of the measured record
+/// (a name ending in .csv, or an existing file). A bad spec raises ValueError("pulse: ...").
+Pulse pulse_of(const std::string& spec) {
+  std::error_code ec;
+  const bool is_file = spec.size() > 4 && (spec.substr(spec.size() - 4) == ".csv" || fs::is_regular_file(spec, ec));
+  if (is_file) return read_pulse_csv(spec);
+  try {
+    return parse_pulse(spec);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(fmt::format("pulse: {}", e.what()));
+  }
+}
+
+PulseShape shape_of(const std::string& s) {
+  if (s == "half-sine") return PulseShape::HalfSine;
+  if (s == "haversine") return PulseShape::Haversine;
+  if (s == "sawtooth" || s == "terminal-peak-sawtooth") return PulseShape::TerminalPeakSawtooth;
+  throw std::invalid_argument(
+      fmt::format("pulse: shape '{}' is not half-sine, haversine or sawtooth (terminal-peak-sawtooth)", s));
+}
+
+/// The quantity each output records: absolute acceleration, or a mount axis's deflection.
+std::string unit_of(const BodyOutput& o) {
+  if (o.is_relative()) return "m";
+  if (o.kind == BodyOutput::Kind::Cg && o.component >= 3) return "rad_per_s2";
+  return "m_per_s2";
+}
+
+bool is_translation_accel(const BodyOutput& o) {
+  return !o.is_relative() && !(o.kind == BodyOutput::Kind::Cg && o.component >= 3);
+}
+
+/// A shock run: the transient, its settings and the spectra.
+struct PyShock {
+  TransientResult r;
+  Pulse pulse;
+  Vec3 direction{};
+  std::string source;
+  double dt = 0.0, damping = 0.0, rtol = 0.0;
+  int per_octave = 0;
+  std::vector<double> srs_frequency;
+  std::vector<std::string> srs_names;            ///< "input", then each translational output's label
+  std::vector<std::vector<SrsPoint>> spectra;  ///< per srs_names (empty when the run failed)
+};
+
+std::string summary_json(const PyShock& s) {
+  const TransientResult& r = s.r;
+  nlohmann::ordered_json j;
+  j["system"] = s.source;
+  j["pulse"] = s.pulse.describe();
+  j["pulse_peak_m_per_s2"] = s.pulse.peak_m_per_s2;
+  j["pulse_duration_s"] = s.pulse.duration_s;
+  j["base_direction"] = {s.direction[0], s.direction[1], s.direction[2]};
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+  j["duration_s"] = r.end_time_s;
+  j["sample_interval_s"] = s.dt;
+  nlohmann::ordered_json peaks = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < r.outputs.size(); ++k) {
+    if (r.outputs[k].is_relative()) continue;
+    nlohmann::ordered_json p;
+    if (is_translation_accel(r.outputs[k])) {
+      p["peak_abs_accel_m_per_s2"] = r.peak[k];
+      p["peak_abs_accel_g"] = r.peak[k] / kStandardGravity;
+    } else {
+      p["peak_abs_accel_rad_per_s2"] = r.peak[k];
+    }
+    peaks[r.outputs[k].label()] = p;
+  }
+  j["peak_accelerations"] = peaks;
+  nlohmann::ordered_json mounts = nlohmann::ordered_json::object();
+  for (const AxisExtremes& a : r.axes) mounts[a.label()] = {{"max_m", a.max_m}, {"min_m", a.min_m}};
+  j["largest_deflections"] = mounts;
+  auto number_or_null = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
+  };
+  j["energy"] = {{"frame", "relative to the base"},
+                 {"input_J", r.energy.input_J},
+                 {"kinetic_J", r.energy.kinetic_J},
+                 {"viscous_J", r.energy.viscous_J},
+                 {"mount_work_J", r.energy.mount_work_J},
+                 {"stored_J", number_or_null(r.energy.stored_J)},
+                 {"hysteretic_J", number_or_null(r.energy.hysteretic_J)},
+                 {"balance_relative_error", r.energy.relative_error}};
+  j["srs"] = {{"algorithm", "Smallwood ramp-invariant digital filter (ISO 18431-4), absolute acceleration, maximax"},
+              {"damping_ratio", s.damping},
+              {"frequency_min_hz", s.srs_frequency.front()},
+              {"frequency_max_hz", s.srs_frequency.back()},
+              {"per_octave", s.per_octave}};
+  j["integrator"] = {{"method", "Dormand-Prince 5(4), steps ended at every mount axis reversal"},
+                     {"rtol", s.rtol},
+                     {"accepted_steps", r.stats.accepted},
+                     {"rejected_steps", r.stats.rejected},
+                     {"evaluations", r.stats.evaluations},
+                     {"reversals", r.stats.reversals}};
+  return j.dump(2) + "\n";
+}
+
+template <class Get>
+py::dict by_output(const PyShock& s, Get get) {
+  py::dict d;
+  for (std::size_t k = 0; k < s.r.outputs.size(); ++k) d[py::str(s.r.outputs[k].label())] = get(k);
+  return d;
+}
+
+}  // namespace
+
+void register_shock(py::module_& m) {
+  py::enum_<TransientStatus>(m, "TransientStatus", "How the time integration of a shock ended")
+      .value("OK", TransientStatus::Ok)
+      .value("INTEGRATION_FAILED", TransientStatus::IntegrationFailed)
+      .value("TOO_MANY_STEPS", TransientStatus::TooManySteps);
+
+  py::class_<Pulse>(m, "Pulse", "A base acceleration pulse (docs/shock.md §Pulses): a classical shape or a measured record")
+      .def_property_readonly("shape", [](const Pulse& p) { return std::string(to_string(p.shape)); })
+      .def_readonly("peak_m_per_s2", &Pulse::peak_m_per_s2)
+      .def_readonly("duration_s", &Pulse::duration_s)
+      .def_property_readonly("time_s", [](const Pulse& p) { return array_of(p.time_s); })
+      .def_property_readonly("accel_m_per_s2", [](const Pulse& p) { return array_of(p.accel_m_per_s2); })
+      .def_property_readonly("velocity_change_m_per_s", &Pulse::velocity_change)
+      .def(
+          "acceleration",
+          [](const Pulse& p, const py::array_t<double, py::array::c_style | py::array::forcecast>& t) {
+            std::vector<double> v = to_vector(t, "t");
+            for (double& x : v) x = p.acceleration(x);
+            return array_of(v);
+          },
+          py::arg("t"), "a(t) [m/s^2] at the times t [s] (0 before 0 and after the end)")
+      .def("describe", &Pulse::describe)
+      .def("__repr__", [](const Pulse& p) { return fmt::format("wri.Pulse({})", p.describe()); });
+  m.def("_pulse_text", &pulse_of, py::arg("spec"));
+  m.def(
+      "_pulse_classical",
+      [](const std::string& shape, double peak, double duration) {
+        const PulseShape s = shape_of(shape);
+        try {
+          Pulse p = Pulse::classical(s, peak, duration);
+          p.validate();
+          return p;
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(fmt::format("pulse: {}", e.what()));
+        }
+      },
+      py::arg("shape"), py::arg("peak_m_per_s2"), py::arg("duration_s"));
+  m.def(
+      "_pulse_measured",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& t,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+        std::vector<double> tv = to_vector(t, "time_s"), av = to_vector(a, "accel_m_per_s2");
+        if (tv.size() != av.size())
+          throw std::invalid_argument(fmt::format("pulse: {} times but {} accelerations", tv.size(), av.size()));
+        try {
+          return Pulse::measured(std::move(tv), std::move(av));
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(fmt::format("pulse: {}", e.what()));
+        }
+      },
+      py::arg("time_s"), py::arg("accel_m_per_s2"));
+
+  py::class_<PyShock, std::shared_ptr<PyShock>>(m, "ShockResult", "The transient under a pulse and its spectra (as wri shock)")
+      .def_property_readonly("ok", [](const PyShock& s) { return s.r.ok(); })
+      .def_property_readonly("status", [](const PyShock& s) { return s.r.status; })
+      .def_property_readonly("message", [](const PyShock& s) { return s.r.message; })
+      .def_readonly("source", &PyShock::source)
+      .def_readonly("pulse", &PyShock::pulse)
+      .def_property_readonly("base_direction",
+                             [](const PyShock& s) { return std::vector<double>(s.direction.begin(), s.direction.end()); })
+      .def_readonly("sample_interval_s", &PyShock::dt)
+      .def_property_readonly("duration_s", [](const PyShock& s) { return s.r.end_time_s; })
+      .def_property_readonly("outputs",
+                             [](const PyShock& s) {
+                               std::vector<std::string> v;
+                               for (const BodyOutput& o : s.r.outputs) v.push_back(o.label());
+                               return v;
+                             })
+      .def_property_readonly("units",
+                             [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return unit_of(s.r.outputs[k]); }); })
+      .def_property_readonly("time_s", [](const PyShock& s) { return array_of(s.r.time_s); })
+      .def_property_readonly("base_accel_m_per_s2", [](const PyShock& s) { return array_of(s.r.base_accel_m_per_s2); })
+      .def_property_readonly("values",
+                             [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return array_of(s.r.values[k]); }); })
+      .def_property_readonly("peak", [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return s.r.peak[k]; }); })
+      .def_property_readonly("largest_deflections",
+                             [](const PyShock& s) {
+                               py::dict d;
+                               for (const AxisExtremes& a : s.r.axes) d[py::str(a.label())] = py::make_tuple(a.max_m, a.min_m);
+                               return d;
+                             })
+      .def_property_readonly("energy",
+                             [](const PyShock& s) {
+                               const EnergyBalance& e = s.r.energy;
+                               py::dict d;
+                               d["input_J"] = e.input_J, d["kinetic_J"] = e.kinetic_J, d["viscous_J"] = e.viscous_J;
+                               d["mount_work_J"] = e.mount_work_J, d["stored_J"] = e.stored_J;
+                               d["hysteretic_J"] = e.hysteretic_J, d["balance_relative_error"] = e.relative_error;
+                               return d;
+                             })
+      .def_property_readonly("integrator",
+                             [](const PyShock& s) {
+                               py::dict d;
+                               d["accepted_steps"] = s.r.stats.accepted, d["rejected_steps"] = s.r.stats.rejected;
+                               d["evaluations"] = s.r.stats.evaluations, d["reversals"] = s.r.stats.reversals;
+                               return d;
+                             })
+      .def_property_readonly("srs_frequency_hz", [](const PyShock& s) { return array_of(s.srs_frequency); })
+      .def_readonly("srs_damping", &PyShock::damping)
+      .def_property_readonly("srs",
+                             [](const PyShock& s) -> py::object {
+                               if (s.spectra.empty()) return py::none();
+                               py::dict d;
+                               for (std::size_t k = 0; k < s.spectra.size(); ++k) {
+                                 std::vector<double> v;
+                                 for (const SrsPoint& p : s.spectra[k]) v.push_back(p.maximax);
+                                 d[py::str(s.srs_names[k])] = array_of(v);
+                               }
+                               return d;
+                             })
+      .def_property_readonly("srs_positive_negative",
+                             [](const PyShock& s) -> py::object {
+                               if (s.spectra.empty()) return py::none();
+                               py::dict d;
+                               for (std::size_t k = 0; k < s.spectra.size(); ++k) {
+                                 std::vector<double> pos, neg;
+                                 for (const SrsPoint& p : s.spectra[k]) pos.push_back(p.positive), neg.push_back(p.negative);
+                                 d[py::str(s.srs_names[k])] = py::make_tuple(array_of(pos), array_of(neg));
+                               }
+                               return d;
+                             })
+      .def("summary_json", [](const PyShock& s) -> py::object {
+        if (!s.r.ok()) return py::none();
+        return py::str(summary_json(s));
+      })
+      .def("__repr__", [](const PyShock& s) {
+        return fmt::format("wri.ShockResult({}, {}: {} samples, {} steps)", s.pulse.describe(), to_string(s.r.status),
+                           s.r.time_s.size(), s.r.stats.accepted);
+      });
+
+  m.def(
+      "_shock",
+      [](const py::object& system, const Pulse& pulse, const std::vector<double>& base_direction,
+         const std::optional<std::vector<std::string>>& outputs, double duration, double sample_interval, double rtol,
+         double srs_damping, double srs_min, double srs_max, int srs_per_octave) {
+        auto out = std::make_shared<PyShock>();
+        out->pulse = pulse;
+        out->direction = unit_direction(direction_arg(base_direction), "base_direction");
+        const Vec3& dir = out->direction;
+        if (!(srs_damping >= 0.0 && srs_damping < 1.0))
+          throw std::invalid_argument(fmt::format("srs_damping {}: must be in [0, 1)", srs_damping));
+        try {
+          out->srs_frequency = octave_frequencies(srs_min, srs_max, srs_per_octave);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(fmt::format("srs_min/srs_max/srs_per_octave: {}", e.what()));
+        }
+        if (!(std::isfinite(rtol) && rtol >= 1e-14 && rtol <= 1e-2))
+          throw std::invalid_argument(fmt::format("rtol: must be in [1e-14, 1e-2], got {}", rtol));
+        if (!(std::isfinite(duration) && duration >= 0.0))
+          throw std::invalid_argument(fmt::format("duration: must be a finite number >= 0 [s], got {}", duration));
+        if (!(std::isfinite(sample_interval) && sample_interval >= 0.0))
+          throw std::invalid_argument(
+              fmt::format("sample_interval: must be a finite number >= 0 [s], got {}", sample_interval));
+        out->damping = srs_damping, out->rtol = rtol, out->per_octave = srs_per_octave;
+        TransientOptions to;
+        to.rtol = rtol;
+        to.duration_s = duration;
+        // As wri shock: ten samples per period of the highest SRS frequency at least, and the
+        // library's own default when that is finer.
+        to.sample_interval_s = sample_interval > 0.0 ? sample_interval : 1.0 / (kSrsMinSamplesPerPeriod * srs_max);
+        const double dt_default =
+            std::min(pulse.end_time() / 200.0, (duration > 0.0 ? duration : pulse.end_time() + 0.25) / 4096.0);
+        if (sample_interval <= 0.0) to.sample_interval_s = std::min(to.sample_interval_s, dt_default);
+        if (!srs_sample_rate_ok(to.sample_interval_s, srs_max))
+          throw std::invalid_argument(
+              fmt::format("sample_interval {:g} s: fewer than {:g} samples per period of srs_max {:g} Hz",
+                          to.sample_interval_s, kSrsMinSamplesPerPeriod, srs_max));
+        if (py::isinstance<PyBody>(system)) {
+          const auto body = system.cast<std::shared_ptr<PyBody>>();
+          out->source = body->source;
+          py::gil_scoped_release release;
+          try {
+            if (outputs)
+              for (const std::string& label : *outputs) to.outputs.push_back(parse_body_output(label, body->system));
+            out->r = simulate_shock(body->system, pulse, dir, to);
+          } catch (const std::invalid_argument& e) {
+            throw InputError(fmt::format("{}: {}", body->source, e.what()));
+          }
+        } else {
+          const auto ps = system.cast<std::shared_ptr<PySystem>>();
+          out->source = ps->source;
+          if (std::abs(dir[2] - 1.0) > 1e-12)
+            throw std::invalid_argument(
+                fmt::format("base_direction {},{},{}: {} is a single-axis system, which moves along z only; give "
+                            "0,0,1",
+                            base_direction[0], base_direction[1], base_direction[2], ps->source));
+          if (outputs)
+            throw std::invalid_argument(fmt::format(
+                "outputs: {} is a single-axis system; its outputs are cg.z and mount:isolators.tc", ps->source));
+          py::gil_scoped_release release;
+          try {
+            out->r = simulate_shock(ps->system, pulse, to);
+          } catch (const std::invalid_argument& e) {
+            throw InputError(fmt::format("{}: {}", ps->source, e.what()));
+          }
+        }
+        const TransientResult& r = out->r;
+        out->dt = r.time_s.size() > 1 ? r.time_s[1] - r.time_s[0] : to.sample_interval_s;
+        if (!r.ok()) return out;
+        py::gil_scoped_release release;
+        out->srs_names.push_back("input");
+        out->spectra.push_back(shock_response_spectrum(r.base_accel_m_per_s2, out->dt, out->srs_frequency, srs_damping));
+        for (std::size_t k = 0; k < r.outputs.size(); ++k)
+          if (is_translation_accel(r.outputs[k])) {
+            out->srs_names.push_back(r.outputs[k].label());
+            out->spectra.push_back(shock_response_spectrum(r.values[k], out->dt, out->srs_frequency, srs_damping));
+          }
+        return out;
+      },
+      py::arg("system"), py::arg("pulse"), py::arg("base_direction"), py::arg("outputs"), py::arg("duration"),
+      py::arg("sample_interval"), py::arg("rtol"), py::arg("srs_damping"), py::arg("srs_min"), py::arg("srs_max"),
+      py::arg("srs_per_octave"));
+}
+
+}  // namespace wri::python
