@@ -171,9 +171,10 @@ void register_body(py::module_& m) {
         else if (solver == "ruzicka")
           s.solver = study::BodySolverKind::Ruzicka;
         else
-          throw std::invalid_argument(fmt::format("solver: '{}' on a rigid body: use solver='iterative' or 'hbm' "
-                                                  "(ruzicka where the body reduces to one axis)",
-                                                  solver));
+          throw std::invalid_argument(
+              fmt::format("solver: '{}' on a rigid body: use solver='iterative' or 'hbm' "
+                          "(ruzicka where the body reduces to one axis)",
+                          solver));
         const bool hbm = s.solver == study::BodySolverKind::Hbm;
         if (!hbm) {
           const char* given = direction ? "direction" : harmonics ? "harmonics" : samples ? "samples" : nullptr;
@@ -249,8 +250,9 @@ void register_body(py::module_& m) {
       .def_property_readonly("message", [](const PyBodyRandom& r) { return r.r.message; })
       .def_property_readonly("input_grms", [](const PyBodyRandom& r) { return r.r.input_grms; })
       .def_property_readonly("psd", [](const PyBodyRandom& r) { return r.psd; })
-      .def_property_readonly("base_direction",
-                             [](const PyBodyRandom& r) { return std::vector<double>(r.direction.begin(), r.direction.end()); })
+      .def_property_readonly(
+          "base_direction",
+          [](const PyBodyRandom& r) { return std::vector<double>(r.direction.begin(), r.direction.end()); })
       .def_property_readonly("solution",
                              [](const PyBodyRandom& r) -> py::object {
                                if (!r.r.ok()) return py::none();
@@ -273,15 +275,16 @@ void register_body(py::module_& m) {
       .def_property_readonly("output_psd",
                              [](const PyBodyRandom& r) {
                                py::dict d;
-                               for (std::size_t q = 0; q < r.r.output_psd.size() && q < r.r.solution.outputs.size(); ++q)
+                               for (std::size_t q = 0; q < r.r.output_psd.size() && q < r.r.solution.outputs.size();
+                                    ++q)
                                  d[py::str(r.r.solution.outputs[q].label)] = array_of(r.r.output_psd[q]);
                                return d;
                              })
       .def_property_readonly("output_psd_units",
                              [](const PyBodyRandom& r) {
                                py::dict d;
-                               for (std::size_t q = 0; q < r.r.output_psd_units.size() && q < r.r.solution.outputs.size();
-                                    ++q)
+                               for (std::size_t q = 0;
+                                    q < r.r.output_psd_units.size() && q < r.r.solution.outputs.size(); ++q)
                                  d[py::str(r.r.solution.outputs[q].label)] = r.r.output_psd_units[q];
                                return d;
                              })

@@ -139,7 +139,8 @@ py::dict report_dict(const study::LevelReport& r) {
 }
 
 /// The sweep's rows and reports as the Python side unpacks them (wri/__init__.py: SweepResult).
-py::dict sweep_result_dict(const std::vector<study::SweepRow>& rows, const study::SweepResult& res, bool harmonic_columns) {
+py::dict sweep_result_dict(const std::vector<study::SweepRow>& rows, const study::SweepResult& res,
+                           bool harmonic_columns) {
   using study::SweepRow;
   py::dict d;
   d["solver"] = [&] {

@@ -70,7 +70,7 @@ struct PyShock {
   double dt = 0.0, damping = 0.0, rtol = 0.0;
   int per_octave = 0;
   std::vector<double> srs_frequency;
-  std::vector<std::string> srs_names;            ///< "input", then each translational output's label
+  std::vector<std::string> srs_names;          ///< "input", then each translational output's label
   std::vector<std::vector<SrsPoint>> spectra;  ///< per srs_names (empty when the run failed)
 };
 
@@ -142,7 +142,8 @@ void register_shock(py::module_& m) {
       .value("INTEGRATION_FAILED", TransientStatus::IntegrationFailed)
       .value("TOO_MANY_STEPS", TransientStatus::TooManySteps);
 
-  py::class_<Pulse>(m, "Pulse", "A base acceleration pulse (docs/shock.md §Pulses): a classical shape or a measured record")
+  py::class_<Pulse>(m, "Pulse",
+                    "A base acceleration pulse (docs/shock.md §Pulses): a classical shape or a measured record")
       .def_property_readonly("shape", [](const Pulse& p) { return std::string(to_string(p.shape)); })
       .def_readonly("peak_m_per_s2", &Pulse::peak_m_per_s2)
       .def_readonly("duration_s", &Pulse::duration_s)
@@ -188,14 +189,16 @@ void register_shock(py::module_& m) {
       },
       py::arg("time_s"), py::arg("accel_m_per_s2"));
 
-  py::class_<PyShock, std::shared_ptr<PyShock>>(m, "ShockResult", "The transient under a pulse and its spectra (as wri shock)")
+  py::class_<PyShock, std::shared_ptr<PyShock>>(m, "ShockResult",
+                                                "The transient under a pulse and its spectra (as wri shock)")
       .def_property_readonly("ok", [](const PyShock& s) { return s.r.ok(); })
       .def_property_readonly("status", [](const PyShock& s) { return s.r.status; })
       .def_property_readonly("message", [](const PyShock& s) { return s.r.message; })
       .def_readonly("source", &PyShock::source)
       .def_readonly("pulse", &PyShock::pulse)
-      .def_property_readonly("base_direction",
-                             [](const PyShock& s) { return std::vector<double>(s.direction.begin(), s.direction.end()); })
+      .def_property_readonly(
+          "base_direction",
+          [](const PyShock& s) { return std::vector<double>(s.direction.begin(), s.direction.end()); })
       .def_readonly("sample_interval_s", &PyShock::dt)
       .def_property_readonly("duration_s", [](const PyShock& s) { return s.r.end_time_s; })
       .def_property_readonly("outputs",
@@ -204,17 +207,21 @@ void register_shock(py::module_& m) {
                                for (const BodyOutput& o : s.r.outputs) v.push_back(o.label());
                                return v;
                              })
-      .def_property_readonly("units",
-                             [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return unit_of(s.r.outputs[k]); }); })
+      .def_property_readonly(
+          "units",
+          [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return unit_of(s.r.outputs[k]); }); })
       .def_property_readonly("time_s", [](const PyShock& s) { return array_of(s.r.time_s); })
       .def_property_readonly("base_accel_m_per_s2", [](const PyShock& s) { return array_of(s.r.base_accel_m_per_s2); })
-      .def_property_readonly("values",
-                             [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return array_of(s.r.values[k]); }); })
-      .def_property_readonly("peak", [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return s.r.peak[k]; }); })
+      .def_property_readonly(
+          "values",
+          [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return array_of(s.r.values[k]); }); })
+      .def_property_readonly("peak",
+                             [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return s.r.peak[k]; }); })
       .def_property_readonly("largest_deflections",
                              [](const PyShock& s) {
                                py::dict d;
-                               for (const AxisExtremes& a : s.r.axes) d[py::str(a.label())] = py::make_tuple(a.max_m, a.min_m);
+                               for (const AxisExtremes& a : s.r.axes)
+                                 d[py::str(a.label())] = py::make_tuple(a.max_m, a.min_m);
                                return d;
                              })
       .def_property_readonly("energy",
@@ -252,15 +259,17 @@ void register_shock(py::module_& m) {
                                py::dict d;
                                for (std::size_t k = 0; k < s.spectra.size(); ++k) {
                                  std::vector<double> pos, neg;
-                                 for (const SrsPoint& p : s.spectra[k]) pos.push_back(p.positive), neg.push_back(p.negative);
+                                 for (const SrsPoint& p : s.spectra[k])
+                                   pos.push_back(p.positive), neg.push_back(p.negative);
                                  d[py::str(s.srs_names[k])] = py::make_tuple(array_of(pos), array_of(neg));
                                }
                                return d;
                              })
-      .def("summary_json", [](const PyShock& s) -> py::object {
-        if (!s.r.ok()) return py::none();
-        return py::str(summary_json(s));
-      })
+      .def("summary_json",
+           [](const PyShock& s) -> py::object {
+             if (!s.r.ok()) return py::none();
+             return py::str(summary_json(s));
+           })
       .def("__repr__", [](const PyShock& s) {
         return fmt::format("wri.ShockResult({}, {}: {} samples, {} steps)", s.pulse.describe(), to_string(s.r.status),
                            s.r.time_s.size(), s.r.stats.accepted);
@@ -337,7 +346,8 @@ void register_shock(py::module_& m) {
         if (!r.ok()) return out;
         py::gil_scoped_release release;
         out->srs_names.push_back("input");
-        out->spectra.push_back(shock_response_spectrum(r.base_accel_m_per_s2, out->dt, out->srs_frequency, srs_damping));
+        out->spectra.push_back(
+            shock_response_spectrum(r.base_accel_m_per_s2, out->dt, out->srs_frequency, srs_damping));
         for (std::size_t k = 0; k < r.outputs.size(); ++k)
           if (is_translation_accel(r.outputs[k])) {
             out->srs_names.push_back(r.outputs[k].label());

@@ -85,18 +85,17 @@ void register_structure(py::module_& m) {
                                        p.set.modes[i].mass_fraction[j];
                                return a;
                              })
-      .def_property_readonly("output_shapes",
-                             [](const PyStructureModes& p) {
-                               const std::size_t n = p.output_names.size();
-                               py::array_t<double> a({static_cast<py::ssize_t>(p.set.modes.size()),
-                                                      static_cast<py::ssize_t>(n)});
-                               auto v = a.mutable_unchecked<2>();
-                               for (std::size_t i = 0; i < p.set.modes.size(); ++i)
-                                 for (std::size_t j = 0; j < n; ++j)
-                                   v(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j)) =
-                                       p.set.modes[i].output_shape[j];
-                               return a;
-                             })
+      .def_property_readonly(
+          "output_shapes",
+          [](const PyStructureModes& p) {
+            const std::size_t n = p.output_names.size();
+            py::array_t<double> a({static_cast<py::ssize_t>(p.set.modes.size()), static_cast<py::ssize_t>(n)});
+            auto v = a.mutable_unchecked<2>();
+            for (std::size_t i = 0; i < p.set.modes.size(); ++i)
+              for (std::size_t j = 0; j < n; ++j)
+                v(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j)) = p.set.modes[i].output_shape[j];
+            return a;
+          })
       .def_readonly("outputs", &PyStructureModes::output_names)
       .def_property_readonly("axis_stiffness", [](const PyStructureModes& p) { return array_of(p.set.axis_stiffness); })
       .def_property_readonly("reduction",

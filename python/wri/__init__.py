@@ -5,9 +5,12 @@ same keys (``system``); ``describe`` gives k'(Z), k''(Z) and eta(Z) of one isola
 the sweeps of ``wri sweep`` (same rows, same numbers, same per-level summary); ``Solver`` solves one
 frequency at a time for optimisation loops; ``calibrate`` fits a model to measured tables and sine
 tests, or with ``system=`` to system frequency responses, as ``wri calibrate`` does; ``modes`` and
-``mac`` are the linear modes of ``wri modes``. Bad input raises ValueError with the message the
-command line prints; a point that did not converge is a status, never a silent NaN. The solves
-release the GIL, so threads (concurrent.futures) run them in parallel. See docs/python.md.
+``mac`` are the linear modes of ``wri modes``; ``body``, ``sweep_body``, ``random_body`` and ``shock``
+are a rigid body on many isolators as ``wri sweep``, ``wri random`` and ``wri shock`` run it, and
+``structure_modes`` the modes of a flexible structure on isolators. Bad input raises ValueError
+with the message the command line prints; a point that did not converge is a status, never a
+silent NaN. The solves release the GIL, so threads (concurrent.futures) run them in parallel. See
+docs/python.md.
 """
 
 import enum as _enum
@@ -53,7 +56,8 @@ def _as_system(s):
     if isinstance(s, System):
         return s
     if isinstance(s, BodySystem) or (isinstance(s, dict) and ("body" in s or "mounts" in s)) or (
-            isinstance(s, (str, _os.PathLike)) and _is_file(s) and _wri._system_file_kind(_os.fspath(s)) == "rigid_body"):
+            isinstance(s, (str, _os.PathLike)) and _is_file(s)
+            and _wri._system_file_kind(_os.fspath(s)) == "rigid_body"):
         raise ValueError("system: {} is a rigid body on mounts; use wri.sweep_body, wri.random_body or wri.shock "
                          "(docs/python.md)".format(s.source if isinstance(s, BodySystem) else
                                                    "<dict>" if isinstance(s, dict) else _os.fspath(s)))
