@@ -172,3 +172,21 @@ def test_a_body_dict_with_non_unit_axes_raises_the_readers_message():
     bad = CASES.parent.parent / "does-not-exist.json"
     with pytest.raises(ValueError):
         wri.body(bad)
+
+
+def test_a_bad_body_file_raises_the_message_of_wri_sweep(tmp_path):
+    spec = json.loads(CANISTER.read_text())
+    for mount in spec["mounts"]:
+        for axis in ("tc", "shear", "roll"):
+            mount[axis] = {"file": str(CASES / mount[axis]["file"])}
+    spec["mounts"][3]["axes"]["shear"] = [0.0, 1.0, 0.0]  # not perpendicular to tc
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(spec))
+    p = run_wri("sweep", bad, "--base-accel", "1", "--freq", FREQ, check=False)
+    assert p.returncode != 0
+    with pytest.raises(ValueError) as e:
+        wri.sweep_body(bad, [1.0], F)
+    assert str(e.value) in p.stderr and str(e.value).startswith(str(bad))
+    with pytest.raises(ValueError) as e:
+        wri.shock(bad, "half-sine:10g:11ms")
+    assert str(e.value) in p.stderr

@@ -68,3 +68,36 @@ def test_bad_progress_arguments_raise():
         wri.sweep(CASES / "typeB-masing23.json", LEVELS, F, progress="yes")
     with pytest.raises(ValueError, match="progress_interval"):
         wri.sweep(CASES / "typeB-masing23.json", LEVELS, F, progress=print, progress_interval=float("nan"))
+
+
+@pytest.mark.parametrize("solver", ["iterative", "hbm"])
+def test_body_sweep_progress_finishes_and_stops(solver):
+    body = wri.body(CASES / "canister.json")
+    f = wri.grid(14, 30, 40) if solver == "iterative" else wri.grid(14, 30, 6)
+    args = dict(kind="base_acceleration", solver=solver, outputs=["cg.z"], csv=True)
+    if solver == "hbm":
+        args.update(harmonics=3, direction="both")  # a call after each level's pass each way
+    calls = []
+    r = wri.sweep_body(body, [3.0], f, progress=lambda d, t: calls.append((d, t)), progress_interval=0, **args)
+    assert len(calls) >= 2 and calls[-1][0] == calls[-1][1] and all(0 <= d <= t for d, t in calls)
+    assert r.csv == wri.sweep_body(body, [3.0], f, **args).csv
+
+    def stop(done, total):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        wri.sweep_body(body, [3.0, 6.0], f, progress=stop, progress_interval=0, **args)
+    assert wri.sweep_body(body, [3.0], f, **args).csv == r.csv  # works normally afterwards
+
+
+def test_random_body_progress_finishes_and_stops():
+    body = wri.body(CASES / "canister.json")
+    calls = []
+    r = wri.random_body(body, "10:0.002,100:0.002", progress=lambda d, t: calls.append((d, t)), progress_interval=0)
+    assert r.ok and calls and calls[-1][0] == calls[-1][1]
+
+    def stop(done, total):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        wri.random_body(body, "10:0.002,100:0.002", progress=stop, progress_interval=0)
