@@ -1,10 +1,14 @@
 // A flexible structure on isolators from Python (docs/structure.md): the system file (or a dict),
-// its Craig-Bampton reduction at the attachment DOFs and the modes of the reduced system on its
-// isolators at the stuck or slipping stiffness, as `wri modes STRUCTURE.json` computes them. Bad
-// input raises ValueError with the message of `wri modes`; the GIL is released in the reduction.
+// its Craig-Bampton reduction at the attachment DOFs, the modes of the reduced system on its
+// isolators at the stuck or slipping stiffness, as `wri modes STRUCTURE.json` computes them, and
+// the linear steady-state response (structure/linear.hpp) in the reduced coordinates or on the full
+// model. Bad input raises ValueError with the message of `wri modes`; the GIL is released in the
+// reduction and the solves.
+#include <pybind11/complex.h>
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <complex>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +23,21 @@
 
 namespace wri::python {
 namespace {
+
+/// A structure system as Python holds it: the file, its reduction (computed once) and its name.
+struct PyStructure {
+  structure::StructureSystemFile file;
+  structure::CraigBampton reduced;
+  std::string source;
+};
+
+std::shared_ptr<PyStructure> structure_of(structure::StructureSystemFile f, const std::string& source) {
+  auto out = std::make_shared<PyStructure>();
+  out->reduced = structure::reduce(f.system);
+  out->file = std::move(f);
+  out->source = source;
+  return out;
+}
 
 /// The modes of a structure system and the reduction they were computed on.
 struct PyStructureModes {
@@ -38,15 +57,15 @@ StiffnessState state_of(const std::string& state) {
 }
 
 /// What `wri modes` does with a structure file: reduce, then the system's modes in `state`.
-PyStructureModes structure_modes(const structure::StructureSystemFile& f, const std::string& source,
-                                 const std::string& state) {
+PyStructureModes structure_modes(const PyStructure& p, const std::string& state) {
+  const structure::StructureSystemFile& f = p.file;
+  const structure::CraigBampton& cb = p.reduced;
   PyStructureModes out;
-  out.source = source, out.state = state, out.warnings = f.warnings;
-  const structure::CraigBampton cb = structure::reduce(f.system);
+  out.source = p.source, out.state = state, out.warnings = f.warnings;
   try {
     out.set = structure::system_modes(f.system, cb, state_of(state));
   } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: in the {} state: {}", source, state, e.what()));
+    throw InputError(fmt::format("{}: in the {} state: {}", p.source, state, e.what()));
   }
   for (const structure::NamedDof& d : f.system.outputs) out.output_names.push_back(d.name);
   out.dofs = f.system.dof_count();
@@ -55,6 +74,15 @@ PyStructureModes structure_modes(const structure::StructureSystemFile& f, const 
   out.fixed_interface_omega2 = cb.modal_omega2;
   out.cutoff_hz = cb.cutoff_hz;
   return out;
+}
+
+py::array_t<std::complex<double>> complex_matrix(const std::vector<std::vector<std::complex<double>>>& rows,
+                                                 std::size_t cols) {
+  py::array_t<std::complex<double>> a({static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(cols)});
+  auto v = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t j = 0; j < cols; ++j) v(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j)) = rows[i][j];
+  return a;
 }
 
 }  // namespace
@@ -126,23 +154,141 @@ void register_structure(py::module_& m) {
                            p.set.modes.size(), p.set.reduced_size, f);
       });
 
+  py::class_<PyStructure, std::shared_ptr<PyStructure>>(
+      m, "Structure", "A flexible structure on isolators (docs/structure.md) and its Craig-Bampton reduction")
+      .def_property_readonly("name", [](const PyStructure& p) { return p.file.system.name; })
+      .def_readonly("source", &PyStructure::source)
+      .def_property_readonly("warnings", [](const PyStructure& p) { return p.file.warnings; })
+      .def_property_readonly("dofs", [](const PyStructure& p) { return p.file.system.dof_count(); })
+      .def_property_readonly("mounts",
+                             [](const PyStructure& p) {
+                               std::vector<std::string> v;
+                               for (const auto& x : p.file.system.mounts) v.push_back(x.name);
+                               return v;
+                             })
+      .def_property_readonly("outputs",
+                             [](const PyStructure& p) {
+                               std::vector<std::string> v;
+                               for (const auto& x : p.file.system.outputs) v.push_back(x.name);
+                               return v;
+                             })
+      .def_property_readonly("output_dofs",
+                             [](const PyStructure& p) {
+                               std::vector<std::size_t> v;
+                               for (const auto& x : p.file.system.outputs) v.push_back(x.dof);
+                               return v;
+                             })
+      .def_property_readonly("attachment_dofs", [](const PyStructure& p) { return p.file.system.attachment_dofs(); })
+      .def_property_readonly("axis_count", [](const PyStructure& p) { return p.file.system.axis_count(); })
+      .def(
+          "axis_stiffness",
+          [](const PyStructure& p, const std::string& state) {
+            return array_of(p.file.system.axis_stiffness(state_of(state)));
+          },
+          py::arg("state") = "stuck", "Every mount axis's stiffness in the stuck or slipping state, mount-major [N/m]")
+      .def_property_readonly("structural_loss_N_per_m",
+                             [](const PyStructure& p) {
+                               std::vector<double> v;
+                               for (const auto& x : p.file.system.mounts)
+                                 v.insert(v.end(), x.structural_loss_N_per_m.begin(), x.structural_loss_N_per_m.end());
+                               return array_of(v);
+                             })
+      .def("__repr__", [](const PyStructure& p) {
+        const std::string& name = p.file.system.name;
+        return fmt::format("wri.Structure({}{} DOFs on {} mounts, reduced to {}, from {})",
+                           name.empty() ? "" : "'" + name + "': ", p.file.system.dof_count(),
+                           p.file.system.mounts.size(), p.reduced.size(), p.source);
+      });
+
   m.def(
-      "_structure_modes_file",
-      [](const std::string& path, const std::string& state) {
+      "_structure_load",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        return structure_of(structure::read_structure_system(path), path);
+      },
+      py::arg("path"));
+  m.def(
+      "_structure_from_text",
+      [](const std::string& text, const std::string& name, const std::string& base_dir) {
+        py::gil_scoped_release release;
+        return structure_of(structure::structure_system_from_json(nlohmann::json::parse(text), name, base_dir), name);
+      },
+      py::arg("text"), py::arg("name"), py::arg("base_dir"));
+  m.def(
+      "_structure_modes",
+      [](const PyStructure& p, const std::string& state) {
         state_of(state);
         py::gil_scoped_release release;
-        return structure_modes(structure::read_structure_system(path), path, state);
+        return structure_modes(p, state);
       },
-      py::arg("path"), py::arg("state"));
+      py::arg("structure"), py::arg("state"));
   m.def(
-      "_structure_modes_text",
-      [](const std::string& text, const std::string& name, const std::string& base_dir, const std::string& state) {
-        state_of(state);
-        py::gil_scoped_release release;
-        return structure_modes(structure::structure_system_from_json(nlohmann::json::parse(text), name, base_dir), name,
-                               state);
+      "_structure_response",
+      [](const PyStructure& p, const py::array_t<double, py::array::c_style | py::array::forcecast>& freq,
+         const py::array_t<std::complex<double>, py::array::c_style | py::array::forcecast>& axis_k,
+         const std::string& base_input, double base_amplitude, const std::vector<double>& base_direction,
+         const std::vector<std::pair<long long, double>>& loads, bool full) {
+        const structure::StructureSystem& sys = p.file.system;
+        const std::vector<double> f = to_vector(freq, "freq");
+        for (std::size_t i = 0; i < f.size(); ++i)
+          if (!(std::isfinite(f[i]) && f[i] > 0.0))
+            throw std::invalid_argument(
+                fmt::format("freq: frequencies must be finite and > 0 Hz (got {} at index {})", f[i], i));
+        if (axis_k.ndim() != 1 || static_cast<std::size_t>(axis_k.size()) != sys.axis_count())
+          throw std::invalid_argument(fmt::format("axis_stiffness: {} values given for the {} mount axes (mount-major)",
+                                                  axis_k.size(), sys.axis_count()));
+        std::vector<ComplexStiffness> k(sys.axis_count());
+        for (std::size_t e = 0; e < k.size(); ++e) {
+          const std::complex<double> v = axis_k.data()[e];
+          if (!(std::isfinite(v.real()) && std::isfinite(v.imag())))
+            throw std::invalid_argument(fmt::format("axis_stiffness: value {} is not finite", e));
+          k[e] = {v.real(), v.imag()};
+        }
+        structure::StructureExcitation x;
+        if (base_input == "displacement")
+          x.base_input = BaseInput::Displacement;
+        else if (base_input == "acceleration")
+          x.base_input = BaseInput::Acceleration;
+        else
+          throw std::invalid_argument(fmt::format("base_input: '{}' is not displacement or acceleration", base_input));
+        if (!std::isfinite(base_amplitude))
+          throw std::invalid_argument(fmt::format("base_amplitude: {} is not a finite number", base_amplitude));
+        x.base_amplitude = base_amplitude;
+        if (base_amplitude != 0.0) x.base_direction = direction_arg(base_direction);
+        for (const auto& [dof, force] : loads) {
+          if (dof < 0 || static_cast<std::size_t>(dof) >= sys.dof_count())
+            throw std::invalid_argument(
+                fmt::format("loads: DOF {} is outside the structure's {} DOFs (0-based rows 0 "
+                            ".. {})",
+                            dof, sys.dof_count(), sys.dof_count() - 1));
+          if (!std::isfinite(force))
+            throw std::invalid_argument(fmt::format("loads: the force at DOF {} is not finite", dof));
+          x.loads.push_back({static_cast<std::size_t>(dof), force});
+        }
+        std::vector<std::vector<std::complex<double>>> outputs, attachments;
+        {
+          py::gil_scoped_release release;
+          for (double fi : f) {
+            const double omega = 2.0 * M_PI * fi;
+            structure::StructureResponse r;
+            try {
+              r = full ? structure::full_response(sys, k, omega, x)
+                       : structure::reduced_response(sys, p.reduced, k, omega, x);
+            } catch (const std::invalid_argument& e) {
+              throw InputError(fmt::format("{}: at {:g} Hz: {}", p.source, fi, e.what()));
+            }
+            outputs.push_back(std::move(r.outputs));
+            attachments.push_back(std::move(r.attachments));
+          }
+        }
+        py::dict d;
+        d["frequency"] = array_of(f);
+        d["outputs"] = complex_matrix(outputs, sys.outputs.size());
+        d["attachments"] = complex_matrix(attachments, sys.attachment_dofs().size());
+        return d;
       },
-      py::arg("text"), py::arg("name"), py::arg("base_dir"), py::arg("state"));
+      py::arg("structure"), py::arg("freq"), py::arg("axis_stiffness"), py::arg("base_input"),
+      py::arg("base_amplitude"), py::arg("base_direction"), py::arg("loads"), py::arg("full"));
 }
 
 }  // namespace wri::python

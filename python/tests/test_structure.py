@@ -103,3 +103,84 @@ def test_bad_structure_input_raises_the_cli_message(tmp_path):
     assert str(e.value) in p.stderr
     with pytest.raises(ValueError, match="state: 'loose' is not stuck or slipping"):
         wri.structure_modes(path, "loose")
+
+
+def two_masses(folder):
+    """Two unit point masses (x, y, z each) joined by springs 1e6, 2e6, 3e6 N/m, one mount at the
+    first: along z the two-degree-of-freedom system base - k_e - m - k_z - m."""
+    K = np.zeros((6, 6))
+    for c, k in enumerate((1e6, 2e6, 3e6)):
+        K[c, c] = K[c + 3, c + 3] = k
+        K[c, c + 3] = K[c + 3, c] = -k
+    for name, A in (("K.mtx", K), ("M.mtx", np.eye(6))):
+        entries = [(i + 1, j + 1, A[i, j]) for j in range(6) for i in range(j, 6) if A[i, j] != 0]
+        (folder / name).write_text("%%MatrixMarket matrix coordinate real symmetric\n6 6 {}\n".format(len(entries))
+                                   + "".join("{} {} {!r}\n".format(*e) for e in entries))
+    spec = {"structure": {"stiffness": "K.mtx", "mass": "M.mtx", "cutoff_hz": 100},
+            "mounts": [{"name": "A", "dofs": [0, 1, 2], "axes": {"tc": [0, 0, 1], "shear": [1, 0, 0]},
+                        "tc": BILINEAR, "shear": BILINEAR, "roll": BILINEAR}],
+            "outputs": {"near_z": 2, "far_z": 5}}
+    return wri.structure(spec, name="two masses", base_dir=folder)
+
+
+def test_structure_response_equals_the_two_degree_of_freedom_solution(tmp_path):
+    s = two_masses(tmp_path)
+    assert s.outputs == ["far_z", "near_z"] and s.attachment_dofs == [0, 1, 2] and s.axis_count == 3
+    f = np.array([3.0, 11.0, 40.0, 150.0, 400.0])
+    ke = 3e4 + 2e3j  # every axis
+    kz, tol = 3e6, 1e-10
+    r = wri.structure_response(s, f, axis_stiffness=[ke] * 3, base_amplitude=2e-3)
+    w2 = (2 * np.pi * f) ** 2
+    for i in range(len(f)):
+        D = np.array([[ke + kz - w2[i], -kz], [-kz, kz - w2[i]]])
+        near, far = np.linalg.solve(D, [ke * 2e-3, 0.0])
+        assert abs(r["response"][i, 1] - near) <= tol * abs(near) and abs(r["response"][i, 0] - far) <= tol * abs(far)
+        assert abs(r["attachments"][i, 2] - near) <= tol * abs(near)
+        assert abs(r["attachments"][i, 0]) <= tol * abs(near)  # nothing moves along x
+    # a force at the far mass with the base at rest; base acceleration A is displacement -A / w^2
+    g = wri.structure_response(s, f, axis_stiffness=[ke] * 3, base_amplitude=0.0, loads={5: 1.5})
+    a = wri.structure_response(s, f, axis_stiffness=[ke] * 3, base_input="acceleration", base_amplitude=1.0)
+    for i in range(len(f)):
+        D = np.array([[ke + kz - w2[i], -kz], [-kz, kz - w2[i]]])
+        near, far = np.linalg.solve(D, [0.0, 1.5])
+        assert abs(g["response"][i, 0] - far) <= tol * abs(far)
+        near, far = np.linalg.solve(D, [-ke / w2[i], 0.0])
+        assert abs(a["response"][i, 0] - far) <= tol * abs(far)
+
+
+def test_structure_response_reduced_equals_full_and_moves_rigidly_at_low_frequency(tmp_path):
+    f = wri.grid(1, 300, 25, log=True)
+    # cutoff 300 Hz: the fixed-interface modes and residual vectors span the whole model, so the
+    # reduction is exact; cutoff 60 Hz: Craig-Bampton's approximation, close well below the cutoff
+    for cutoff, below, tol in ((300.0, 300.0, 1e-9), (60.0, 15.0, 1e-5)):
+        folder = tmp_path / str(cutoff)
+        folder.mkdir()
+        path, _ = write_structure(folder, cutoff_hz=cutoff)
+        s = wri.structure(path)
+        for direction in ((1, 0, 0), (0, 1, 1)):
+            red = wri.structure_response(s, f, state="slipping", base_direction=direction, base_amplitude=1e-3)
+            full = wri.structure_response(s, f, state="slipping", base_direction=direction, base_amplitude=1e-3,
+                                          full=True)
+            scale = np.abs(full["response"]).max(axis=1)
+            err = np.abs(red["response"] - full["response"]).max(axis=1) / scale
+            assert np.all(err[f <= below] <= tol), (cutoff, err)
+    # the state's stiffness with the structural loss (none here) is the default axis stiffness
+    k = s.axis_stiffness("stuck")
+    a = wri.structure_response(s, f, "stuck", loads=[(4, 2.0)], base_amplitude=0.0)
+    b = wri.structure_response(s, f, axis_stiffness=k, loads=[(4, 2.0)], base_amplitude=0.0)
+    assert np.array_equal(a["response"], b["response"])
+    # far below the first mode the structure follows the base rigidly
+    low = wri.structure_response(s, [1e-3], axis_stiffness=k * (1 + 0.05j), base_direction=(1, 0, 0))
+    assert np.allclose(low["response"][0], [1.0, 0.0], atol=1e-6)  # end_x, mid_z
+
+
+def test_bad_structure_response_input_raises_value_error(tmp_path):
+    s = two_masses(tmp_path)
+    with pytest.raises(ValueError, match="axis_stiffness: 2 values given for the 3 mount axes"):
+        wri.structure_response(s, [10.0], axis_stiffness=[1e4, 1e4])
+    with pytest.raises(ValueError, match="loads: DOF 6 is outside the structure's 6 DOFs"):
+        wri.structure_response(s, [10.0], loads={6: 1.0})
+    with pytest.raises(ValueError, match="base_input: 'velocity' is not displacement or acceleration"):
+        wri.structure_response(s, [10.0], base_input="velocity")
+    with pytest.raises(ValueError, match="freq: frequencies must be finite and > 0"):
+        wri.structure_response(s, [0.0])

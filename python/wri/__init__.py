@@ -22,7 +22,7 @@ import numpy as _np
 from ._wri import (BodyRandomResult, BodySystem, CalibrationResult, CountOutcome, DesignEvaluation, DesignResult,
                    DesignSpec, DesignStatus, Effect, FitFailure, FrfCalibrationResult, LinearisationStatus, Modes,
                    MonteCarloStatus, PointStatus, Psd, Pulse, RandomResult, Rejected, RejectionKind, ShockResult,
-                   SolutionStatus, StructureModes, System, TransientStatus, grid, point_status_name,
+                   SolutionStatus, Structure, StructureModes, System, TransientStatus, grid, point_status_name,
                    solution_status_name)
 from . import _wri
 
@@ -390,7 +390,7 @@ def modes(system, state="stuck", name="<dict>", base_dir="."):
         _wri._check_solver_system(s)
         return _wri._modes_system(s, state)
     if _is_file(system) and _wri._system_file_kind(_os.fspath(system)) == "structure":
-        return _wri._structure_modes_file(_os.fspath(system), state)
+        return structure_modes(system, state)
     return _wri._modes_file(_os.fspath(system), state)
 
 
@@ -582,23 +582,71 @@ BodyRandomResult.summary = property(
 
 # --- a flexible structure on isolators (docs/structure.md) ---
 
+def structure(spec, name="<dict>", base_dir="."):
+    """A flexible structure on isolators (docs/structure.md): a structure system file's path, or a
+    dict with its keys (``"structure"``, ``"mounts"``, ``"outputs"``; ``name`` is what messages name,
+    ``base_dir`` resolves the matrix and axis model files) or its JSON text. Reads K and M, checks
+    them and reduces them by Craig-Bampton at the attachment DOFs once (GIL released); returns a
+    Structure (``dofs``, ``mounts``, ``outputs``, ``output_dofs``, ``attachment_dofs``, ``axis_count``,
+    ``axis_stiffness(state)``, ``structural_loss_N_per_m``, ``warnings``) for ``structure_modes`` and
+    ``structure_response``. Bad input raises ValueError with the message of ``wri modes``.
+    """
+    if isinstance(spec, Structure):
+        return spec
+    if isinstance(spec, dict):
+        return _wri._structure_from_text(_json.dumps(spec, allow_nan=False), name, _os.fspath(base_dir))
+    if isinstance(spec, str) and spec.lstrip().startswith("{"):
+        return _wri._structure_from_text(spec, name, _os.fspath(base_dir))
+    return _wri._structure_load(_os.fspath(spec))
+
+
 def structure_modes(system, state="stuck", name="<dict>", base_dir="."):
     """The modes of ``wri modes STRUCTURE.json --state STATE`` (docs/structure.md): the structure of a
     finite-element model (Matrix Market K and M) reduced by Craig-Bampton at the attachment DOFs, on
     its isolators at every axis's ``'stuck'`` or ``'slipping'`` stiffness.
 
-    ``system``: a structure system file's path, or a dict with its keys (``name`` is what messages
-    name, ``base_dir`` resolves the matrix and axis model files). Returns a StructureModes:
-    ``frequency`` [Hz], ``omega2``, ``mass_fraction`` (n, 3: base translation along x, y, z),
-    ``output_shapes`` (n, len(outputs): phi at each named output DOF, unit modal mass), ``outputs``,
-    ``axis_stiffness``, ``reduction`` (a dict: dofs, reduced_size, boundary_dofs,
-    fixed_interface_modes, fixed_interface_hz, residual_vectors, cutoff_hz) and ``warnings``. Bad input
-    raises ValueError with the message of ``wri modes``; the GIL is released.
+    ``system``: a Structure (``wri.structure``), a structure system file's path or a dict with its
+    keys. Returns a StructureModes: ``frequency`` [Hz], ``omega2``, ``mass_fraction`` (n, 3: base
+    translation along x, y, z), ``output_shapes`` (n, len(outputs): phi at each named output DOF, unit
+    modal mass), ``outputs``, ``axis_stiffness``, ``reduction`` (a dict: dofs, reduced_size,
+    boundary_dofs, fixed_interface_modes, fixed_interface_hz, residual_vectors, cutoff_hz) and
+    ``warnings``. Bad input raises ValueError with the message of ``wri modes``; the GIL is released.
     """
-    if isinstance(system, dict):
-        return _wri._structure_modes_text(_json.dumps(system, allow_nan=False), name, _os.fspath(base_dir), state)
-    return _wri._structure_modes_file(_os.fspath(system), state)
+    return _wri._structure_modes(structure(system, name, base_dir), state)
+
+
+def structure_response(system, freq, state="stuck", axis_stiffness=None, base_input="displacement",
+                       base_amplitude=1.0, base_direction=(0.0, 0.0, 1.0), loads=None, full=False):
+    """The linear steady-state response of a structure on its isolators (docs/structure.md §Linear
+    analysis) at the frequencies ``freq`` [Hz]: D(w) X = sum_e (k*_e + j w c_e) B_e^T (e . d) Y + F.
+
+    ``axis_stiffness``: k*_e of every mount axis, mount-major (complex [N/m]; ``Structure.axis_count``
+    values); None: each axis at its ``state`` stiffness with its structural loss as the imaginary
+    part. The base moves by ``base_amplitude`` along ``base_direction`` (``base_input``
+    'displacement': Y [m]; 'acceleration': A [m/s^2], Y = -A / w^2; 0: it does not move); ``loads``
+    are harmonic forces at DOFs, a dict {dof: force} or (dof, force) pairs (0-based DOFs, as the
+    system file numbers them). ``full=True`` solves the full sparse model instead of the
+    Craig-Bampton coordinates (the reference of the reduction). Returns a dict: ``frequency``,
+    ``outputs`` (the names), ``response`` (complex, (len(freq), len(outputs)): the absolute motion X of
+    each output DOF), ``attachment_dofs`` and ``attachments`` (X at each). A singular D(w) (an undamped
+    resonance) raises ValueError naming the frequency. The GIL is released.
+    """
+    s = structure(system)
+    if axis_stiffness is None:
+        k = s.axis_stiffness(state) + 1j * s.structural_loss_N_per_m
+    else:
+        k = _np.asarray(axis_stiffness, dtype=complex).ravel()
+    if loads is None:
+        pairs = []
+    else:
+        items = loads.items() if isinstance(loads, dict) else loads
+        pairs = [(int(d), float(f)) for d, f in items]
+    r = _wri._structure_response(s, _np.atleast_1d(_np.asarray(freq, dtype=float)), k, base_input,
+                                 float(base_amplitude), _direction(base_direction), pairs, bool(full))
+    return {"frequency": r["frequency"], "outputs": s.outputs, "response": r["outputs"],
+            "attachment_dofs": s.attachment_dofs, "attachments": r["attachments"]}
 
 
 __all__ += ["body", "BodySystem", "sweep_body", "BodySweepResult", "random_body", "BodyRandomResult", "pulse", "Pulse",
-            "shock", "ShockResult", "TransientStatus", "structure_modes", "StructureModes"]
+            "shock", "ShockResult", "TransientStatus", "structure", "Structure", "structure_modes", "StructureModes",
+            "structure_response"]
