@@ -5,7 +5,9 @@
 // `peak_transmissibility` per frequency. Counter `call_time`: seconds per call (per point for
 // the vectorised one). A rigid body at one frequency (the canister, 10 mounts, base acceleration
 // 4 m/s^2 at 23 Hz): study::sweep_body on a one-point grid from C++ against `wri.sweep_body` on the
-// same grid (the body, built once, passed in; the result's rows as arrays).
+// same grid (the body, built once, passed in; the result's rows as arrays); and the body's solver
+// built once and solved at that frequency, iterative::BodySolver::solve against `wri.BodySolver.solve`
+// (one output, cg.z, in the result dict).
 // Run: python/bench/bench_python --benchmark_out=python.json
 #include <benchmark/benchmark.h>
 #include <pybind11/embed.h>
@@ -13,6 +15,7 @@
 #include <string>
 
 #include "wri/core/io.hpp"
+#include "wri/iterative/body.hpp"
 #include "wri/iterative/solver.hpp"
 #include "wri/study/sweep_body.hpp"
 
@@ -92,6 +95,36 @@ void BM_PythonBodyPoint(benchmark::State& state) {
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
+void BM_CppBodySolve(benchmark::State& state) {
+  const wri::io::BodySystemFile file = wri::io::read_body_system(kBody);
+  const wri::iterative::BodySolver solver(file.system, wri::Definition::FirstHarmonic);
+  const wri::BodyExcitation x = wri::BodyExcitation::along(wri::iterative::Excitation::base_acceleration(kBodyLevel),
+                                                           {0.0, 0.0, 1.0}, file.system.body.cg_m);
+  for (auto _ : state) {
+    const wri::iterative::BodyPoint p = solver.solve(x, kBodyFrequency);
+    benchmark::DoNotOptimize(p.solutions.size());
+  }
+  state.counters["call_time"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void BM_PythonBodySolve(benchmark::State& state) {
+  py::module_ wri = py::module_::import("wri");
+  py::object solver = wri.attr("BodySolver")(kBody);
+  py::object solve = solver.attr("solve");
+  py::list outputs;
+  outputs.append("cg.z");
+  const py::float_ f(kBodyFrequency), a(kBodyLevel);
+  const py::str kind("base_acceleration");
+  const py::tuple direction = py::make_tuple(0.0, 0.0, 1.0);
+  for (auto _ : state) {
+    py::object r = solve(f, a, kind, direction, outputs);
+    benchmark::DoNotOptimize(r.ptr());
+  }
+  state.counters["call_time"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 }  // namespace
 
 BENCHMARK(BM_CppSolve);
@@ -99,6 +132,8 @@ BENCHMARK(BM_PythonSolve);
 BENCHMARK(BM_PythonPeakTransmissibility)->Arg(10)->Arg(1000);
 BENCHMARK(BM_CppBodyPoint);
 BENCHMARK(BM_PythonBodyPoint);
+BENCHMARK(BM_CppBodySolve);
+BENCHMARK(BM_PythonBodySolve);
 
 int main(int argc, char** argv) {
   py::scoped_interpreter python;

@@ -4,10 +4,12 @@
 // (random/body.hpp: every mount axis linearised at its own RMS), with the same rows, numbers,
 // psd.csv and summary.json. Bad input raises ValueError with the command line's message; the GIL is
 // released in every solve.
+#include <pybind11/complex.h>
 #include <pybind11/stl.h>
 
 #include <atomic>
 #include <cmath>
+#include <complex>
 #include <memory>
 #include <optional>
 #include <string>
@@ -20,6 +22,7 @@
 #include "wri/core/body_excitation.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
+#include "wri/iterative/body.hpp"
 #include "wri/random/body.hpp"
 #include "wri/study/sweep_body.hpp"
 #include "wri/structure/system.hpp"
@@ -71,6 +74,18 @@ py::dict body_solution_dict(const random::BodySolution& s) {
   d["iterations"] = s.iterations;
   return d;
 }
+
+py::array_t<std::complex<double>> complex6(const iterative::CVec6& v) {
+  py::array_t<std::complex<double>> a(6);
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+/// The body's iterative solver (built once: every mount axis's amplitude model) and its body.
+struct PyBodySolver {
+  std::shared_ptr<PyBody> body;
+  std::shared_ptr<const iterative::BodySolver> solver;
+};
 
 /// The random response of a body with what its outputs need.
 struct PyBodyRandom {
@@ -242,6 +257,81 @@ void register_body(py::module_& m) {
       py::arg("base_direction"), py::arg("definition"), py::arg("harmonics"), py::arg("samples"), py::arg("direction"),
       py::arg("residual_tolerance"), py::arg("max_iterations"), py::arg("csv"), py::arg("progress"),
       py::arg("progress_interval"));
+
+  py::class_<PyBodySolver>(m, "_BodySolver", "The iterative solver of a rigid body (built once; solve() per frequency)")
+      .def(py::init([](const std::shared_ptr<PyBody>& b, const std::string& definition,
+                       std::optional<double> residual_tolerance, std::optional<int> max_iterations) {
+             iterative::BodyOptions o;
+             if (residual_tolerance) o.tolerance = *residual_tolerance;
+             if (max_iterations) o.max_iterations = *max_iterations;
+             std::string why;
+             if (!o.is_valid(&why)) throw study::SettingError("options", why);
+             const Definition d = parse_definition_arg(definition).value_or(Definition::FirstHarmonic);
+             py::gil_scoped_release release;
+             try {
+               return PyBodySolver{b, std::make_shared<const iterative::BodySolver>(b->system, d, o)};
+             } catch (const std::invalid_argument& e) {
+               throw InputError(fmt::format("{}: {}", b->source, e.what()));
+             }
+           }),
+           py::arg("body"), py::arg("definition"), py::arg("residual_tolerance"), py::arg("max_iterations"))
+      .def(
+          "solve",
+          [](const PyBodySolver& p, double frequency_hz, double level, const std::string& kind,
+             const std::vector<double>& base_direction, const std::optional<std::vector<std::string>>& labels) {
+            if (!(std::isfinite(frequency_hz) && frequency_hz > 0.0))
+              throw std::invalid_argument(
+                  fmt::format("frequency: must be a finite number > 0 [Hz], got {}", frequency_hz));
+            check_levels({level});
+            const BodySystem& sys = p.body->system;
+            const BodyExcitation x = BodyExcitation::along(study::to_iterative(parse_kind(kind), level),
+                                                           direction_arg(base_direction), sys.body.cg_m);
+            const std::vector<BodyOutput> outputs = labels ? outputs_of(labels, sys) : default_body_outputs(sys);
+            iterative::BodyPoint point;
+            std::vector<double> residuals;
+            {
+              py::gil_scoped_release release;
+              point = p.solver->solve(x, frequency_hz);
+              for (const iterative::BodySolution& s : point.solutions)
+                residuals.push_back(p.solver->equation_residual(x, frequency_hz, s.relative));
+            }
+            py::list sols;
+            for (std::size_t i = 0; i < point.solutions.size(); ++i) {
+              const iterative::BodySolution& s = point.solutions[i];
+              py::dict d;
+              d["status"] = s.status;
+              d["converged"] = s.converged();
+              d["stable"] = s.stable;
+              d["residual"] = s.residual;
+              d["equation_residual"] = residuals[i];
+              d["iterations"] = s.iterations;
+              d["relative"] = complex6(s.relative);
+              d["absolute"] = complex6(s.absolute);
+              d["axis_amplitude_m"] = array_of(s.axis_amplitude_m);
+              std::vector<double> k1, k2;
+              for (const ComplexStiffness& k : s.axis_stiffness) k1.push_back(k.storage), k2.push_back(k.loss);
+              d["axis_storage_N_per_m"] = array_of(k1);
+              d["axis_loss_N_per_m"] = array_of(k2);
+              py::dict values;
+              for (const BodyOutput& o : outputs) {
+                const Vec6 row = o.row(sys);
+                const iterative::CVec6& q = o.is_relative() ? s.relative : s.absolute;
+                std::complex<double> v = 0.0;
+                for (std::size_t j = 0; j < 6; ++j) v += row[j] * q[j];
+                values[py::str(o.label())] = v;
+              }
+              d["outputs"] = values;
+              sols.append(d);
+            }
+            py::dict d;
+            d["frequency"] = point.frequency_hz;
+            d["level"] = level;
+            d["kind"] = kind;
+            d["multiple"] = point.multiple;
+            d["solutions"] = sols;
+            return d;
+          },
+          py::arg("frequency"), py::arg("level"), py::arg("kind"), py::arg("base_direction"), py::arg("outputs"));
 
   py::class_<PyBodyRandom, std::shared_ptr<PyBodyRandom>>(
       m, "BodyRandomResult", "The random response of a rigid body to a base-acceleration PSD (as wri random BODY.json)")

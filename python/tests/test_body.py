@@ -190,3 +190,38 @@ def test_a_bad_body_file_raises_the_message_of_wri_sweep(tmp_path):
     with pytest.raises(ValueError) as e:
         wri.shock(bad, "half-sine:10g:11ms")
     assert str(e.value) in p.stderr
+
+
+def test_body_solver_satisfies_the_defining_equation_and_equals_the_sweep():
+    solver = wri.BodySolver(CANISTER)
+    f = 23.0
+    p = solver.solve(f, 4.0, "base_acceleration", outputs=["cg.z", "mount:B1.tc", "cg.rx"])
+    ok = [s for s in p["solutions"] if s["converged"]]
+    assert ok and all(s["status"] == wri.SolutionStatus.CONVERGED for s in ok)
+    for s in ok:
+        assert s["equation_residual"] <= 1e-9  # D(a) Z = w^2 M Y_b, k*(a) evaluated afresh at |B_e Z|
+        assert s["relative"].shape == (6,) and s["axis_amplitude_m"].shape == (30,)
+    # the continuation of sweep_body finds the same steady state at this frequency
+    r = wri.sweep_body(CANISTER, [4.0], [f], kind="base_acceleration", outputs=["cg.z", "mount:B1.tc"])
+    for label in ("cg.z", "mount:B1.tc"):
+        z = [r.z[i] for i in np.flatnonzero(r.of(label) & r.converged)]
+        assert any(abs(abs(s["outputs"][label]) - z[0]) <= 1e-8 * z[0] for s in ok), label
+    # relative and absolute differ by the base motion Y d = -A / w^2 along z
+    w2 = (2 * np.pi * f) ** 2
+    s = ok[0]
+    assert abs(s["absolute"][2] - s["relative"][2] - (-4.0 / w2)) <= 1e-12 * abs(s["absolute"][2])
+
+
+def test_body_solver_is_shared_by_threads():
+    import concurrent.futures as cf
+    solver = wri.BodySolver(wri.body(CANISTER))
+    freqs = [15.0, 20.0, 25.0, 30.0] * 2
+    serial = [solver.solve(x, 3.0, "base_acceleration", outputs=["cg.z"]) for x in freqs]
+    with cf.ThreadPoolExecutor(max_workers=4) as ex:
+        parallel = list(ex.map(lambda x: solver.solve(x, 3.0, "base_acceleration", outputs=["cg.z"]), freqs))
+    for a, b in zip(serial, parallel):
+        assert [s["outputs"]["cg.z"] for s in a["solutions"]] == [s["outputs"]["cg.z"] for s in b["solutions"]]
+    with pytest.raises(ValueError, match="outputs: "):
+        solver.solve(20.0, 1.0, outputs=["mount:Z9.tc"])
+    with pytest.raises(ValueError, match="frequency: must be a finite number > 0"):
+        solver.solve(0.0, 1.0)

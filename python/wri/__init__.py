@@ -492,6 +492,33 @@ def sweep_body(system, levels, freq, kind="base_displacement", solver="iterative
     return BodySweepResult(r)
 
 
+class BodySolver:
+    """The iterative solver of a rigid body, built once (every mount axis's amplitude model), solved
+    per frequency: the single-frequency counterpart of ``sweep_body(solver='iterative')`` for
+    optimisation loops. ``definition``, ``residual_tolerance`` and ``max_iterations`` as in
+    ``sweep_body``.
+
+    ``solve(frequency, level, kind='base_displacement', base_direction=(0, 0, 1), outputs=None)``
+    returns a dict: ``multiple`` (more than one steady state found) and ``solutions`` (sorted by the
+    largest axis amplitude), each a dict with ``status`` (SolutionStatus), ``converged``, ``stable``,
+    ``residual`` (the Newton residual) and ``equation_residual`` (the defining equation checked
+    afresh), ``iterations``, ``relative`` and ``absolute`` (the CG's complex motion, 6 entries, DOFS
+    order), ``axis_amplitude_m``, ``axis_storage_N_per_m``, ``axis_loss_N_per_m`` (every mount axis,
+    mount-major) and ``outputs`` (label -> complex amplitude: absolute motion of cg and point outputs,
+    a mount axis's deflection). It tries several starts (stuck, slipping, between) instead of
+    continuing from a neighbour. Thread-safe: one BodySolver may serve many threads.
+    """
+
+    def __init__(self, system, definition="auto", residual_tolerance=None, max_iterations=None):
+        self.body = body(system)
+        self._s = _wri._BodySolver(self.body, definition,
+                                   None if residual_tolerance is None else float(residual_tolerance),
+                                   None if max_iterations is None else int(max_iterations))
+
+    def solve(self, frequency, level, kind="base_displacement", base_direction=(0.0, 0.0, 1.0), outputs=None):
+        return self._s.solve(float(frequency), float(level), kind, _direction(base_direction), _labels(outputs))
+
+
 def random_body(system, psd, base_direction=(0.0, 0.0, 1.0), outputs=None, progress=None, progress_interval=0.1):
     """The response of a rigid body to a random base acceleration, as ``wri random BODY.json``
     (docs/random.md §Rigid body): every mount axis linearised at the RMS of its own deflection,
@@ -647,6 +674,6 @@ def structure_response(system, freq, state="stuck", axis_stiffness=None, base_in
             "attachment_dofs": s.attachment_dofs, "attachments": r["attachments"]}
 
 
-__all__ += ["body", "BodySystem", "sweep_body", "BodySweepResult", "random_body", "BodyRandomResult", "pulse", "Pulse",
+__all__ += ["body", "BodySystem", "BodySolver", "sweep_body", "BodySweepResult", "random_body", "BodyRandomResult", "pulse", "Pulse",
             "shock", "ShockResult", "TransientStatus", "structure", "Structure", "structure_modes", "StructureModes",
             "structure_response"]
