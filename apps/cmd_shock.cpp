@@ -13,10 +13,12 @@
 
 #include "command.hpp"
 #include "plot.hpp"
+#include "staged_output.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
 #include "wri/transient/body_transient.hpp"
 #include "wri/transient/pulse.hpp"
+#include "wri/transient/shock.hpp"
 #include "wri/transient/srs.hpp"
 
 namespace wri::app {
@@ -44,13 +46,6 @@ Pulse load_pulse(const std::string& spec) {
   }
 }
 
-// "cg.x" -> "cg.x_m_per_s2": the quantity each output records (absolute acceleration, or deflection).
-std::string column_name(const BodyOutput& o) {
-  if (o.is_relative()) return o.label() + "_m";
-  if (o.kind == BodyOutput::Kind::Cg && o.component >= 3) return o.label() + "_rad_per_s2";
-  return o.label() + "_m_per_s2";
-}
-
 std::vector<std::string> split_labels(const std::string& text) {
   std::vector<std::string> out;
   std::size_t start = 0;
@@ -64,10 +59,6 @@ std::vector<std::string> split_labels(const std::string& text) {
     start = comma + 1;
   }
   return out;
-}
-
-bool is_translation_accel(const BodyOutput& o) {
-  return !o.is_relative() && !(o.kind == BodyOutput::Kind::Cg && o.component >= 3);
 }
 
 int run(const ShockOptions& o) {
@@ -93,21 +84,20 @@ int run(const ShockOptions& o) {
     throw InputError(fmt::format("--out {}: folder {} is not writable", o.out, parent.string()));
   if (o.plot) require_gnuplot((out / "shock.svg").string());
 
-  TransientOptions to;
-  to.rtol = o.rtol;
-  to.duration_s = o.duration;
-  // Ten samples per period of the highest SRS frequency at least (srs.hpp), and the library's own
-  // default when that is finer.
-  to.sample_interval_s = o.sample_interval > 0.0 ? o.sample_interval : 1.0 / (kSrsMinSamplesPerPeriod * o.srs_max);
-  const double dt_default =
-      std::min(pulse.end_time() / 200.0, (o.duration > 0.0 ? o.duration : pulse.end_time() + 0.25) / 4096.0);
-  if (o.sample_interval <= 0.0) to.sample_interval_s = std::min(to.sample_interval_s, dt_default);
-  if (!srs_sample_rate_ok(to.sample_interval_s, o.srs_max))
+  ShockSettings settings;
+  settings.rtol = o.rtol;
+  settings.duration_s = o.duration;
+  settings.sample_interval_s = o.sample_interval;
+  settings.srs_damping = o.srs_damping;
+  settings.srs_min_hz = o.srs_min;
+  settings.srs_max_hz = o.srs_max;
+  settings.srs_per_octave = o.srs_per_octave;
+  const double dt_asked = shock_sample_interval(pulse, settings);
+  if (!srs_sample_rate_ok(dt_asked, o.srs_max))
     throw InputError(fmt::format("--sample-interval {:g} s: fewer than {:g} samples per period of --srs-max {:g} Hz",
-                                 to.sample_interval_s, kSrsMinSamplesPerPeriod, o.srs_max));
+                                 dt_asked, kSrsMinSamplesPerPeriod, o.srs_max));
 
-  TransientResult r;
-  std::vector<std::string> warnings;
+  ShockRun run;
   const bool body_file = io::system_file_kind(o.file) == io::SystemFileKind::RigidBody;
   if (body_file) {
     const io::BodySystemFile f = io::read_body_system(o.file);
@@ -115,8 +105,8 @@ int run(const ShockOptions& o) {
     try {
       if (!o.outputs.empty())
         for (const std::string& label : split_labels(o.outputs))
-          to.outputs.push_back(parse_body_output(label, f.system));
-      r = simulate_shock(f.system, pulse, dir, to);
+          settings.outputs.push_back(parse_body_output(label, f.system));
+      run = run_shock(f.system, pulse, dir, settings);
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{}: {}", o.file, e.what()));
     }
@@ -133,113 +123,24 @@ int run(const ShockOptions& o) {
                       "mount:isolators.tc",
                       o.file));
     try {
-      r = simulate_shock(sys, pulse, to);
+      run = run_shock(sys, pulse, settings);
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{}: {}", o.file, e.what()));
     }
   }
+  const TransientResult& r = run.transient;
   if (!r.ok()) {
     fmt::print(stderr, "wri shock: error: {}: the integration stopped ({}); nothing written\n", o.file, r.message);
     return kNotConverged;
   }
+  const std::vector<std::vector<SrsPoint>>& spectra = run.spectra;
+  const std::vector<std::string>& srs_names = run.srs_names;
 
-  // time.csv
-  std::string time_csv = "time_s,base_accel_m_per_s2";
-  for (const BodyOutput& b : r.outputs) time_csv += "," + column_name(b);
-  time_csv += "\n";
-  for (std::size_t i = 0; i < r.time_s.size(); ++i) {
-    time_csv += fmt::format("{:.9g},{:.9g}", r.time_s[i], r.base_accel_m_per_s2[i]);
-    for (std::size_t k = 0; k < r.outputs.size(); ++k) time_csv += fmt::format(",{:.9g}", r.values[k][i]);
-    time_csv += "\n";
-  }
-  // srs.csv: input and every translational acceleration output
-  const double dt = r.time_s.size() > 1 ? r.time_s[1] - r.time_s[0] : to.sample_interval_s;
-  std::vector<std::vector<SrsPoint>> spectra;
-  std::string srs_csv = "frequency_hz,input_m_per_s2";
-  spectra.push_back(shock_response_spectrum(r.base_accel_m_per_s2, dt, freqs, o.srs_damping));
-  std::vector<std::string> srs_names{"input"};
-  for (std::size_t k = 0; k < r.outputs.size(); ++k)
-    if (is_translation_accel(r.outputs[k])) {
-      srs_csv += "," + column_name(r.outputs[k]);
-      srs_names.push_back(r.outputs[k].label());
-      spectra.push_back(shock_response_spectrum(r.values[k], dt, freqs, o.srs_damping));
-    }
-  srs_csv += "\n";
-  for (std::size_t i = 0; i < freqs.size(); ++i) {
-    srs_csv += fmt::format("{:.9g}", freqs[i]);
-    for (const auto& s : spectra) srs_csv += fmt::format(",{:.9g}", s[i].maximax);
-    srs_csv += "\n";
-  }
-  // summary.json
-  nlohmann::ordered_json j;
-  j["system"] = o.file;
-  j["pulse"] = pulse.describe();
-  j["pulse_peak_m_per_s2"] = pulse.peak_m_per_s2;
-  j["pulse_duration_s"] = pulse.duration_s;
-  j["base_direction"] = {dir[0], dir[1], dir[2]};
-  j["status"] = to_string(r.status);
-  j["message"] = r.message;
-  j["duration_s"] = r.end_time_s;
-  j["sample_interval_s"] = dt;
-  nlohmann::ordered_json peaks = nlohmann::ordered_json::object();
-  for (std::size_t k = 0; k < r.outputs.size(); ++k) {
-    if (r.outputs[k].is_relative()) continue;
-    nlohmann::ordered_json p;
-    if (is_translation_accel(r.outputs[k])) {
-      p["peak_abs_accel_m_per_s2"] = r.peak[k];
-      p["peak_abs_accel_g"] = r.peak[k] / kStandardGravity;
-    } else {
-      p["peak_abs_accel_rad_per_s2"] = r.peak[k];
-    }
-    peaks[r.outputs[k].label()] = p;
-  }
-  j["peak_accelerations"] = peaks;
-  nlohmann::ordered_json mounts = nlohmann::ordered_json::object();
-  for (const AxisExtremes& a : r.axes) mounts[a.label()] = {{"max_m", a.max_m}, {"min_m", a.min_m}};
-  j["largest_deflections"] = mounts;
-  auto number_or_null = [](double v) {
-    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
-  };
-  j["energy"] = {{"frame", "relative to the base"},
-                 {"input_J", r.energy.input_J},
-                 {"kinetic_J", r.energy.kinetic_J},
-                 {"viscous_J", r.energy.viscous_J},
-                 {"mount_work_J", r.energy.mount_work_J},
-                 {"stored_J", number_or_null(r.energy.stored_J)},
-                 {"hysteretic_J", number_or_null(r.energy.hysteretic_J)},
-                 {"balance_relative_error", r.energy.relative_error}};
-  j["srs"] = {{"algorithm", "Smallwood ramp-invariant digital filter (ISO 18431-4), absolute acceleration, maximax"},
-              {"damping_ratio", o.srs_damping},
-              {"frequency_min_hz", freqs.front()},
-              {"frequency_max_hz", freqs.back()},
-              {"per_octave", o.srs_per_octave}};
-  j["integrator"] = {{"method", "Dormand-Prince 5(4), steps ended at every mount axis reversal"},
-                     {"rtol", o.rtol},
-                     {"accepted_steps", r.stats.accepted},
-                     {"rejected_steps", r.stats.rejected},
-                     {"evaluations", r.stats.evaluations},
-                     {"reversals", r.stats.reversals}};
-
-  // Staged in a temporary folder beside DIR, then renamed into place (a new DIR) or moved in file by
-  // file (an existing DIR): DIR never holds a part of this run's output.
-  const fs::path stage = parent / fmt::format(".{}.shock-staging.{}", out.filename().string(), ::getpid());
-  fs::remove_all(stage, ec);
-  fs::create_directories(stage, ec);
-  struct Cleanup {
-    fs::path p;
-    ~Cleanup() {
-      std::error_code e;
-      fs::remove_all(p, e);
-    }
-  } cleanup{stage};
-  std::vector<std::string> files;
-  auto stage_text = [&](const std::string& name, const std::string& text) {
-    io::write_file_atomically((stage / name).string(), text);
-    files.push_back(name);
-  };
-  stage_text("time.csv", time_csv);
-  stage_text("srs.csv", srs_csv);
-  stage_text("summary.json", j.dump(2) + "\n");
+  // Staged beside DIR, then moved in file by file: DIR never holds a part of this run's output.
+  StagedFolder stage(parent / fmt::format(".{}.shock-staging.{}", out.filename().string(), ::getpid()));
+  stage.write("time.csv", shock_time_csv(run));
+  stage.write("srs.csv", shock_srs_csv(run));
+  stage.write("summary.json", shock_summary_json(run, o.file, pulse, dir, settings));
   if (o.plot) {
     Plot t;
     t.title = fmt::format("{} along ({:.3g}, {:.3g}, {:.3g})", pulse.describe(), dir[0], dir[1], dir[2]);
@@ -251,7 +152,7 @@ int run(const ShockOptions& o) {
     dfl.xlabel = "time [s]";
     dfl.ylabel = "deflection [m]";
     for (std::size_t k = 0; k < r.outputs.size(); ++k) {
-      if (is_translation_accel(r.outputs[k]))
+      if (is_translational_acceleration(r.outputs[k]))
         t.series.push_back(make_series(r.outputs[k].label(), r.time_s, r.values[k], false, false, 1, -1));
       else if (r.outputs[k].is_relative())
         dfl.series.push_back(make_series(r.outputs[k].label(), r.time_s, r.values[k], false, false, 1, -1));
@@ -277,7 +178,7 @@ int run(const ShockOptions& o) {
         left_out.push_back(srs_names[k]);
         continue;
       }
-      s.series.push_back(make_series(srs_names[k], freqs, v, k == 0, false, 1, -1));
+      s.series.push_back(make_series(srs_names[k], run.srs_frequency_hz, v, k == 0, false, 1, -1));
     }
     if (!left_out.empty()) {
       std::string names;
@@ -288,25 +189,16 @@ int run(const ShockOptions& o) {
     if (!dfl.series.empty()) plots.push_back(dfl);
     plots.push_back(s);
     write_svg((stage / "shock.svg").string(), plots);
-    files.push_back("shock.svg");
+    stage.add("shock.svg");
   }
-  if (!fs::exists(out, ec)) {
-    fs::rename(stage, out, ec);
-    if (!ec) cleanup.p.clear();
-  }
-  if (fs::exists(stage, ec)) {
-    fs::create_directories(out, ec);
-    if (!fs::is_directory(out, ec)) throw InputError(fmt::format("--out {}: cannot create the folder", o.out));
-    for (const auto& f : files) {
-      fs::rename(stage / f, out / f, ec);
-      if (ec) throw InputError(fmt::format("cannot write {}: {}", (out / f).string(), ec.message()));
-    }
-  }
+  fs::create_directories(out, ec);
+  if (!fs::is_directory(out, ec)) throw InputError(fmt::format("--out {}: cannot create the folder", o.out));
+  stage.move_files_into(out);
 
   double peak_cg = 0.0;
   std::string peak_label;
   for (std::size_t k = 0; k < r.outputs.size(); ++k)
-    if (is_translation_accel(r.outputs[k]) && r.peak[k] > peak_cg)
+    if (is_translational_acceleration(r.outputs[k]) && r.peak[k] > peak_cg)
       peak_cg = r.peak[k], peak_label = r.outputs[k].label();
   double dmax = 0.0;
   std::string dlabel;

@@ -21,6 +21,7 @@
 #include "wri/core/input_error.hpp"
 #include "wri/transient/body_transient.hpp"
 #include "wri/transient/pulse.hpp"
+#include "wri/transient/shock.hpp"
 #include "wri/transient/srs.hpp"
 
 namespace wri::python {
@@ -50,87 +51,20 @@ PulseShape shape_of(const std::string& s) {
       fmt::format("pulse: shape '{}' is not half-sine, haversine or sawtooth (terminal-peak-sawtooth)", s));
 }
 
-/// The quantity each output records: absolute acceleration, or a mount axis's deflection.
-std::string unit_of(const BodyOutput& o) {
-  if (o.is_relative()) return "m";
-  if (o.kind == BodyOutput::Kind::Cg && o.component >= 3) return "rad_per_s2";
-  return "m_per_s2";
-}
-
-bool is_translation_accel(const BodyOutput& o) {
-  return !o.is_relative() && !(o.kind == BodyOutput::Kind::Cg && o.component >= 3);
-}
-
-/// A shock run: the transient, its settings and the spectra.
+/// A shock run (transient/shock.hpp) with what it was asked for.
 struct PyShock {
-  TransientResult r;
+  ShockRun run;
+  ShockSettings settings;
   Pulse pulse;
   Vec3 direction{};
   std::string source;
-  double dt = 0.0, damping = 0.0, rtol = 0.0;
-  int per_octave = 0;
-  std::vector<double> srs_frequency;
-  std::vector<std::string> srs_names;          ///< "input", then each translational output's label
-  std::vector<std::vector<SrsPoint>> spectra;  ///< per srs_names (empty when the run failed)
 };
-
-std::string summary_json(const PyShock& s) {
-  const TransientResult& r = s.r;
-  nlohmann::ordered_json j;
-  j["system"] = s.source;
-  j["pulse"] = s.pulse.describe();
-  j["pulse_peak_m_per_s2"] = s.pulse.peak_m_per_s2;
-  j["pulse_duration_s"] = s.pulse.duration_s;
-  j["base_direction"] = {s.direction[0], s.direction[1], s.direction[2]};
-  j["status"] = to_string(r.status);
-  j["message"] = r.message;
-  j["duration_s"] = r.end_time_s;
-  j["sample_interval_s"] = s.dt;
-  nlohmann::ordered_json peaks = nlohmann::ordered_json::object();
-  for (std::size_t k = 0; k < r.outputs.size(); ++k) {
-    if (r.outputs[k].is_relative()) continue;
-    nlohmann::ordered_json p;
-    if (is_translation_accel(r.outputs[k])) {
-      p["peak_abs_accel_m_per_s2"] = r.peak[k];
-      p["peak_abs_accel_g"] = r.peak[k] / kStandardGravity;
-    } else {
-      p["peak_abs_accel_rad_per_s2"] = r.peak[k];
-    }
-    peaks[r.outputs[k].label()] = p;
-  }
-  j["peak_accelerations"] = peaks;
-  nlohmann::ordered_json mounts = nlohmann::ordered_json::object();
-  for (const AxisExtremes& a : r.axes) mounts[a.label()] = {{"max_m", a.max_m}, {"min_m", a.min_m}};
-  j["largest_deflections"] = mounts;
-  auto number_or_null = [](double v) {
-    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json();
-  };
-  j["energy"] = {{"frame", "relative to the base"},
-                 {"input_J", r.energy.input_J},
-                 {"kinetic_J", r.energy.kinetic_J},
-                 {"viscous_J", r.energy.viscous_J},
-                 {"mount_work_J", r.energy.mount_work_J},
-                 {"stored_J", number_or_null(r.energy.stored_J)},
-                 {"hysteretic_J", number_or_null(r.energy.hysteretic_J)},
-                 {"balance_relative_error", r.energy.relative_error}};
-  j["srs"] = {{"algorithm", "Smallwood ramp-invariant digital filter (ISO 18431-4), absolute acceleration, maximax"},
-              {"damping_ratio", s.damping},
-              {"frequency_min_hz", s.srs_frequency.front()},
-              {"frequency_max_hz", s.srs_frequency.back()},
-              {"per_octave", s.per_octave}};
-  j["integrator"] = {{"method", "Dormand-Prince 5(4), steps ended at every mount axis reversal"},
-                     {"rtol", s.rtol},
-                     {"accepted_steps", r.stats.accepted},
-                     {"rejected_steps", r.stats.rejected},
-                     {"evaluations", r.stats.evaluations},
-                     {"reversals", r.stats.reversals}};
-  return j.dump(2) + "\n";
-}
 
 template <class Get>
 py::dict by_output(const PyShock& s, Get get) {
   py::dict d;
-  for (std::size_t k = 0; k < s.r.outputs.size(); ++k) d[py::str(s.r.outputs[k].label())] = get(k);
+  for (std::size_t k = 0; k < s.run.transient.outputs.size(); ++k)
+    d[py::str(s.run.transient.outputs[k].label())] = get(k);
   return d;
 }
 
@@ -191,88 +125,95 @@ void register_shock(py::module_& m) {
 
   py::class_<PyShock, std::shared_ptr<PyShock>>(m, "ShockResult",
                                                 "The transient under a pulse and its spectra (as wri shock)")
-      .def_property_readonly("ok", [](const PyShock& s) { return s.r.ok(); })
-      .def_property_readonly("status", [](const PyShock& s) { return s.r.status; })
-      .def_property_readonly("message", [](const PyShock& s) { return s.r.message; })
+      .def_property_readonly("ok", [](const PyShock& s) { return s.run.transient.ok(); })
+      .def_property_readonly("status", [](const PyShock& s) { return s.run.transient.status; })
+      .def_property_readonly("message", [](const PyShock& s) { return s.run.transient.message; })
       .def_readonly("source", &PyShock::source)
       .def_readonly("pulse", &PyShock::pulse)
       .def_property_readonly(
           "base_direction",
           [](const PyShock& s) { return std::vector<double>(s.direction.begin(), s.direction.end()); })
-      .def_readonly("sample_interval_s", &PyShock::dt)
-      .def_property_readonly("duration_s", [](const PyShock& s) { return s.r.end_time_s; })
+      .def_property_readonly("sample_interval_s", [](const PyShock& s) { return s.run.sample_interval_s; })
+      .def_property_readonly("duration_s", [](const PyShock& s) { return s.run.transient.end_time_s; })
       .def_property_readonly("outputs",
                              [](const PyShock& s) {
                                std::vector<std::string> v;
-                               for (const BodyOutput& o : s.r.outputs) v.push_back(o.label());
+                               for (const BodyOutput& o : s.run.transient.outputs) v.push_back(o.label());
                                return v;
                              })
+      .def_property_readonly("units",
+                             [](const PyShock& s) {
+                               return by_output(s, [&](std::size_t k) {
+                                 return std::string(shock_output_unit(s.run.transient.outputs[k]));
+                               });
+                             })
+      .def_property_readonly("time_s", [](const PyShock& s) { return array_of(s.run.transient.time_s); })
+      .def_property_readonly("base_accel_m_per_s2",
+                             [](const PyShock& s) { return array_of(s.run.transient.base_accel_m_per_s2); })
+      .def_property_readonly("values",
+                             [](const PyShock& s) {
+                               return by_output(s, [&](std::size_t k) { return array_of(s.run.transient.values[k]); });
+                             })
       .def_property_readonly(
-          "units",
-          [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return unit_of(s.r.outputs[k]); }); })
-      .def_property_readonly("time_s", [](const PyShock& s) { return array_of(s.r.time_s); })
-      .def_property_readonly("base_accel_m_per_s2", [](const PyShock& s) { return array_of(s.r.base_accel_m_per_s2); })
-      .def_property_readonly(
-          "values",
-          [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return array_of(s.r.values[k]); }); })
-      .def_property_readonly("peak",
-                             [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return s.r.peak[k]; }); })
+          "peak", [](const PyShock& s) { return by_output(s, [&](std::size_t k) { return s.run.transient.peak[k]; }); })
       .def_property_readonly("largest_deflections",
                              [](const PyShock& s) {
                                py::dict d;
-                               for (const AxisExtremes& a : s.r.axes)
+                               for (const AxisExtremes& a : s.run.transient.axes)
                                  d[py::str(a.label())] = py::make_tuple(a.max_m, a.min_m);
                                return d;
                              })
       .def_property_readonly("energy",
                              [](const PyShock& s) {
-                               const EnergyBalance& e = s.r.energy;
+                               const EnergyBalance& e = s.run.transient.energy;
                                py::dict d;
                                d["input_J"] = e.input_J, d["kinetic_J"] = e.kinetic_J, d["viscous_J"] = e.viscous_J;
                                d["mount_work_J"] = e.mount_work_J, d["stored_J"] = e.stored_J;
                                d["hysteretic_J"] = e.hysteretic_J, d["balance_relative_error"] = e.relative_error;
                                return d;
                              })
-      .def_property_readonly("integrator",
-                             [](const PyShock& s) {
-                               py::dict d;
-                               d["accepted_steps"] = s.r.stats.accepted, d["rejected_steps"] = s.r.stats.rejected;
-                               d["evaluations"] = s.r.stats.evaluations, d["reversals"] = s.r.stats.reversals;
-                               return d;
-                             })
-      .def_property_readonly("srs_frequency_hz", [](const PyShock& s) { return array_of(s.srs_frequency); })
-      .def_readonly("srs_damping", &PyShock::damping)
+      .def_property_readonly(
+          "integrator",
+          [](const PyShock& s) {
+            py::dict d;
+            d["accepted_steps"] = s.run.transient.stats.accepted, d["rejected_steps"] = s.run.transient.stats.rejected;
+            d["evaluations"] = s.run.transient.stats.evaluations, d["reversals"] = s.run.transient.stats.reversals;
+            return d;
+          })
+      .def_property_readonly("srs_frequency_hz", [](const PyShock& s) { return array_of(s.run.srs_frequency_hz); })
+      .def_property_readonly("srs_damping", [](const PyShock& s) { return s.settings.srs_damping; })
       .def_property_readonly("srs",
                              [](const PyShock& s) -> py::object {
-                               if (s.spectra.empty()) return py::none();
+                               if (s.run.spectra.empty()) return py::none();
                                py::dict d;
-                               for (std::size_t k = 0; k < s.spectra.size(); ++k) {
+                               for (std::size_t k = 0; k < s.run.spectra.size(); ++k) {
                                  std::vector<double> v;
-                                 for (const SrsPoint& p : s.spectra[k]) v.push_back(p.maximax);
-                                 d[py::str(s.srs_names[k])] = array_of(v);
+                                 for (const SrsPoint& p : s.run.spectra[k]) v.push_back(p.maximax);
+                                 d[py::str(s.run.srs_names[k])] = array_of(v);
                                }
                                return d;
                              })
       .def_property_readonly("srs_positive_negative",
                              [](const PyShock& s) -> py::object {
-                               if (s.spectra.empty()) return py::none();
+                               if (s.run.spectra.empty()) return py::none();
                                py::dict d;
-                               for (std::size_t k = 0; k < s.spectra.size(); ++k) {
+                               for (std::size_t k = 0; k < s.run.spectra.size(); ++k) {
                                  std::vector<double> pos, neg;
-                                 for (const SrsPoint& p : s.spectra[k])
+                                 for (const SrsPoint& p : s.run.spectra[k])
                                    pos.push_back(p.positive), neg.push_back(p.negative);
-                                 d[py::str(s.srs_names[k])] = py::make_tuple(array_of(pos), array_of(neg));
+                                 d[py::str(s.run.srs_names[k])] = py::make_tuple(array_of(pos), array_of(neg));
                                }
                                return d;
                              })
       .def("summary_json",
            [](const PyShock& s) -> py::object {
-             if (!s.r.ok()) return py::none();
-             return py::str(summary_json(s));
+             if (!s.run.transient.ok()) return py::none();
+             return py::str(shock_summary_json(s.run, s.source, s.pulse, s.direction, s.settings));
            })
       .def("__repr__", [](const PyShock& s) {
-        return fmt::format("wri.ShockResult({}, {}: {} samples, {} steps)", s.pulse.describe(), to_string(s.r.status),
-                           s.r.time_s.size(), s.r.stats.accepted);
+        return fmt::format("wri.ShockResult({}, {}: {} samples, {} steps)", s.pulse.describe(),
+                           to_string(s.run.transient.status), s.run.transient.time_s.size(),
+                           s.run.transient.stats.accepted);
       });
 
   m.def(
@@ -287,7 +228,7 @@ void register_shock(py::module_& m) {
         if (!(srs_damping >= 0.0 && srs_damping < 1.0))
           throw std::invalid_argument(fmt::format("srs_damping {}: must be in [0, 1)", srs_damping));
         try {
-          out->srs_frequency = octave_frequencies(srs_min, srs_max, srs_per_octave);
+          (void)octave_frequencies(srs_min, srs_max, srs_per_octave);  // its message names the arguments
         } catch (const std::invalid_argument& e) {
           throw std::invalid_argument(fmt::format("srs_min/srs_max/srs_per_octave: {}", e.what()));
         }
@@ -298,20 +239,19 @@ void register_shock(py::module_& m) {
         if (!(std::isfinite(sample_interval) && sample_interval >= 0.0))
           throw std::invalid_argument(
               fmt::format("sample_interval: must be a finite number >= 0 [s], got {}", sample_interval));
-        out->damping = srs_damping, out->rtol = rtol, out->per_octave = srs_per_octave;
-        TransientOptions to;
+        ShockSettings& to = out->settings;
         to.rtol = rtol;
         to.duration_s = duration;
-        // As wri shock: ten samples per period of the highest SRS frequency at least, and the
-        // library's own default when that is finer.
-        to.sample_interval_s = sample_interval > 0.0 ? sample_interval : 1.0 / (kSrsMinSamplesPerPeriod * srs_max);
-        const double dt_default =
-            std::min(pulse.end_time() / 200.0, (duration > 0.0 ? duration : pulse.end_time() + 0.25) / 4096.0);
-        if (sample_interval <= 0.0) to.sample_interval_s = std::min(to.sample_interval_s, dt_default);
-        if (!srs_sample_rate_ok(to.sample_interval_s, srs_max))
+        to.sample_interval_s = sample_interval;
+        to.srs_damping = srs_damping;
+        to.srs_min_hz = srs_min;
+        to.srs_max_hz = srs_max;
+        to.srs_per_octave = srs_per_octave;
+        const double dt_asked = shock_sample_interval(pulse, to);
+        if (!srs_sample_rate_ok(dt_asked, srs_max))
           throw std::invalid_argument(
-              fmt::format("sample_interval {:g} s: fewer than {:g} samples per period of srs_max {:g} Hz",
-                          to.sample_interval_s, kSrsMinSamplesPerPeriod, srs_max));
+              fmt::format("sample_interval {:g} s: fewer than {:g} samples per period of srs_max {:g} Hz", dt_asked,
+                          kSrsMinSamplesPerPeriod, srs_max));
         if (py::isinstance<PyBody>(system)) {
           const auto body = system.cast<std::shared_ptr<PyBody>>();
           out->source = body->source;
@@ -319,7 +259,7 @@ void register_shock(py::module_& m) {
           try {
             if (outputs)
               for (const std::string& label : *outputs) to.outputs.push_back(parse_body_output(label, body->system));
-            out->r = simulate_shock(body->system, pulse, dir, to);
+            out->run = run_shock(body->system, pulse, dir, to);
           } catch (const std::invalid_argument& e) {
             throw InputError(fmt::format("{}: {}", body->source, e.what()));
           }
@@ -336,23 +276,11 @@ void register_shock(py::module_& m) {
                 "outputs: {} is a single-axis system; its outputs are cg.z and mount:isolators.tc", ps->source));
           py::gil_scoped_release release;
           try {
-            out->r = simulate_shock(ps->system, pulse, to);
+            out->run = run_shock(ps->system, pulse, to);
           } catch (const std::invalid_argument& e) {
             throw InputError(fmt::format("{}: {}", ps->source, e.what()));
           }
         }
-        const TransientResult& r = out->r;
-        out->dt = r.time_s.size() > 1 ? r.time_s[1] - r.time_s[0] : to.sample_interval_s;
-        if (!r.ok()) return out;
-        py::gil_scoped_release release;
-        out->srs_names.push_back("input");
-        out->spectra.push_back(
-            shock_response_spectrum(r.base_accel_m_per_s2, out->dt, out->srs_frequency, srs_damping));
-        for (std::size_t k = 0; k < r.outputs.size(); ++k)
-          if (is_translation_accel(r.outputs[k])) {
-            out->srs_names.push_back(r.outputs[k].label());
-            out->spectra.push_back(shock_response_spectrum(r.values[k], out->dt, out->srs_frequency, srs_damping));
-          }
         return out;
       },
       py::arg("system"), py::arg("pulse"), py::arg("base_direction"), py::arg("outputs"), py::arg("duration"),
