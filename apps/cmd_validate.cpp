@@ -53,7 +53,7 @@ validation::Cases read_cases(const std::string& dir) {
   if (!fs::is_directory(dir))
     throw InputError(
         fmt::format("--cases {}: not a folder (it should hold thesis-bilinear.json, typeB-masing23.json, "
-                    "bouc-wen-benchmark.json, typeB-table.json, typeB-backbone.csv)",
+                    "bouc-wen-benchmark.json, typeB-table.json, typeB-backbone.csv, canister.json)",
                     dir));
   validation::Cases c;
   c.thesis_bilinear = io::read_system(dir + "/thesis-bilinear.json");
@@ -61,6 +61,7 @@ validation::Cases read_cases(const std::string& dir) {
   c.bouc_wen_benchmark = io::read_system(dir + "/bouc-wen-benchmark.json");
   c.typeB_table = io::read_system(dir + "/typeB-table.json");
   c.typeB_backbone = io::read_backbone(dir + "/typeB-backbone.csv");
+  c.canister = io::read_body_system(dir + "/canister.json").system;
   return c;
 }
 

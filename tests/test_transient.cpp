@@ -29,7 +29,7 @@ std::string source_path(const std::string& relative) {
 // Undamped SRS of a half-sine A sin(pi t / tau) (absolute acceleration, maximax): the primary
 // response during the pulse, x'' = A w^2 / (w^2 - W^2) (sin W t - (W / w) sin w t), W = pi / tau,
 // searched on a fine grid, and the residual amplitude 2 A W w |cos(w tau / 2)| / |w^2 - W^2|.
-double half_sine_srs_undamped(double A, double tau, double f) {
+double half_sine_srs_brute_force(double A, double tau, double f) {
   const double w = 2.0 * M_PI * f, W = M_PI / tau;
   const double residual = 2.0 * A * W * w * std::abs(std::cos(w * tau / 2.0)) / std::abs(w * w - W * W);
   double primary = 0.0;
@@ -117,7 +117,7 @@ TEST(Srs, HalfSineMatchesTheClosedFormUndampedSpectrum) {
   const std::vector<SrsPoint> srs = shock_response_spectrum(a, dt, f, 0.0);
   ASSERT_EQ(srs.size(), f.size());
   for (const SrsPoint& s : srs) {
-    const double ref = half_sine_srs_undamped(A, tau, s.frequency_hz);
+    const double ref = half_sine_srs_brute_force(A, tau, s.frequency_hz);
     EXPECT_NEAR(s.maximax, ref, 1e-3 * ref) << s.frequency_hz << " Hz";
   }
 }

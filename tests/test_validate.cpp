@@ -142,7 +142,7 @@ TEST(ValidationBlocks, GatedChecksDecideTheVerdict) {
   EXPECT_EQ(r.failed_gated().front(), "c");
 }
 
-// `wri validate --quick` end to end (~12 s Release on a loaded 2-core machine): every section of
+// `wri validate --quick` end to end (~16 s Release on a loaded 2-core machine): every section of
 // the issue, every linked SVG drawn, summary.json in the issue's schema, every gated check passing
 // with the issue's thresholds.
 TEST(ValidateCommand, QuickReportIsCompleteAndEveryGateHolds) {
@@ -157,14 +157,15 @@ TEST(ValidateCommand, QuickReportIsCompleteAndEveryGateHolds) {
        {"## Settings", "## Analytic oracles", "## Fig. 3.14", "## Fig. 3.15", "## Cross-check matrix",
         "## Where Ruzicka's approximation holds", "## k(Z) and eta(Z)",
         "## typeB-masing23: resonance frequency versus level", "## What the first-harmonic methods miss",
-        "## Secant (test-machine) k and eta", "## All checks"})
+        "## Secant (test-machine) k and eta", "## Rigid body: the canister on ten isolators", "## All checks"})
     EXPECT_NE(md.find(heading), std::string::npos) << heading;
   const std::regex link(R"(!\[[^\]]*\]\(([^)]+\.svg)\))");
   std::set<std::string> figures;
   for (auto it = std::sregex_iterator(md.begin(), md.end(), link); it != std::sregex_iterator(); ++it)
     figures.insert((*it)[1].str());
   EXPECT_GE(figures.size(), 10u);
-  for (const std::string f : {"fig3_14_family.svg", "fig3_15_methods.svg", "ruzicka_error_map.svg"}) {
+  for (const std::string f :
+       {"fig3_14_family.svg", "fig3_15_methods.svg", "ruzicka_error_map.svg", "canister-sweep.svg"}) {
     EXPECT_TRUE(figures.count(f)) << f;
   }
   for (const std::string& f : figures) {
@@ -244,6 +245,9 @@ TEST(ValidateCommand, QuickReportIsCompleteAndEveryGateHolds) {
     if (name.rfind("gate.ruzicka_", 0) == 0) {
       EXPECT_EQ(c["threshold"].get<double>(), 1e-12) << name;
     }
+    if (name == "gate.canister.hbm_vs_time_domain") {
+      EXPECT_EQ(c["threshold"].get<double>(), 2e-3) << name;
+    }
     if (name.rfind("report.", 0) == 0) {
       EXPECT_FALSE(c["gated"].get<bool>()) << name;
     }
@@ -253,7 +257,10 @@ TEST(ValidateCommand, QuickReportIsCompleteAndEveryGateHolds) {
         "gate.hbm_vs_shooting_peak.thesis-bilinear", "gate.hbm_vs_shooting_peak.bouc-wen-benchmark",
         "gate.ruzicka_locked_formula.thesis-bilinear", "gate.ruzicka_slipping_formula.thesis-bilinear",
         "gate.typeB.resonance_falls_with_level", "report.iterative_vs_hbm_h1.bouc-wen-benchmark",
-        "oracle.jenkins.a=0.45", "oracle.caughey.A=2", "oracle.caughey.A=4", "report.ruzicka_map.worst_peak_error"})
+        "oracle.jenkins.a=0.45", "oracle.caughey.A=2", "oracle.caughey.A=4", "report.ruzicka_map.worst_peak_error",
+        "gate.canister.modes_eigen_residual", "gate.canister.modes_mass_fraction_sum",
+        "gate.canister.iterative_vs_hbm_h1", "gate.canister.hbm_vs_time_domain", "gate.canister.shock_energy_balance",
+        "gate.canister.srs_half_sine_closed_form"})
     EXPECT_TRUE(names.count(required)) << required;
 
   // Nothing is left beside the report (the staging folder was renamed into place).

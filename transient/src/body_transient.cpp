@@ -187,6 +187,16 @@ class Integrator {
 
   double t() const { return m_t; }
   const State& y() const { return m_y; }
+  const std::vector<double>& law_states() const { return m_S; }
+  /// Restarts at t = 0 from (z, z') = y[0..11] with the committed law states S (the quadratures
+  /// y[12..14] from zero); the step size is kept.
+  void restart(const State& y, const std::vector<double>& S) {
+    m_t = 0.0;
+    m_y = y;
+    for (std::size_t i = 12; i < kN; ++i) m_y[i] = 0.0;
+    m_S = S;
+    for (std::size_t k = 0; k < m_md.axes.size(); ++k) m_d0[k] = dot6(m_md.axes[k].row, m_y.data());
+  }
   const IntegratorStats& stats() const { return m_stats; }
   const numerics::Dopri5Dense<State>& dense() const { return m_dense; }
   double last_step() const { return m_h; }
@@ -561,12 +571,97 @@ TransientResult simulate_shock(const System& system, const Pulse& pulse, const T
   return run_shock(body, md, pulse, {0.0, 0.0, 1.0}, o);
 }
 
+namespace {
+
+/// The law state of one axis at deflection d0 that is periodic on the closed path
+/// d0 -> r_1 -> ... -> r_k -> d0 through the turning points r_i of the last period: the law is rate
+/// independent, so cycling it around those points (a few step() calls a cycle, no ODE) finds it.
+void settle_axis(const AxisLaw& e, double* s, double d0, const std::vector<double>& turns, std::vector<double>& prev) {
+  if (turns.empty()) return;  // no reversal: no closed path to cycle
+  const std::size_t n = e.law->state_size();
+  prev.resize(n);
+  for (int cycle = 0; cycle < 2000; ++cycle) {
+    std::copy(s, s + n, prev.begin());
+    double u = e.preload + d0;
+    for (double r : turns) {
+      e.law->step(s, u, e.preload + r);
+      u = e.preload + r;
+    }
+    e.law->step(s, u, e.preload + d0);
+    double diff = 0.0, mag = 1e-300;
+    for (std::size_t i = 0; i < n; ++i) {
+      diff = std::max(diff, std::abs(s[i] - prev[i]));
+      mag = std::max(mag, std::abs(s[i]));
+    }
+    if (diff <= 1e-13 * mag) return;
+  }
+}
+
+/// Shooting: plain periods go on while the periods they need to the tolerance, predicted from
+/// the last contraction, are fewer than this many forward-difference monodromies.
+constexpr double kPlainBudget = 2.0;
+/// A component whose largest |value| over a period is below this fraction of the response scale
+/// is at rest (by symmetry) and not a Newton unknown.
+constexpr double kAtRest = 1e-9;
+
+/// One period of the harmonic steady-state search, from t = 0 to T.
+struct PeriodRun {
+  State end{};
+  std::vector<double> law_end;
+  std::vector<std::vector<double>> turns;  ///< per axis: the deflections where it reversed, in order
+  std::vector<std::complex<double>> c1;    ///< per output: first harmonic of the samples
+  std::vector<double> peak;                ///< per output: max |value| over the samples
+  std::vector<std::vector<double>> samples;
+  std::array<double, 12> zmax{};  ///< max |y_i| over the samples
+};
+
+/// Solves the dense system A x = b (n x n, row-major) by Gaussian elimination with partial
+/// pivoting. False when a pivot is below 1e-13 of the largest entry.
+bool solve_dense(std::vector<double> A, std::vector<double>& b, std::size_t n) {
+  double big = 0.0;
+  for (double v : A) big = std::max(big, std::abs(v));
+  if (!(big > 0.0) || !std::isfinite(big)) return false;
+  for (std::size_t c = 0; c < n; ++c) {
+    std::size_t p = c;
+    for (std::size_t r = c + 1; r < n; ++r)
+      if (std::abs(A[r * n + c]) > std::abs(A[p * n + c])) p = r;
+    if (!(std::abs(A[p * n + c]) > 1e-13 * big)) return false;
+    if (p != c) {
+      for (std::size_t j = 0; j < n; ++j) std::swap(A[c * n + j], A[p * n + j]);
+      std::swap(b[c], b[p]);
+    }
+    for (std::size_t r = c + 1; r < n; ++r) {
+      const double f = A[r * n + c] / A[c * n + c];
+      if (f == 0.0) continue;
+      for (std::size_t j = c; j < n; ++j) A[r * n + j] -= f * A[c * n + j];
+      b[r] -= f * b[c];
+    }
+  }
+  for (std::size_t c = n; c-- > 0;) {
+    double v = b[c];
+    for (std::size_t j = c + 1; j < n; ++j) v -= A[c * n + j] * b[j];
+    b[c] = v / A[c * n + c];
+  }
+  return true;
+}
+
+}  // namespace
+
 PeriodicResult periodic_response(const BodySystem& system, const BodyExcitation& excitation, double frequency_hz,
                                  const PeriodicOptions& o) {
   excitation.validate();
   if (!(std::isfinite(frequency_hz) && frequency_hz > 0.0))
     throw std::invalid_argument(fmt::format("frequency must be finite and > 0, got {} Hz", frequency_hz));
   if (o.samples_per_period < 8) throw std::invalid_argument("samples_per_period must be >= 8");
+  if (!(o.rtol >= 1e-14 && o.rtol <= 1e-2)) throw std::invalid_argument("rtol must be in [1e-14, 1e-2]");
+  if (!(o.periodicity_tolerance > 0.0 && o.periodicity_tolerance < 1.0))
+    throw std::invalid_argument("periodicity_tolerance must be in (0, 1)");
+  if (o.max_periods < 1) throw std::invalid_argument("max_periods must be >= 1");
+  if (!o.initial_state.empty() && o.initial_state.size() != 12)
+    throw std::invalid_argument(
+        fmt::format("initial_state must be empty or 12 values (z then z'), got {}", o.initial_state.size()));
+  for (double v : o.initial_state)
+    if (!std::isfinite(v)) throw std::invalid_argument("initial_state must be finite");
   const Model md = build_model(system, 1.0, 0.0);
   const double w = 2.0 * M_PI * frequency_hz, T = 1.0 / frequency_hz;
   // Base displacement y_b = Y d cos(w t) (Y real), so y_b'' = -w^2 Y d cos(w t); loads f cos(w t).
@@ -590,17 +685,21 @@ PeriodicResult periodic_response(const BodySystem& system, const BodyExcitation&
   std::vector<Vec6> rows;
   for (const BodyOutput& out : outputs) rows.push_back(out.row(system));
   const int N = o.samples_per_period;
-  std::vector<std::complex<double>> c1(outputs.size());
-  std::vector<double> peak(outputs.size());
-  State ys{};
+  const long max_attempts = 2000000L * o.max_periods;
   TransientStatus failure = TransientStatus::Ok;
-  State y_prev = in.y();
-  for (int p = 1; p <= o.max_periods; ++p) {
-    const double t_begin = (p - 1) * T;
-    std::fill(c1.begin(), c1.end(), std::complex<double>(0.0, 0.0));
-    std::fill(peak.begin(), peak.end(), 0.0);
-    std::array<double, 12> zmax{};
-    int next = 0;  // sample k at t_begin + k T / N, k = 0 .. N - 1
+
+  // One period from (y0, S0) at t = 0: the end state, the law states, every axis's turning points
+  // and the samples of the outputs.
+  auto run_period = [&](const State& y0, const std::vector<double>& S0, PeriodRun& pr) {
+    in.restart(y0, S0);
+    pr.c1.assign(outputs.size(), {0.0, 0.0});
+    pr.peak.assign(outputs.size(), 0.0);
+    pr.samples.assign(outputs.size(), std::vector<double>(static_cast<std::size_t>(N)));
+    pr.zmax.fill(0.0);
+    pr.turns.assign(md.axes.size(), {});
+    std::vector<double> dprev(md.axes.size()), dir(md.axes.size(), 0.0);
+    for (std::size_t k = 0; k < md.axes.size(); ++k) dprev[k] = dot6(md.axes[k].row, y0.data());
+    State ys{};
     auto sample = [&](const State& yv, int k) {
       const double ph = 2.0 * M_PI * k / N;
       const std::complex<double> e(std::cos(ph), -std::sin(ph));
@@ -608,20 +707,20 @@ PeriodicResult periodic_response(const BodySystem& system, const BodyExcitation&
       for (std::size_t j = 0; j < rows.size(); ++j) {
         double v = dot6(rows[j], yv.data());
         if (!outputs[j].is_relative()) v += dot6(rows[j], Yb.data()) * cb;  // absolute: z + q_b
-        c1[j] += 2.0 / N * v * e;
-        peak[j] = std::max(peak[j], std::abs(v));
+        pr.c1[j] += 2.0 / N * v * e;
+        pr.peak[j] = std::max(pr.peak[j], std::abs(v));
+        pr.samples[j][static_cast<std::size_t>(k)] = v;
       }
-      for (int i = 0; i < 12; ++i) zmax[i] = std::max(zmax[i], std::abs(yv[i]));
+      for (int i = 0; i < 12; ++i) pr.zmax[i] = std::max(pr.zmax[i], std::abs(yv[i]));
     };
-    sample(in.y(), 0);
-    next = 1;
-    const double t_stop = p * T;
-    while (in.t() < t_stop * (1.0 - 1e-15)) {
+    sample(y0, 0);
+    int next = 1;  // sample k at k T / N, k = 0 .. N - 1
+    while (in.t() < T * (1.0 - 1e-15)) {
       const bool ok = in.advance(
-          t_stop, T / 16.0, 2000000L * o.max_periods,
+          T, T / 16.0, max_attempts,
           [&](const numerics::Dopri5Dense<State>& dense, double, double t1) {
             while (next < N) {
-              const double ts = t_begin + next * T / N;
+              const double ts = next * T / N;
               if (ts > t1) break;
               dense(ts, ys);
               sample(ys, next);
@@ -629,37 +728,244 @@ PeriodicResult periodic_response(const BodySystem& system, const BodyExcitation&
             }
           },
           failure);
-      if (!ok) {
-        r.status = PeriodicStatus::IntegrationFailed;
-        r.message = fmt::format("{} at t = {:g} s", to_string(failure), in.t());
-        r.periods = p;
-        r.stats = in.stats();
-        return r;
+      if (!ok) return false;
+      // Turning points: every extremum of a deflection is a located reversal, so a step end.
+      for (std::size_t k = 0; k < md.axes.size(); ++k) {
+        const double d = dot6(md.axes[k].row, in.y().data());
+        const double inc = d - dprev[k];
+        if (inc != 0.0) {
+          if (dir[k] != 0.0 && (inc > 0.0) != (dir[k] > 0.0)) pr.turns[k].push_back(dprev[k]);
+          dir[k] = inc;
+        }
+        dprev[k] = d;
       }
     }
-    // Period-to-period change of (z, z'), relative to the period's largest |z| (translations and
-    // rotations x radius together) and w times it for z'.
+    pr.end = in.y();
+    pr.law_end = in.law_states();
+    return true;
+  };
+  // Scaled period-to-period change of (z, z'): translations and rotations x radius together,
+  // relative to the period's largest |z|, and w times it for z'.
+  auto scale_of = [&](const std::array<double, 12>& zmax) {
     double zs = 0.0;
     for (int i = 0; i < 6; ++i) zs = std::max(zs, zmax[i] * (i < 3 ? 1.0 : md.radius));
-    zs = std::max(zs, 1e-300);
-    double change = 0.0;
-    for (int i = 0; i < 12; ++i) {
-      const double sc = (i % 6 < 3 ? 1.0 : md.radius) * (i < 6 ? 1.0 : 1.0 / w);
-      change = std::max(change, std::abs(in.y()[i] - y_prev[i]) * sc / zs);
+    return std::max(zs, 1e-300);
+  };
+  auto unit = [&](int i, double zs) { return zs / ((i % 6 < 3 ? 1.0 : md.radius) * (i < 6 ? 1.0 : 1.0 / w)); };
+  auto change_of = [&](const State& a, const State& b, double zs) {
+    double c = 0.0;
+    for (int i = 0; i < 12; ++i) c = std::max(c, std::abs(b[i] - a[i]) / unit(i, zs));
+    return c;
+  };
+  auto finish = [&](const PeriodRun& pr) {
+    for (std::size_t j = 0; j < outputs.size(); ++j)
+      r.outputs.push_back({outputs[j], pr.c1[j], pr.peak[j], pr.samples[j]});
+    r.stats = in.stats();
+  };
+  auto failed = [&]() {
+    r.status = PeriodicStatus::IntegrationFailed;
+    r.message = fmt::format("{} in period {}", to_string(failure), r.periods);
+    r.stats = in.stats();
+    return r;
+  };
+
+  // Start: rest, or the given state with every law loaded monotonically to its deflection.
+  State y{};
+  if (!o.initial_state.empty())
+    for (int i = 0; i < 12; ++i) y[i] = o.initial_state[static_cast<std::size_t>(i)];
+  std::vector<double> S = in.law_states();
+  for (std::size_t k = 0; k < md.axes.size(); ++k) {
+    const AxisLaw& e = md.axes[k];
+    e.law->step(S.data() + e.offset, e.preload, e.preload + dot6(e.row, y.data()));
+  }
+  std::vector<double> prev;
+  // The law states at the start y as if the period that led there were periodic: settled on its
+  // turning points at their deflection in y0, then moved monotonically to that in y.
+  auto settle = [&](std::vector<double>& St, const State& y_from, const State& y_to,
+                    const std::vector<std::vector<double>>& turns) {
+    for (std::size_t k = 0; k < md.axes.size(); ++k) {
+      const AxisLaw& e = md.axes[k];
+      const double d0 = dot6(e.row, y_from.data()), d1 = dot6(e.row, y_to.data());
+      settle_axis(e, St.data() + e.offset, d0, turns[k], prev);
+      e.law->step(St.data() + e.offset, e.preload + d0, e.preload + d1);
     }
-    y_prev = in.y();
-    r.periods = p;
-    r.change = change;
-    if (p >= 2 && change <= o.periodicity_tolerance) {
+  };
+
+  PeriodRun pr;
+  if (o.method == PeriodicMethod::Plain) {
+    for (int p = 1; p <= o.max_periods; ++p) {
+      if (!run_period(y, S, pr)) return failed();
+      r.periods = p;
+      r.change = change_of(y, pr.end, scale_of(pr.zmax));
+      y = pr.end;
+      S = pr.law_end;
+      if (p >= 2 && r.change <= o.periodicity_tolerance) {
+        r.status = PeriodicStatus::Converged;
+        r.message = "periodic";
+        break;
+      }
+    }
+    if (r.status != PeriodicStatus::Converged)
+      r.message = fmt::format("period-to-period change {:.3g} after {} periods", r.change, r.periods);
+    finish(pr);
+    return r;
+  }
+
+  // Shooting, first the plain periods: the first with the laws then settled on its turning
+  // points (which wipes a virgin start), then the laws carried on, for at least transient_periods
+  // and for as long as the change contracts by kFastContraction a period at least (hysteresis
+  // damps strongly: then a plain run is the fastest way to the orbit).
+  const int transient = std::max(1, std::min(o.transient_periods, o.max_periods));
+  double last_change = std::numeric_limits<double>::infinity();
+  for (int p = 1; r.periods < o.max_periods; ++p) {
+    std::vector<double> S0 = S;
+    if (!run_period(y, S, pr)) return failed();
+    ++r.periods;
+    r.change = change_of(y, pr.end, scale_of(pr.zmax));
+    if (r.change <= o.periodicity_tolerance) {
+      r.status = PeriodicStatus::Converged;
+      r.message = "periodic";
+      finish(pr);
+      return r;
+    }
+    // Go on while the periods the contraction of the last one predicts to the tolerance cost less
+    // than kPlainBudget forward-difference monodromies (one period per moving component and one).
+    int moving = 0;
+    for (int i = 0; i < 12; ++i) moving += pr.zmax[i] > kAtRest * unit(i, scale_of(pr.zmax)) ? 1 : 0;
+    const double ratio = r.change / last_change;
+    const bool more = p < transient || (ratio < 1.0 && std::log(o.periodicity_tolerance / r.change) / std::log(ratio) <=
+                                                           kPlainBudget * (moving + 1));
+    last_change = r.change;
+    if (p == 1 || !more) {
+      settle(S0, y, pr.end, pr.turns);
+      S = std::move(S0);
+    } else {
+      S = pr.law_end;
+    }
+    y = pr.end;
+    if (!more) break;
+  }
+  double zs = scale_of(pr.zmax);
+  // Unknowns: the components that move (a component at rest by symmetry stays at rest).
+  std::vector<int> act;
+  for (int i = 0; i < 12; ++i)
+    if (pr.zmax[i] > kAtRest * unit(i, zs)) act.push_back(i);
+  const std::size_t n = act.size();
+  std::vector<double> J(n * n), F(n), F_acc(n), step(n);
+  State y_acc = y;
+  std::vector<double> S_acc = S;
+  std::vector<std::vector<double>> turns_acc;
+  double res_acc = 0.0;
+  bool have_acc = false, broyden_ok = false;
+  int halvings = 0, relaxations = 0;
+  const double h_fd = 1e-6;
+  constexpr int kHalvings = 1;      // backtracking steps before relaxing
+  constexpr int kRelaxPeriods = 8;  // plain periods of the first relaxation (then doubling)
+  auto move = [&](std::vector<double>& St, const State& y_from, const State& y_to,
+                  const std::vector<std::vector<double>>& turns) {
+    for (std::size_t k = 0; k < md.axes.size(); ++k) {
+      const AxisLaw& e = md.axes[k];
+      const double d0 = dot6(e.row, y_from.data()), d1 = dot6(e.row, y_to.data());
+      e.law->step(St.data() + e.offset, e.preload + d0, e.preload + d1);
+      settle_axis(e, St.data() + e.offset, d1, turns[k], prev);
+    }
+  };
+  while (true) {
+    if (r.periods >= o.max_periods) break;
+    if (!run_period(y, S, pr)) return failed();
+    ++r.periods;
+    ++r.iterations;
+    zs = std::max(zs, scale_of(pr.zmax));
+    const double res = change_of(y, pr.end, zs);
+    r.change = res;
+    if (res <= o.periodicity_tolerance) {
       r.status = PeriodicStatus::Converged;
       r.message = "periodic";
       break;
     }
+    if (n == 0) break;
+    if (have_acc && res > res_acc) {
+      if (halvings < kHalvings) {  // backtrack: half the last step from the last accepted start
+        ++halvings;
+        y = y_acc;
+        for (std::size_t a = 0; a < n; ++a) {
+          step[a] *= 0.5;
+          y[act[a]] += step[a] * unit(act[a], zs);
+        }
+        S = S_acc;
+        move(S, y_acc, y, turns_acc);
+        broyden_ok = false;
+        continue;
+      }
+      // No progress (a kink of the period map, or a far start): let the physics settle for a
+      // while from the last accepted start, then start again.
+      y = y_acc;
+      S = S_acc;
+      const int relax = std::min(kRelaxPeriods << std::min(relaxations, 4), o.max_periods - r.periods);
+      for (int p = 0; p < relax; ++p) {
+        if (!run_period(y, S, pr)) return failed();
+        ++r.periods;
+        y = pr.end;
+        S = pr.law_end;
+      }
+      ++relaxations;
+      have_acc = broyden_ok = false;
+      halvings = 0;
+      continue;
+    }
+    halvings = 0;
+    for (std::size_t a = 0; a < n; ++a) F[a] = (pr.end[act[a]] - y[act[a]]) / unit(act[a], zs);
+    if (broyden_ok && res < 0.5 * res_acc) {
+      // Broyden update of the Jacobian of F(y0) = y(T) - y0 (scaled).
+      std::vector<double> dy(n);
+      double dd = 0.0;
+      for (std::size_t a = 0; a < n; ++a) {
+        dy[a] = (y[act[a]] - y_acc[act[a]]) / unit(act[a], zs);
+        dd += dy[a] * dy[a];
+      }
+      if (dd > 0.0)
+        for (std::size_t i = 0; i < n; ++i) {
+          double u = F[i] - F_acc[i];
+          for (std::size_t j = 0; j < n; ++j) u -= J[i * n + j] * dy[j];
+          for (std::size_t j = 0; j < n; ++j) J[i * n + j] += u * dy[j] / dd;
+        }
+    } else {
+      // Forward differences (the monodromy), the laws moved with each perturbed start.
+      const State y1 = pr.end;
+      const std::vector<std::vector<double>> turns = pr.turns;
+      PeriodRun pp;
+      for (std::size_t j = 0; j < n; ++j) {
+        State yp = y;
+        yp[act[j]] += h_fd * unit(act[j], zs);
+        std::vector<double> Sp = S;
+        move(Sp, y, yp, turns);
+        if (!run_period(yp, Sp, pp)) return failed();
+        ++r.periods;
+        for (std::size_t i = 0; i < n; ++i)
+          J[i * n + j] = (pp.end[act[i]] - y1[act[i]]) / (h_fd * unit(act[i], zs)) - (i == j ? 1.0 : 0.0);
+      }
+      pr.turns = turns;
+    }
+    broyden_ok = have_acc = true;
+    y_acc = y;
+    F_acc = F;
+    res_acc = res;
+    S_acc = S;
+    turns_acc = pr.turns;
+    for (std::size_t a = 0; a < n; ++a) step[a] = -F[a];
+    if (!solve_dense(J, step, n))
+      for (std::size_t a = 0; a < n; ++a) step[a] = F[a];  // singular: a plain period's move
+    double len = 0.0;
+    for (double v : step) len = std::max(len, std::abs(v));
+    if (len > 0.5)  // at most half the response scale
+      for (double& v : step) v *= 0.5 / len;
+    for (std::size_t a = 0; a < n; ++a) y[act[a]] += step[a] * unit(act[a], zs);
+    move(S, y_acc, y, turns_acc);
   }
   if (r.status != PeriodicStatus::Converged)
-    r.message = fmt::format("period-to-period change {:.3g} after {} periods", r.change, r.periods);
-  for (std::size_t j = 0; j < outputs.size(); ++j) r.outputs.push_back({outputs[j], c1[j], peak[j]});
-  r.stats = in.stats();
+    r.message = fmt::format("periodicity residual {:.3g} after {} periods ({} Newton iterations)", r.change, r.periods,
+                            r.iterations);
+  finish(pr);
   return r;
 }
 

@@ -56,4 +56,37 @@ bool srs_sample_rate_ok(double dt, double f_max_hz) noexcept {
   return dt > 0.0 && f_max_hz > 0.0 && 1.0 / (dt * f_max_hz) >= kSrsMinSamplesPerPeriod * (1.0 - 1e-12);
 }
 
+double half_sine_srs_undamped(double A, double tau, double f) {
+  if (!(std::isfinite(A) && A > 0.0 && std::isfinite(tau) && tau > 0.0 && std::isfinite(f) && f > 0.0))
+    throw std::invalid_argument("half_sine_srs_undamped: the peak, duration and frequency must be finite and > 0");
+  double w = 2.0 * M_PI * f;
+  const double W = M_PI / tau;
+  if (std::abs(w - W) <= 1e-9 * W) w = W * (1.0 + 1e-9);  // the limit w -> W, to 1e-9
+  const double g = A * w * w / (w * w - W * W);
+  auto primary = [&](double t) { return std::abs(g * (std::sin(W * t) - (W / w) * std::sin(w * t))); };
+  const int n = 4000;
+  double best = 0.0;
+  int ib = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double v = primary(tau * i / n);
+    if (v > best) best = v, ib = i;
+  }
+  // Golden section between the best grid point's neighbours (the maximum is smooth there).
+  double a = tau * std::max(ib - 1, 0) / n, b = tau * std::min(ib + 1, n) / n;
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double c = b - r * (b - a), d = a + r * (b - a), fc = primary(c), fd = primary(d);
+  for (int it = 0; it < 60; ++it) {
+    if (fc > fd) {
+      b = d, d = c, fd = fc;
+      c = b - r * (b - a), fc = primary(c);
+    } else {
+      a = c, c = d, fc = fd;
+      d = a + r * (b - a), fd = primary(d);
+    }
+  }
+  best = std::max({best, fc, fd});
+  const double residual = 2.0 * A * W * w * std::abs(std::cos(w * tau / 2.0)) / std::abs(w * w - W * W);
+  return std::max(best, residual);
+}
+
 }  // namespace wri::transient

@@ -17,6 +17,7 @@
 #include "wri/iterative/sweep.hpp"
 #include "wri/ruzicka/dimensionless.hpp"
 #include "wri/ruzicka/solver.hpp"
+#include "wri/validation/canister_validation.hpp"
 #include "wri/validation/random_validation.hpp"
 #include "wri/validation/report.hpp"
 
@@ -223,6 +224,10 @@ class Run {
     secant_section();
     progress("random vibration: equivalent linearisation against Monte Carlo");
     m_sections_back.push_back(random_vibration_section(m_cases, m_s.quick, m_report.checks));
+    if (!m_cases.canister.mounts.empty()) {
+      progress("rigid body: the canister (modes, sweeps against the time domain, shock)");
+      m_sections_back.push_back(canister_section(m_cases.canister, m_s.quick, m_report.checks));
+    }
     // Order: oracles first, then the figures, then the matrix (sections were built in run order).
     m_report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return std::move(m_report);

@@ -127,13 +127,44 @@ TransientResult simulate_shock(const BodySystem& system, const Pulse& pulse, con
 /// and mount:isolators.tc deflection unless chosen on single_axis_body(system)).
 TransientResult simulate_shock(const System& system, const Pulse& pulse, const TransientOptions& options = {});
 
+/// How periodic_response finds the periodic steady state.
+enum class PeriodicMethod {
+  /// Shooting: plain periods first, at least PeriodicOptions::transient_periods and for as long
+  /// as the periods still needed to the tolerance, predicted from the last period's contraction,
+  /// are fewer than two forward-difference monodromies (strong hysteretic damping: then that is
+  /// the fastest way to the orbit; after the first period the laws are settled on its turning
+  /// points, which wipes a virgin start). Then Newton's method on the moving components
+  /// of (z, z') at t = 0, F(y0) = y(T) - y0 = 0 (scaled as the change below), with a
+  /// forward-difference monodromy (one extra period per unknown) reused with Broyden updates
+  /// while the residual at least halves; a step that does not lower the residual is halved once,
+  /// then plain periods are integrated from the last accepted start (8, 16, ...) and Newton
+  /// starts again. The law states are not unknowns: at every Newton start each axis's law is the
+  /// state periodic on the closed path through that start's deflection and the axis's turning
+  /// points of the last period (the law is rate independent: cycling it around those points, a
+  /// few step() calls, no ODE, finds it). A component at rest after the plain periods (by
+  /// symmetry) is not an unknown and stays at rest.
+  Shooting,
+  /// A plain run from the start until the period-to-period change is below the tolerance (slow
+  /// where the only damping is hysteresis at small amplitude).
+  Plain,
+};
+
 /// Periodic steady state under harmonic excitation.
 struct PeriodicOptions {
-  double rtol = 1e-10;                  ///< step tolerance
-  double periodicity_tolerance = 1e-8;  ///< period-to-period change of (z, z'), relative to its scale
-  int max_periods = 5000;
+  PeriodicMethod method = PeriodicMethod::Shooting;
+  double rtol = 1e-10;  ///< step tolerance
+  /// Convergence: the change of (z, z') over one period, max over the components of |y(T) - y(0)|
+  /// relative to the period's largest |z| (translations and rotations x radius of gyration
+  /// together) and w times it for z'.
+  double periodicity_tolerance = 1e-8;
+  int max_periods = 5000;           ///< periods integrated in all (transient, Newton, monodromy) before NotConverged
+  int transient_periods = 3;        ///< Shooting: plain periods before Newton (at least 1)
   int samples_per_period = 256;     ///< for the first harmonic (trapezoid rule, exact below N / 2)
   std::vector<BodyOutput> outputs;  ///< empty: default_body_outputs
+  /// Start {z(0) (6), z'(0) (6)} [m, rad, m/s, rad/s] (e.g. a harmonic-balance solution's state at
+  /// t = 0, the phase of the excitation's cosine); every law is loaded monotonically from rest to
+  /// its deflection there. Empty: from rest.
+  std::vector<double> initial_state;
 };
 
 enum class PeriodicStatus { Converged, NotConverged, IntegrationFailed };
@@ -145,23 +176,29 @@ struct PeriodicOutput {
   /// outputs, the deflection for mount outputs (as modal::linear_response's X and Z).
   std::complex<double> first_harmonic;
   double peak = 0.0;  ///< max |value(t)| over the last period
+  /// value(t_k) over the last period, t_k = k T / N (N = PeriodicOptions::samples_per_period).
+  std::vector<double> samples;
 };
 
 struct PeriodicResult {
   PeriodicStatus status = PeriodicStatus::NotConverged;
   std::string message;
   double frequency_hz = 0.0;
-  int periods = 0;      ///< periods integrated
-  double change = 0.0;  ///< the last period-to-period change (relative)
+  int periods = 0;      ///< periods integrated (all of them: transient, Newton, monodromy)
+  int iterations = 0;   ///< Shooting: Newton iterations (period-map evaluations at a new start)
+  double change = 0.0;  ///< the last period's change (relative; PeriodicOptions::periodicity_tolerance)
   std::vector<PeriodicOutput> outputs;
   IntegratorStats stats;
   bool ok() const noexcept { return status == PeriodicStatus::Converged; }
 };
 
-/// Integrates the body from rest under `excitation` at `frequency_hz` (harmonic base motion along
-/// its direction, Re(Y d e^{j w t}) or its acceleration, and loads Re(f e^{j w t})) until the
-/// period-to-period change of (z, z') falls below the tolerance; returns the last period's first
-/// harmonic and peak of every output. Throws std::invalid_argument as simulate_shock does.
+/// The periodic steady state of the body under `excitation` at `frequency_hz` (harmonic base
+/// motion along its direction, Re(Y d e^{j w t}) or its acceleration, and loads Re(f e^{j w t})),
+/// by PeriodicOptions::method, until the change of (z, z') over one period falls below the
+/// tolerance; returns the last period's first harmonic, peak and samples of every output.
+/// Which orbit: the one the start leads to (the transient from rest or from initial_state); it is
+/// not checked for stability. Throws std::invalid_argument as simulate_shock does, and for invalid
+/// options.
 PeriodicResult periodic_response(const BodySystem& system, const BodyExcitation& excitation, double frequency_hz,
                                  const PeriodicOptions& options = {});
 

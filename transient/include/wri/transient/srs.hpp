@@ -43,6 +43,14 @@ std::vector<SrsPoint> shock_response_spectrum(const std::vector<double>& accel, 
 /// last point is f_hi). Throws std::invalid_argument unless 0 < f_lo < f_hi and per_octave >= 1.
 std::vector<double> octave_frequencies(double f_lo, double f_hi, int per_octave);
 
+/// The closed-form undamped maximax SRS of a half-sine base acceleration A sin(pi t / tau) at f_hz
+/// (an analytic oracle for shock_response_spectrum): the larger of the primary response during the
+/// pulse, x'' = A w^2 / (w^2 - W^2) (sin W t - (W / w) sin w t), W = pi / tau (its largest |x''|
+/// on 0 <= t <= tau, found on a grid of 4000 intervals refined by golden section), and the residual
+/// amplitude 2 A W w |cos(w tau / 2)| / |w^2 - W^2| after it; at w = W the limits of both.
+/// Throws std::invalid_argument unless A, tau and f_hz are finite and > 0.
+double half_sine_srs_undamped(double peak_m_per_s2, double duration_s, double f_hz);
+
 /// True when dt gives at least kSrsMinSamplesPerPeriod samples per period of f_max.
 bool srs_sample_rate_ok(double dt, double f_max_hz) noexcept;
 

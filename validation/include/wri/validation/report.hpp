@@ -21,6 +21,7 @@
 #include <string_view>
 #include <vector>
 
+#include "wri/core/body_system.hpp"
 #include "wri/core/masing.hpp"
 #include "wri/core/system.hpp"
 #include "wri/hbm/solver.hpp"
@@ -147,6 +148,8 @@ struct Cases {
   System bouc_wen_benchmark;               ///< bouc-wen-benchmark.json
   System typeB_table;                      ///< typeB-table.json (secant k_dyn, eta as a test machine reports)
   std::vector<BreakPoint> typeB_backbone;  ///< typeB-backbone.csv
+  /// canister.json (a rigid body on ten isolators); no mounts: its section is left out.
+  BodySystem canister;
 };
 
 struct ValidationOptions {
