@@ -813,8 +813,8 @@ PeriodicResult periodic_response(const BodySystem& system, const BodyExcitation&
 
   // Shooting, first the plain periods: the first with the laws then settled on its turning
   // points (which wipes a virgin start), then the laws carried on, for at least transient_periods
-  // and for as long as the change contracts by kFastContraction a period at least (hysteresis
-  // damps strongly: then a plain run is the fastest way to the orbit).
+  // and for as long as the contraction predicts convergence within kPlainBudget monodromies
+  // (hysteresis damps strongly: then a plain run is the fastest way to the orbit).
   const int transient = std::max(1, std::min(o.transient_periods, o.max_periods));
   double last_change = std::numeric_limits<double>::infinity();
   for (int p = 1; r.periods < o.max_periods; ++p) {
