@@ -193,7 +193,8 @@ void sweep_part(const BodySystem& sys, bool quick, Section& s, std::vector<Check
   po.samples_per_period = N;
   po.max_periods = 400;
 
-  Worst gate_h1, gate_td, first_td, mean_td;
+  Worst gate_h1, gate_td, first_td, mean_td, plain_td;
+  std::string plain_note;
   std::string table =
       "| direction | base [m/s^2] | method | converged | resonance [Hz] | peak \\|T\\| | time-domain at the peak | "
       "\\|T1\\| difference | largest difference / peak | mean difference / peak | periods (Newton iterations) | time "
@@ -393,6 +394,26 @@ void sweep_part(const BodySystem& sys, bool quick, Section& s, std::vector<Check
               "{:.2f} |\n",
               kDirName[d], A, H, f == f_peak ? "(peak)" : "(near the peak)", count(c7), grid.size(), f, h.t, t1, e2(d1),
               e2(rel), e2(std::abs(mh - mt) / pk), tr.periods, tr.iterations, dt);
+          // Full run, at the peak of the higher level: a plain run from the same start, the reference's
+          // other method, to the same orbit (the whole signal, mean included).
+          if (!quick && f == f_peak && A == levels.back()) {
+            transient::PeriodicOptions pp = pt;
+            pp.method = transient::PeriodicMethod::Plain;
+            t0 = Clock::now();
+            const transient::PeriodicResult pl = transient::periodic_response(sys, x, f, pp);
+            t_td += since(t0);
+            if (!pl.ok()) {
+              plain_td.add(kNaN);
+              plain_note += fmt::format(" {}: {};", kDirName[d], pl.message);
+              continue;
+            }
+            double dp = 0.0;
+            for (int q = 0; q < N; ++q)
+              dp = std::max(
+                  dp, std::abs(pl.outputs[0].samples[static_cast<std::size_t>(q)] - ts[static_cast<std::size_t>(q)]));
+            plain_td.add(dp / pk);
+            plain_note += fmt::format(" {} {:.2e} ({} periods);", kDirName[d], dp / pk, pl.periods);
+          }
         }
       }
       if (A == levels.back()) {
@@ -425,6 +446,19 @@ void sweep_part(const BodySystem& sys, bool quick, Section& s, std::vector<Check
       "time domain: first harmonic {}, time signal {} of its peak. Times: iterative {:.2f} s, HBM H = 1 {:.2f} s, "
       "HBM H = {} {:.2f} s, time domain {:.2f} s ({} points); sweeps {:.1f} s in all.\n\n",
       e2(gate_h1.get()), H, e2(first_td.get()), e2(gate_td.get()), t_it, t_h1, H, t_h7, t_td, td_points, since(t_all));
+  if (!quick) {
+    s.body += fmt::format(
+        "Shooting against a plain run from the same start at the peaks of {:g} m/s^2 (largest difference over the "
+        "period, mean included, relative to the peak):{}\n\n",
+        levels.back(), plain_note);
+    // 100 x the periodicity tolerance: the mean offset is nearly neutral (stuck sliders hold it),
+    // so two runs each periodic to the tolerance may sit apart by many times it along it.
+    checks.push_back(make_check("report.canister.shooting_vs_plain_run", plain_td.get(),
+                                100.0 * po.periodicity_tolerance, false,
+                                "the time-domain reference by shooting against a plain run from the same start (the "
+                                "whole CG signal along the base, relative to its peak), at the peaks of the higher "
+                                "level"));
+  }
   checks.push_back(make_check("gate.canister.iterative_vs_hbm_h1", gate_h1.get(), kGateBodyIterativeHbm1, true,
                               "the iterative first-harmonic method = HBM with H = 1 on the canister (|X1 difference| "
                               "/ |Y| of the CG along the base relative to the sweep's peak |T|, x, y, z sweeps, "
