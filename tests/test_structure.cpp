@@ -448,3 +448,51 @@ TEST(StructureFile, ReadsAndChecksPaths) {
 }
 
 }  // namespace
+
+namespace {
+
+// Fixed-interface modes and residual vectors that together span the whole interior: the residual
+// left after projecting out the modes is round-off and must be dropped (kept, it gave M_r a direction
+// of almost no mass and a spurious mode of omega^2 ~ -1e-9, read as a mechanism). The reduction is
+// then exact: with springs to ground at the attachment DOFs (physical coordinates in both models),
+// the reduced eigenvalues equal the full model's.
+TEST(CraigBampton, ModesThatSpanTheInteriorLeaveNoRoundOffVectors) {
+  const int nodes = 6, n = 3 * nodes;  // a chain of point masses, three translations each
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n, n), M = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i + 1 < nodes; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const int a = 3 * i + c, b = 3 * (i + 1) + c;
+      const double k = 1e6 * (c + 1);
+      K(a, a) += k, K(b, b) += k, K(a, b) -= k, K(b, a) -= k;
+    }
+  for (int i = 0; i < n; ++i) M(i, i) = (i < 3 || i >= n - 3) ? 0.5 : 1.0;
+  auto sparse = [n](const Eigen::MatrixXd& A) {
+    std::vector<Triplet> t;
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i)
+        if (A(i, j) != 0.0) t.push_back({i, j, A(i, j)});
+    return sparse_from_triplets(static_cast<std::size_t>(n), t);
+  };
+  const std::vector<std::size_t> boundary{0, 1, 2, 15, 16, 17};
+  for (double cutoff : {300.0, 600.0, 5000.0}) {
+    const CraigBampton cb = craig_bampton(sparse(K), sparse(M), boundary, cutoff);
+    EXPECT_LE(cb.size(), static_cast<std::size_t>(n)) << cutoff;
+    Eigen::MatrixXd Kr(cb.size(), cb.size()), Mr(cb.size(), cb.size());
+    for (std::size_t i = 0; i < cb.size(); ++i)
+      for (std::size_t j = 0; j < cb.size(); ++j) Kr(i, j) = cb.stiffness(i, j), Mr(i, j) = cb.mass(i, j);
+    Eigen::MatrixXd Kg = K;
+    for (std::size_t k = 0; k < boundary.size(); ++k) {
+      Kg(static_cast<Eigen::Index>(boundary[k]), static_cast<Eigen::Index>(boundary[k])) += 2e4;
+      Kr(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)) += 2e4;
+    }
+    const Eigen::VectorXd full = Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd>(Kg, M).eigenvalues();
+    const Eigen::VectorXd red = Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd>(Kr, Mr).eigenvalues();
+    ASSERT_GT(red(0), 0.0) << cutoff;
+    if (cb.size() == static_cast<std::size_t>(n))  // the reduction spans the model: exact
+      for (Eigen::Index i = 0; i < red.size(); ++i) EXPECT_NEAR(red(i) / full(i), 1.0, 1e-9) << cutoff << " " << i;
+    else  // Rayleigh-Ritz: every reduced eigenvalue at or above the full model's
+      for (Eigen::Index i = 0; i < red.size(); ++i) EXPECT_GE(red(i), full(i) * (1.0 - 1e-9)) << cutoff << " " << i;
+  }
+}
+
+}  // namespace

@@ -118,13 +118,19 @@ CraigBampton craig_bampton(const SparseMatrix& K, const SparseMatrix& M, const s
       const detail::SparseMap Miiv = detail::view(Mii);
       const Eigen::MatrixXd load = Miiv.selfadjointView<Eigen::Lower>() * Psi + Mib;
       Eigen::MatrixXd R = f.solve(load);
+      // The size of the residual before the kept modes are projected out: what is left after the
+      // projection is measured against it, so that when the kept modes span (nearly) all of the
+      // interior the round-off that remains is dropped, not normalised into spurious vectors.
+      double before = 0.0;
+      for (Eigen::Index k = 0; k < R.cols(); ++k)
+        before = std::max(before, R.col(k).dot(Miiv.selfadjointView<Eigen::Lower>() * R.col(k)));
       Eigen::Map<const Eigen::MatrixXd> Phi(fixed.shapes.data.data(), ni,
                                             static_cast<Eigen::Index>(fixed.omega2.size()));
       for (int pass = 0; pass < 2; ++pass) R -= Phi * (Phi.transpose() * (Miiv.selfadjointView<Eigen::Lower>() * R));
       // M_ii-orthonormal basis of span(R), dropping directions below kResidualRankTolerance.
       const Eigen::MatrixXd G = R.transpose() * (Miiv.selfadjointView<Eigen::Lower>() * R);
       const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gs(G);
-      const double gmax = gs.eigenvalues().maxCoeff();
+      const double gmax = before;
       std::vector<Eigen::Index> keep;
       for (Eigen::Index k = 0; k < G.rows(); ++k)
         if (gs.eigenvalues()[k] > kResidualRankTolerance * gmax) keep.push_back(k);

@@ -26,8 +26,9 @@
 
 namespace wri::structure {
 
-/// A residual vector whose M-norm, after the kept modes are projected out, is below this fraction of
-/// the largest one is dropped (it lies in the span of the others or of the kept modes).
+/// A direction of the residual vectors whose squared M-norm, after the kept modes are projected out,
+/// is below this fraction of the largest residual vector's before the projection is dropped (it lies
+/// in the span of the others or of the kept modes: round-off when the kept modes span the interior).
 constexpr double kResidualRankTolerance = 1e-12;
 
 struct CraigBampton {
