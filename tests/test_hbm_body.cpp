@@ -242,7 +242,7 @@ TEST(HbmBody, ContinuationPointsBalanceAndMatchTheSingleAxisCurve) {
   for (const auto& p : cs.points) peak_s = std::max(peak_s, p.first_harmonic_amplitude());
   for (const auto& p : cb.points) {
     EXPECT_TRUE(p.converged());
-    EXPECT_EQ(p.stability, hbm::Stability::Unknown);  // Jenkins elements: no Hill verdict
+    EXPECT_NE(p.stability, hbm::Stability::Unknown);  // Jenkins elements: the Floquet verdict
     peak_b = std::max(peak_b, std::abs(p.harmonic(zrow, 1)));
     std::vector<double> r;
     ASSERT_TRUE(hb.residual(be, 2 * kPi * p.frequency_hz, p.coefficients, r));
@@ -310,12 +310,23 @@ TEST(HbmBody, HillStabilityOfFourDuffingMountsMatchesTheSingleAxis) {
   EXPECT_EQ(cb.stability_changes.size(), 2u);
 }
 
-TEST(HbmBody, NoHillVerdictForLawsWithMemory) {
+TEST(HbmBody, LawsWithMemoryGetTheFloquetVerdict) {
+  // The canister's Jenkins elements and dashpots only dissipate: stable (tests/test_hbm_body_stability.cpp
+  // checks the Floquet map itself). The generic AFT path has no tangent march: no verdict.
   hbm::BodyHarmonicBalance hb(canister());
   hbm::BodyPoint p = hb.solve(base_along({0, 0, 1}, 2e-4), 20.0);
   ASSERT_TRUE(p.converged());
   hb.stability(p);
-  EXPECT_EQ(p.stability, hbm::Stability::Unknown);
+  EXPECT_EQ(p.stability, hbm::Stability::Stable);
+  hbm::Options generic;
+  generic.generic_aft = true;
+  generic.samples = 256;
+  hbm::BodyHarmonicBalance hg(canister(), generic);
+  hbm::BodyPoint q = hg.solve(base_along({0, 0, 1}, 2e-4), 20.0);
+  ASSERT_TRUE(q.converged());
+  hg.stability(q);
+  EXPECT_EQ(q.stability, hbm::Stability::Unknown);
+  EXPECT_TRUE(hg.floquet_multipliers(q).empty());
 }
 
 TEST(HbmBody, StatusesAndRefusals) {

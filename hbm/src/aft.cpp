@@ -311,7 +311,147 @@ class MasingAft final : public AftLaw {
     }
   }
 
+  // The tangent march from any sample: the march of the H_i from the maximum (as monodromy())
+  // gives each slipping element's clamp state at `start`; the stuck ones hang from clamp samples
+  // before it, whose deflection perturbations X_a are internal states (one per distinct sample:
+  // an element stuck since its clamp at a has dH_i = k_i (dd - X_a)), and the elements that never
+  // slip add one state, the sum S of their dH_i (S advances by K_never times the increment of dd).
+  // From the maximum there are no X_a, and the map is monodromy()'s with its never-slipping
+  // elements summed.
+  int tangent_states(const double* u, int start) override {
+    const auto& el = m_model.elements();
+    const std::size_t ne = el.size();
+    int p = 0, pm = 0;
+    extremes(u, m_n, p, pm);
+    const double span = u[p] - u[pm];
+    m_tu = u;
+    m_tp = p;
+    m_tstart = start;
+    m_k_never = 0.0;
+    m_has_never = false;
+    for (std::size_t i = 0; i < ne; ++i) {
+      m_slips[i] = el[i].k * span > 2.0 * el[i].slip_force;
+      m_h[i] = el[i].slip_force;
+      m_last_clamp[i] = p;
+      m_stuck[i] = 0;
+      if (!m_slips[i]) {
+        m_k_never += el[i].k;
+        m_has_never = true;
+      }
+    }
+    for (int j = p; j != start; j = (j + 1) % m_n) march_clamps((j + 1) % m_n, u[(j + 1) % m_n] - u[j], j + 1);
+    m_pre.clear();
+    for (std::size_t i = 0; i < ne; ++i) {
+      if (!m_slips[i] || !m_stuck[i]) continue;
+      const int a = m_last_clamp[i] % m_n;
+      if (std::find(m_pre.begin(), m_pre.end(), a) == m_pre.end()) m_pre.push_back(a);
+    }
+    return (m_has_never ? 1 : 0) + static_cast<int>(m_pre.size());
+  }
+
+  void tangent_begin(Eigen::Index cols, Eigen::Index offset) override {
+    const auto& el = m_model.elements();
+    const int npre = static_cast<int>(m_pre.size());
+    m_hist.setZero(npre + m_n + 1, cols);
+    m_sum.setZero(cols);
+    Eigen::Index k = offset;
+    if (m_has_never) m_sum[k++] = 1.0;
+    for (int a = 0; a < npre; ++a) m_hist(a, k++) = 1.0;
+    const auto rows = static_cast<std::size_t>(npre + m_n + 1);
+    m_kacc.assign(rows, 0.0);
+    m_cnt.assign(rows, 0);
+    m_active.clear();
+    // Anchors become rows of m_hist: the X_a first, then dd at step s in row npre + s.
+    for (std::size_t i = 0; i < el.size(); ++i) {
+      if (!m_slips[i]) continue;
+      if (!m_stuck[i]) {
+        m_last_clamp[i] = npre;  // clamped at the start
+        continue;
+      }
+      const int a = m_last_clamp[i] % m_n;
+      m_last_clamp[i] = static_cast<int>(std::find(m_pre.begin(), m_pre.end(), a) - m_pre.begin());
+      join(i, el[i].k);
+    }
+  }
+
+  double tangent_start(const Eigen::RowVectorXd& dd0, Eigen::RowVectorXd& rho) override {
+    m_hist.row(static_cast<Eigen::Index>(m_pre.size())) = dd0;
+    rho = m_sum;
+    return m_model.spring_slope(m_tu[m_tstart]) + stuck_part(rho);
+  }
+
+  double tangent_predict(int s, const Eigen::RowVectorXd& dd, Eigen::RowVectorXd& rho) override {
+    const int j = (m_tstart + s) % m_n, jn = (j + 1) % m_n;
+    march_clamps(jn, m_tu[jn] - m_tu[j], static_cast<int>(m_pre.size()) + s + 1, true);
+    rho = m_sum - m_k_never * dd;
+    return m_model.spring_slope(m_tu[jn]) + m_k_never + stuck_part(rho);
+  }
+
+  void tangent_advance(int s, const Eigen::RowVectorXd& dd, const Eigen::RowVectorXd& dd_next) override {
+    m_hist.row(static_cast<Eigen::Index>(m_pre.size()) + s + 1) = dd_next;
+    m_sum += m_k_never * (dd_next - dd);
+  }
+
+  void tangent_end(Eigen::MatrixXd& mono, Eigen::Index row) const override {
+    if (m_has_never) mono.row(row++) = m_sum;
+    const auto npre = static_cast<Eigen::Index>(m_pre.size());
+    for (int a : m_pre) mono.row(row++) = m_hist.row(npre + (a - m_tstart + m_n) % m_n);
+  }
+
  private:
+  // One step of the slipping elements' H to sample jn (increment du): a clamped element (and every
+  // one at the maximum) gets anchor `anchor`; with `groups`, stuck elements join or leave the
+  // clamp groups of the tangent march.
+  void march_clamps(int jn, double du, int anchor, bool groups = false) {
+    const auto& el = m_model.elements();
+    for (std::size_t i = 0; i < el.size(); ++i) {
+      if (!m_slips[i]) continue;
+      const double k = el[i].k, y = el[i].slip_force;
+      double h = m_h[i] + k * du;
+      bool clamped = jn == m_tp;
+      if (h >= y) {
+        h = y;
+        clamped = true;
+      } else if (h <= -y) {
+        h = -y;
+        clamped = true;
+      }
+      m_h[i] = h;
+      if (clamped) {
+        if (groups && m_stuck[i]) leave(i, k);
+        m_stuck[i] = 0;
+        m_last_clamp[i] = anchor;
+      } else if (!m_stuck[i]) {
+        if (groups) join(i, k);
+        m_stuck[i] = 1;
+      }
+    }
+  }
+  void join(std::size_t i, double k) {
+    const auto a = static_cast<std::size_t>(m_last_clamp[i]);
+    if (m_cnt[a]++ == 0) m_active.push_back(static_cast<int>(a));
+    m_kacc[a] += k;
+  }
+  void leave(std::size_t i, double k) {
+    const auto a = static_cast<std::size_t>(m_last_clamp[i]);
+    m_kacc[a] -= k;
+    if (--m_cnt[a] == 0) {
+      auto it = std::find(m_active.begin(), m_active.end(), static_cast<int>(a));
+      *it = m_active.back();
+      m_active.pop_back();
+    }
+  }
+  // Subtracts sum_a K_a X_a (the stuck elements' anchors) from rho; returns sum_a K_a.
+  double stuck_part(Eigen::RowVectorXd& rho) const {
+    double k = 0.0;
+    for (int a : m_active) {
+      const double ka = m_kacc[static_cast<std::size_t>(a)];
+      k += ka;
+      rho.noalias() -= ka * m_hist.row(a);
+    }
+    return k;
+  }
+
   const MasingModel& m_model;
   double m_us;
   int m_n;
@@ -329,6 +469,13 @@ class MasingAft final : public AftLaw {
   std::vector<char> m_stuck;
   SparseTangent m_sparse;
   bool m_sparse_valid = false;
+  // tangent march
+  const double* m_tu = nullptr;
+  int m_tp = 0, m_tstart = 0;
+  double m_k_never = 0.0;
+  bool m_has_never = false;
+  std::vector<int> m_pre;  // clamp samples before the start that stuck elements hang from
+  RowVec m_sum;            // S
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -556,6 +703,36 @@ class OneStateAft final : public AftLaw {
 
   bool has_memory() const noexcept override { return true; }
 
+  // The tangent march: the state perturbation dw is the one internal state; the step derivatives
+  // of the last march (from the maximum) are taken from `start` on, cyclically.
+  int tangent_states(const double* u, int start) override {
+    m_tu = u;
+    m_tstart = start;
+    m_ts0 = (start - m_p + m_n) % m_n;
+    return 1;
+  }
+  void tangent_begin(Eigen::Index cols, Eigen::Index offset) override {
+    m_tw.setZero(cols);
+    m_tw[offset] = 1.0;
+  }
+  double tangent_start(const Eigen::RowVectorXd&, Eigen::RowVectorXd& rho) override {
+    const double z = m_z[static_cast<std::size_t>(m_ts0)], uu = m_tu[m_tstart];
+    rho = m_flow.fz(z, uu) * m_tw;
+    return m_flow.fu(z, uu);
+  }
+  double tangent_predict(int s, const Eigen::RowVectorXd& dd, Eigen::RowVectorXd& rho) override {
+    const auto i = static_cast<std::size_t>((m_ts0 + s) % m_n);
+    const int jn = (m_tstart + s + 1) % m_n;
+    const double z1 = m_z[i + 1], fu = m_flow.fu(z1, m_tu[jn]), fz = m_flow.fz(z1, m_tu[jn]);
+    rho = fz * (m_a[i] * m_tw + m_b[i] * dd);
+    return fu + fz * m_c[i];
+  }
+  void tangent_advance(int s, const Eigen::RowVectorXd& dd, const Eigen::RowVectorXd& dd_next) override {
+    const auto i = static_cast<std::size_t>((m_ts0 + s) % m_n);
+    m_tw = m_a[i] * m_tw + m_b[i] * dd + m_c[i] * dd_next;
+  }
+  void tangent_end(Eigen::MatrixXd& mono, Eigen::Index row) const override { mono.row(row) = m_tw; }
+
   void monodromy(const double* u, double omega, double mass, double damping, double iso,
                  Eigen::MatrixXd& mono) override {
     const int p = m_p;
@@ -635,6 +812,9 @@ class OneStateAft final : public AftLaw {
   double m_guess = 0.0;
   bool m_has_guess = false;
   int m_p = 0;
+  const double* m_tu = nullptr;  // tangent march
+  int m_tstart = 0, m_ts0 = 0;
+  Eigen::RowVectorXd m_tw;
 };
 
 }  // namespace

@@ -53,7 +53,35 @@ class AftLaw {
   /// acceleration) on the sample grid, dt = 2 pi / (w N). State (dz, dz', law perturbations).
   virtual void monodromy(const double* u, double omega, double mass, double damping, double iso,
                          Eigen::MatrixXd& m) = 0;
+
+  /// The tangent march: the same discrete perturbation map of the law as monodromy(), for a caller
+  /// that marches the mechanical part itself (the rigid body, body.hpp, with one law per mount
+  /// axis). Along the period of the last evaluate(u) (same u, kept until the march ends), from
+  /// sample `start`, the law's perturbation is linear in the deflection perturbations dd on the
+  /// sample grid and in m internal perturbation states (the memory the law carries past `start`):
+  /// over step s (sample start + s to start + s + 1) the force perturbation is
+  /// df = kt dd_(s+1) + rho, rho linear in the past. Every perturbation is a row over the caller's
+  /// `cols` columns (the columns of its monodromy matrix). Order of the calls:
+  ///   m = tangent_states(u, start); tangent_begin(cols, offset); kt_0 = tangent_start(dd_0, rho_0);
+  ///   for s = 0 .. N - 1: kt = tangent_predict(s, dd_s, rho); (dd_(s+1) solved) tangent_advance(s, dd_s, dd_(s+1));
+  ///   tangent_end(mono, row).
+  /// tangent_states() returns m, or -1 when the law has no tangent march (the generic path).
+  virtual int tangent_states(const double* /*u*/, int /*start*/) { return -1; }
+  /// The internal states start as unit columns offset .. offset + m - 1.
+  virtual void tangent_begin(Eigen::Index /*cols*/, Eigen::Index /*offset*/) {}
+  /// df_0 = kt_0 dd_0 + rho_0 at the start sample; returns kt_0.
+  virtual double tangent_start(const Eigen::RowVectorXd& /*dd0*/, Eigen::RowVectorXd& /*rho*/) { return 0.0; }
+  virtual double tangent_predict(int /*s*/, const Eigen::RowVectorXd& /*dd*/, Eigen::RowVectorXd& /*rho*/) {
+    return 0.0;
+  }
+  virtual void tangent_advance(int /*s*/, const Eigen::RowVectorXd& /*dd*/, const Eigen::RowVectorXd& /*dd_next*/) {}
+  /// The m internal states after the period into rows row .. row + m - 1 of mono.
+  virtual void tangent_end(Eigen::MatrixXd& /*mono*/, Eigen::Index /*row*/) const {}
 };
+
+/// A Floquet multiplier counts as on the unit circle up to this (neutral memory modes: the offset
+/// of a Jenkins element that never slips is kept exactly, |mu| = 1).
+constexpr double kFloquetTol = 1e-6;
 
 /// The generic path (any HysteresisLaw, solver.hpp): a period closes when the largest change of
 /// the sampled force from the previous period, and its geometric extrapolation, are within this

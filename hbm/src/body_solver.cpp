@@ -47,6 +47,31 @@ int body_samples(const BodySystem& system, const Options& o) {
   return n;
 }
 
+/// Balances a square matrix in place by a diagonal similarity of powers of 2 (Parlett and
+/// Reinsch): the states of the Floquet map mix metres, metres per second and newtons, and the
+/// eigenvalues of the balanced matrix are as accurate as its now comparable entries allow.
+void balance(Eigen::MatrixXd& a) {
+  const Eigen::Index n = a.rows();
+  for (int sweep = 0; sweep < 100; ++sweep) {
+    bool done = true;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double c = a.col(i).cwiseAbs().sum() - std::abs(a(i, i)), r = a.row(i).cwiseAbs().sum() - std::abs(a(i, i));
+      if (c == 0.0 || r == 0.0) continue;
+      double f = 1.0;
+      const double s = c + r;
+      double cc = c;
+      while (cc < r / 2.0) cc *= 2.0, f *= 2.0;
+      while (cc >= r * 2.0) cc /= 2.0, f /= 2.0;
+      if ((cc + r / f) < 0.95 * s) {
+        done = false;
+        a.row(i) /= f;
+        a.col(i) *= f;
+      }
+    }
+    if (done) break;
+  }
+}
+
 }  // namespace
 
 std::complex<double> BodyPoint::harmonic(const Vec6& row, int h) const {
@@ -95,7 +120,8 @@ struct BodyHarmonicBalance::Impl {
   Mat6d k_stuck;
   Vec6d t;  // scale of each DOF: 1 (translation), 1 / rho (rotation)
   double k0 = 0.0, w0 = 0.0;
-  bool memory = false;  // some axis's law has hysteresis memory (Hill's verdict withheld)
+  bool memory = false;                            // some axis's law has hysteresis memory (Floquet rather than Hill)
+  std::vector<std::complex<double>> multipliers;  // of the last floquet()
 
   // Work arrays (sized once).
   std::vector<double> d_full, u, f, f_hat;
@@ -130,6 +156,10 @@ struct BodyHarmonicBalance::Impl {
   BodyPoint make_point(const Eigen::Ref<const Eigen::VectorXd>& x, double p, double residual, int iterations,
                        PointStatus status) const;
   void hill(BodyPoint& point);
+  /// The Floquet verdict (BodyHarmonicBalance::stability); false when some axis's law has no
+  /// tangent march or the eigenvalues failed (the point is then left Unknown).
+  bool floquet(BodyPoint& point, int start = -1);
+  std::vector<std::vector<double>> axis_u;  // floquet(): each axis's sampled deflection
 
   /// Scaled linear solution (stuck stiffness) at w, times `level`.
   Eigen::VectorXd linear_start(double w, double level) const;
@@ -409,13 +439,130 @@ BodyPoint BodyHarmonicBalance::Impl::make_point(const Eigen::Ref<const Eigen::Ve
   return pt;
 }
 
+bool BodyHarmonicBalance::Impl::floquet(BodyPoint& pt, int start_sample) {
+  const double w = 2.0 * kPi * pt.frequency_hz;
+  // The laws' periodic states at the point (the smooth laws keep their march for the tangent).
+  if (!eval(w, 0.0, pt.coefficients.data(), false)) return false;
+  // Each axis's deflection samples; the march starts at the maximum of the axis that moves most
+  // (its slipping elements are all clamped there: no memory states for it).
+  axis_u.resize(axes.size());
+  std::vector<char> moves(axes.size(), 0);
+  int start = 0;
+  double widest = -1.0;
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    const Axis& e = axes[a];
+    std::fill(d_full.begin(), d_full.end(), 0.0);
+    for (int k = 0; k < 6; ++k) {
+      if (e.b[k] == 0.0) continue;
+      moves[a] = 1;
+      for (int i = 0; i < nf; ++i)
+        d_full[static_cast<std::size_t>(i)] += e.b[k] * pt.coefficients[static_cast<std::size_t>(k * nf + i)];
+    }
+    if (!moves[a]) continue;
+    axis_u[a].resize(static_cast<std::size_t>(n));
+    fft.to_time(d_full.data(), axis_u[a].data());
+    const auto [lo, hi] = std::minmax_element(axis_u[a].begin(), axis_u[a].end());
+    if (*hi - *lo > widest) {
+      widest = *hi - *lo;
+      start = static_cast<int>(hi - axis_u[a].begin());
+    }
+  }
+  if (start_sample >= 0) start = start_sample % n;
+  // State: (dq, dq', the axes' internal perturbation states); one column per state.
+  std::vector<Eigen::Index> offset(axes.size(), 0);
+  Eigen::Index d = 12;
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    if (!moves[a]) continue;
+    const int m = axes[a].law->tangent_states(axis_u[a].data(), start);
+    if (m < 0) return false;
+    offset[a] = d;
+    d += m;
+  }
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    if (moves[a]) axes[a].law->tangent_begin(d, offset[a]);
+  // Newmark (average acceleration) on the sample grid, as the single-axis map: with kt_e and rho_e
+  // of each axis over a step, (c1 M + c3 C + sum kt_e B_e B_e^T) dq_new = M (c1 dq + c2 dq' + dq'')
+  // + C (c3 dq + dq') - sum B_e rho_e; C with the structural loss as the dashpot k''_e / w.
+  const double dt = 2.0 * kPi / (w * n);
+  const double c1 = 4.0 / (dt * dt), c2 = 4.0 / dt, c3 = 2.0 / dt;
+  const Mat6d c_eff = damping + loss / w;
+  Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(6, d), dv = Eigen::MatrixXd::Zero(6, d), acc(6, d), rhs(6, d),
+                  dq_new(6, d);
+  dq.leftCols(6).setIdentity();
+  dv.middleCols(6, 6).setIdentity();
+  std::vector<Eigen::RowVectorXd> dd(axes.size()), dd_new(axes.size());
+  Eigen::RowVectorXd rho(d);
+  Mat6d k_t = Mat6d::Zero();
+  rhs = -c_eff * dv;
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    if (!moves[a]) continue;
+    const Vec6d& b = axes[a].b;
+    dd[a] = b.transpose() * dq;
+    const double kt = axes[a].law->tangent_start(dd[a], rho);
+    rhs.noalias() -= b * (kt * dd[a] + rho);
+  }
+  acc = mass_inv * rhs;
+  for (int s = 0; s < n; ++s) {
+    k_t = c1 * mass + c3 * c_eff;
+    rhs = mass * (c1 * dq + c2 * dv + acc) + c_eff * (c3 * dq + dv);
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      if (!moves[a]) continue;
+      const Vec6d& b = axes[a].b;
+      const double kt = axes[a].law->tangent_predict(s, dd[a], rho);
+      k_t.noalias() += kt * b * b.transpose();
+      rhs.noalias() -= b * rho;
+    }
+    dq_new = k_t.partialPivLu().solve(rhs);
+    rhs = c1 * (dq_new - dq) - c2 * dv - acc;  // the new acceleration
+    dv += 0.5 * dt * (acc + rhs);
+    acc = rhs;
+    dq = dq_new;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      if (!moves[a]) continue;
+      dd_new[a] = axes[a].b.transpose() * dq;
+      axes[a].law->tangent_advance(s, dd[a], dd_new[a]);
+      std::swap(dd[a], dd_new[a]);
+    }
+  }
+  Eigen::MatrixXd mono(d, d);
+  mono.topRows(6) = dq;
+  mono.middleRows(6, 6) = dv;
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    if (moves[a]) axes[a].law->tangent_end(mono, offset[a]);
+  if (!mono.allFinite()) return false;
+  balance(mono);
+  multipliers.clear();
+  Eigen::EigenSolver<Eigen::MatrixXd> es(mono, false);
+  if (es.info() == Eigen::Success) {
+    multipliers.assign(es.eigenvalues().data(), es.eigenvalues().data() + d);
+  } else {
+    // As the single-axis solver: the complex Schur form when the real QR iteration stalls on
+    // clusters of neutral multipliers.
+    Eigen::ComplexEigenSolver<Eigen::MatrixXcd> ces(mono.cast<std::complex<double>>(), false);
+    if (ces.info() != Eigen::Success) return false;
+    multipliers.assign(ces.eigenvalues().data(), ces.eigenvalues().data() + d);
+  }
+  double mu = 0.0;
+  for (const std::complex<double>& z : multipliers) mu = std::max(mu, std::abs(z));
+  pt.max_exponent_real = std::log(std::max(mu, 1e-300)) * w / (2.0 * kPi);
+  pt.stability = mu <= 1.0 + detail::kFloquetTol ? Stability::Stable : Stability::Unstable;
+  return true;
+}
+
 void BodyHarmonicBalance::Impl::hill(BodyPoint& pt) {
   pt.stability = Stability::Unknown;
   pt.max_exponent_real = 0.0;
+  if (!pt.converged()) return;
   // Hill's ansatz e^{lambda t} gets the reversal-dependent force of a law with memory wrong (the
   // single-axis solver's finding, solver.hpp; here: +36 to +73 1/s on slipping points of four
-  // thesis-bilinear mounts that the single-axis Floquet map finds stable): no verdict there.
-  if (!pt.converged() || memory) return;
+  // thesis-bilinear mounts that the single-axis Floquet map finds stable): the Floquet map there.
+  if (memory) {
+    if (!floquet(pt)) {
+      pt.stability = Stability::Unknown;
+      pt.max_exponent_real = 0.0;
+    }
+    return;
+  }
   const double w = 2.0 * kPi * pt.frequency_hz;
   // The Jacobian does not depend on the forcing: evaluate at level 0.
   if (!eval(w, 0.0, pt.coefficients.data(), true)) return;
@@ -559,6 +706,15 @@ BodyPoint BodyHarmonicBalance::solve(const BodyExcitation& excitation, double fr
 }
 
 void BodyHarmonicBalance::stability(BodyPoint& point) { m_impl->hill(point); }
+
+std::vector<std::complex<double>> BodyHarmonicBalance::floquet_multipliers(const BodyPoint& point, int start_sample) {
+  Impl& s = *m_impl;
+  if (!point.converged() || point.harmonics != s.h || point.coefficients.size() != static_cast<std::size_t>(s.n_q))
+    return {};
+  BodyPoint p = point;
+  if (!s.floquet(p, start_sample)) return {};
+  return s.multipliers;
+}
 
 bool BodyHarmonicBalance::residual(const BodyExcitation& excitation, double omega, const std::vector<double>& q,
                                    std::vector<double>& r, std::vector<double>* jacobian) {

@@ -15,9 +15,7 @@ namespace wri::hbm {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-/// A Floquet multiplier counts as on the unit circle up to this (neutral memory modes: the
-/// offset of a Jenkins element that never slips is kept exactly, |mu| = 1).
-constexpr double kFloquetTol = 1e-6;
+using detail::kFloquetTol;  // aft.hpp
 /// Hill's method splits into the even and the odd harmonics when the Jacobian's entries between
 /// them are at most this fraction of its largest (rounding of the vanishing harmonics).
 constexpr double kHillDecoupled = 1e-13;

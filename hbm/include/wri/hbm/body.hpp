@@ -55,7 +55,8 @@ struct BodyPoint {
   int iterations = 0;
   PointStatus status = PointStatus::InvalidArgument;
   Stability stability = Stability::Unknown;
-  /// Largest real part of the Hill exponents [1/s] (BodyHarmonicBalance::stability).
+  /// Largest real part of the Hill exponents, or ln max |mu| / T of the Floquet multipliers [1/s]
+  /// (BodyHarmonicBalance::stability).
   double max_exponent_real = 0.0;
 
   bool converged() const noexcept { return status == PointStatus::Converged; }
@@ -112,15 +113,30 @@ class BodyHarmonicBalance {
   /// stiffness and then by continuation in the level from 1e-4 of it (linear regime) up to it.
   BodyPoint solve(const BodyExcitation& excitation, double frequency_hz, const std::vector<double>& initial = {});
 
-  /// Stability of a converged point by Hill's method (docs/multibody.md): the exponents lambda of
-  /// det(lambda^2 M_H + lambda (2 M_H D + C_H) + J) = 0, J the balance Jacobian at the point; the
-  /// 6 (2H + 1) of the 12 (2H + 1) eigenvalues with the smallest |Im lambda| are kept. Stable when
-  /// max Re lambda <= 1e-6 w. Sets point.stability and point.max_exponent_real.
-  /// Only when no axis's law has memory (polynomial springs): with Jenkins elements, Bouc-Wen or
-  /// Dahl the Hill ansatz mis-states the force's dependence on the last reversal (solver.hpp) and
-  /// the verdict would be wrong; the point is then left Stability::Unknown (max_exponent_real 0).
-  /// The multi-DOF Floquet map that the single-axis solver uses for those laws is not there yet.
+  /// Stability of a converged point. Sets point.stability and point.max_exponent_real.
+  /// Laws without memory (polynomial springs): Hill's method (docs/multibody.md), the exponents
+  /// lambda of det(lambda^2 M_H + lambda (2 M_H D + C_H) + J) = 0, J the balance Jacobian at the
+  /// point; the 6 (2H + 1) of the 12 (2H + 1) eigenvalues with the smallest |Im lambda| are kept;
+  /// stable when max Re lambda <= 1e-6 w. With Jenkins elements, Bouc-Wen or Dahl on some axis the
+  /// Hill ansatz mis-states the force's dependence on the last reversal (solver.hpp), so the
+  /// verdict is Floquet's (floquet_multipliers()): max_exponent_real = ln max |mu| / T, stable when
+  /// max |mu| <= 1 + 1e-6 (as the single-axis solver). Stability::Unknown when the point did not
+  /// converge, when an axis's law takes the generic AFT path (Options::generic_aft or a law
+  /// without a specialised path: it has no tangent march), or when the eigenvalues fail.
   void stability(BodyPoint& point);
+
+  /// The Floquet multipliers of a converged point: the eigenvalues of the monodromy matrix of the
+  /// perturbation equation M dq'' + C dq' + sum_e B_e df_e = 0 along the point's orbit (C with the
+  /// structural losses as the dashpots k''_e / w), each axis's df_e from the exact discrete map of
+  /// its AFT march (the single-axis map of solver.hpp, per axis), (dq, dq') advanced by the
+  /// trapezoidal rule on the sample grid, dt = 2 pi / (w N), from the maximum of the axis that moves
+  /// most. State: (dq, dq', the axes' memory perturbations: one state for the elements of an axis
+  /// that never slip, whose multiplier is 1 (neutral), one per clamp sample before the start that
+  /// stuck elements hang from, one per Bouc-Wen or Dahl axis). Empty when not available (as
+  /// Stability::Unknown above; also for a point of another H). Any law, memory or not.
+  /// start_sample >= 0 starts the march there instead: the map is then the same product of step
+  /// maps in another cyclic order, so the multipliers other than 0 do not change (a check).
+  std::vector<std::complex<double>> floquet_multipliers(const BodyPoint& point, int start_sample = -1);
 
   /// Dimensional residual r (rows as the unknowns: forces [N] and moments [N m] per harmonic) at
   /// q (size unknowns()) and w; optionally the Jacobian dr/dq (column-major, unknowns()^2). False
