@@ -352,7 +352,8 @@ class MasingAft final : public AftLaw {
   void tangent_begin(Eigen::Index cols, Eigen::Index offset) override {
     const auto& el = m_model.elements();
     const int npre = static_cast<int>(m_pre.size());
-    m_hist.setZero(npre + m_n + 1, cols);
+    m_hist.resize(npre + m_n + 1, cols);  // rows after the X_a are written before they are read
+    m_hist.topRows(npre).setZero();
     m_sum.setZero(cols);
     Eigen::Index k = offset;
     if (m_has_never) m_sum[k++] = 1.0;
@@ -374,20 +375,20 @@ class MasingAft final : public AftLaw {
     }
   }
 
-  double tangent_start(const Eigen::RowVectorXd& dd0, Eigen::RowVectorXd& rho) override {
+  double tangent_start(const RowIn& dd0, RowOut rho) override {
     m_hist.row(static_cast<Eigen::Index>(m_pre.size())) = dd0;
     rho = m_sum;
     return m_model.spring_slope(m_tu[m_tstart]) + stuck_part(rho);
   }
 
-  double tangent_predict(int s, const Eigen::RowVectorXd& dd, Eigen::RowVectorXd& rho) override {
+  double tangent_predict(int s, const RowIn& dd, RowOut rho) override {
     const int j = (m_tstart + s) % m_n, jn = (j + 1) % m_n;
     march_clamps(jn, m_tu[jn] - m_tu[j], static_cast<int>(m_pre.size()) + s + 1, true);
     rho = m_sum - m_k_never * dd;
     return m_model.spring_slope(m_tu[jn]) + m_k_never + stuck_part(rho);
   }
 
-  void tangent_advance(int s, const Eigen::RowVectorXd& dd, const Eigen::RowVectorXd& dd_next) override {
+  void tangent_advance(int s, const RowIn& dd, const RowIn& dd_next) override {
     m_hist.row(static_cast<Eigen::Index>(m_pre.size()) + s + 1) = dd_next;
     m_sum += m_k_never * (dd_next - dd);
   }
@@ -442,7 +443,7 @@ class MasingAft final : public AftLaw {
     }
   }
   // Subtracts sum_a K_a X_a (the stuck elements' anchors) from rho; returns sum_a K_a.
-  double stuck_part(Eigen::RowVectorXd& rho) const {
+  double stuck_part(RowOut rho) const {
     double k = 0.0;
     for (int a : m_active) {
       const double ka = m_kacc[static_cast<std::size_t>(a)];
@@ -715,19 +716,19 @@ class OneStateAft final : public AftLaw {
     m_tw.setZero(cols);
     m_tw[offset] = 1.0;
   }
-  double tangent_start(const Eigen::RowVectorXd&, Eigen::RowVectorXd& rho) override {
+  double tangent_start(const RowIn&, RowOut rho) override {
     const double z = m_z[static_cast<std::size_t>(m_ts0)], uu = m_tu[m_tstart];
     rho = m_flow.fz(z, uu) * m_tw;
     return m_flow.fu(z, uu);
   }
-  double tangent_predict(int s, const Eigen::RowVectorXd& dd, Eigen::RowVectorXd& rho) override {
+  double tangent_predict(int s, const RowIn& dd, RowOut rho) override {
     const auto i = static_cast<std::size_t>((m_ts0 + s) % m_n);
     const int jn = (m_tstart + s + 1) % m_n;
     const double z1 = m_z[i + 1], fu = m_flow.fu(z1, m_tu[jn]), fz = m_flow.fz(z1, m_tu[jn]);
     rho = fz * (m_a[i] * m_tw + m_b[i] * dd);
     return fu + fz * m_c[i];
   }
-  void tangent_advance(int s, const Eigen::RowVectorXd& dd, const Eigen::RowVectorXd& dd_next) override {
+  void tangent_advance(int s, const RowIn& dd, const RowIn& dd_next) override {
     const auto i = static_cast<std::size_t>((m_ts0 + s) % m_n);
     m_tw = m_a[i] * m_tw + m_b[i] * dd + m_c[i] * dd_next;
   }

@@ -15,6 +15,9 @@
 namespace wri::hbm::detail {
 
 using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+/// Rows of the tangent march (AftLaw::tangent_states): views of rows of the caller's RowMat.
+using RowIn = Eigen::Ref<const Eigen::RowVectorXd>;
+using RowOut = Eigen::Ref<Eigen::RowVectorXd>;
 
 /// The derivative of a law whose sampled force depends on u at its own sample and at a few
 /// reversal samples only (Jenkins elements): df_j/du_k = d_j [k = j] - sum_s a(j, s) [k = r_s].
@@ -70,11 +73,9 @@ class AftLaw {
   /// The internal states start as unit columns offset .. offset + m - 1.
   virtual void tangent_begin(Eigen::Index /*cols*/, Eigen::Index /*offset*/) {}
   /// df_0 = kt_0 dd_0 + rho_0 at the start sample; returns kt_0.
-  virtual double tangent_start(const Eigen::RowVectorXd& /*dd0*/, Eigen::RowVectorXd& /*rho*/) { return 0.0; }
-  virtual double tangent_predict(int /*s*/, const Eigen::RowVectorXd& /*dd*/, Eigen::RowVectorXd& /*rho*/) {
-    return 0.0;
-  }
-  virtual void tangent_advance(int /*s*/, const Eigen::RowVectorXd& /*dd*/, const Eigen::RowVectorXd& /*dd_next*/) {}
+  virtual double tangent_start(const RowIn& /*dd0*/, RowOut /*rho*/) { return 0.0; }
+  virtual double tangent_predict(int /*s*/, const RowIn& /*dd*/, RowOut /*rho*/) { return 0.0; }
+  virtual void tangent_advance(int /*s*/, const RowIn& /*dd*/, const RowIn& /*dd_next*/) {}
   /// The m internal states after the period into rows row .. row + m - 1 of mono.
   virtual void tangent_end(Eigen::MatrixXd& /*mono*/, Eigen::Index /*row*/) const {}
 };

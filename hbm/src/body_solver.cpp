@@ -486,43 +486,50 @@ bool BodyHarmonicBalance::Impl::floquet(BodyPoint& pt, int start_sample) {
   const double dt = 2.0 * kPi / (w * n);
   const double c1 = 4.0 / (dt * dt), c2 = 4.0 / dt, c3 = 2.0 / dt;
   const Mat6d c_eff = damping + loss / w;
-  Eigen::MatrixXd dq = Eigen::MatrixXd::Zero(6, d), dv = Eigen::MatrixXd::Zero(6, d), acc(6, d), rhs(6, d),
-                  dq_new(6, d);
+  // The moving axes as the columns of B (6 x n_e): their deflections B^T dq and forces B rho in one
+  // product each per step.
+  std::vector<std::size_t> live;
+  for (std::size_t a = 0; a < axes.size(); ++a)
+    if (moves[a]) live.push_back(a);
+  const auto ne = static_cast<Eigen::Index>(live.size());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> bm(6, ne);
+  for (Eigen::Index e = 0; e < ne; ++e) bm.col(e) = axes[live[static_cast<std::size_t>(e)]].b;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> dq = Eigen::MatrixXd::Zero(6, d), dv = Eigen::MatrixXd::Zero(6, d),
+                                           acc(6, d), rhs(6, d), dq_new(6, d);
+  detail::RowMat dd(ne, d), dd_new(ne, d), rho(ne, d);
+  Eigen::VectorXd kt(ne);
   dq.leftCols(6).setIdentity();
   dv.middleCols(6, 6).setIdentity();
-  std::vector<Eigen::RowVectorXd> dd(axes.size()), dd_new(axes.size());
-  Eigen::RowVectorXd rho(d);
-  Mat6d k_t = Mat6d::Zero();
-  rhs = -c_eff * dv;
-  for (std::size_t a = 0; a < axes.size(); ++a) {
-    if (!moves[a]) continue;
-    const Vec6d& b = axes[a].b;
-    dd[a] = b.transpose() * dq;
-    const double kt = axes[a].law->tangent_start(dd[a], rho);
-    rhs.noalias() -= b * (kt * dd[a] + rho);
+  dd.noalias() = bm.transpose() * dq;
+  for (Eigen::Index e = 0; e < ne; ++e) {
+    kt[e] = axes[live[static_cast<std::size_t>(e)]].law->tangent_start(dd.row(e), rho.row(e));
+    rho.row(e) += kt[e] * dd.row(e);  // the whole df_e at the start
   }
-  acc = mass_inv * rhs;
+  rhs.noalias() = -c_eff * dv;
+  rhs.noalias() -= bm * rho;
+  acc.noalias() = mass_inv * rhs;
+  Mat6d k_t;
+  Eigen::PartialPivLU<Mat6d> lu;
   for (int s = 0; s < n; ++s) {
-    k_t = c1 * mass + c3 * c_eff;
-    rhs = mass * (c1 * dq + c2 * dv + acc) + c_eff * (c3 * dq + dv);
-    for (std::size_t a = 0; a < axes.size(); ++a) {
-      if (!moves[a]) continue;
-      const Vec6d& b = axes[a].b;
-      const double kt = axes[a].law->tangent_predict(s, dd[a], rho);
-      k_t.noalias() += kt * b * b.transpose();
-      rhs.noalias() -= b * rho;
-    }
-    dq_new = k_t.partialPivLu().solve(rhs);
+    for (Eigen::Index e = 0; e < ne; ++e)
+      kt[e] = axes[live[static_cast<std::size_t>(e)]].law->tangent_predict(s, dd.row(e), rho.row(e));
+    k_t.noalias() = c1 * mass + c3 * c_eff;
+    k_t.noalias() += bm * kt.asDiagonal() * bm.transpose();
+    dq_new = c1 * dq + c2 * dv + acc;
+    rhs.noalias() = mass * dq_new;
+    dq_new = c3 * dq + dv;
+    rhs.noalias() += c_eff * dq_new;
+    rhs.noalias() -= bm * rho;
+    lu.compute(k_t);
+    dq_new.noalias() = lu.solve(rhs);
     rhs = c1 * (dq_new - dq) - c2 * dv - acc;  // the new acceleration
     dv += 0.5 * dt * (acc + rhs);
     acc = rhs;
     dq = dq_new;
-    for (std::size_t a = 0; a < axes.size(); ++a) {
-      if (!moves[a]) continue;
-      dd_new[a] = axes[a].b.transpose() * dq;
-      axes[a].law->tangent_advance(s, dd[a], dd_new[a]);
-      std::swap(dd[a], dd_new[a]);
-    }
+    dd_new.noalias() = bm.transpose() * dq;
+    for (Eigen::Index e = 0; e < ne; ++e)
+      axes[live[static_cast<std::size_t>(e)]].law->tangent_advance(s, dd.row(e), dd_new.row(e));
+    dd.swap(dd_new);
   }
   Eigen::MatrixXd mono(d, d);
   mono.topRows(6) = dq;
