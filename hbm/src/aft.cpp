@@ -318,6 +318,7 @@ class MasingAft final : public AftLaw {
   // slip add one state, the sum S of their dH_i (S advances by K_never times the increment of dd).
   // From the maximum there are no X_a, and the map is monodromy()'s with its never-slipping
   // elements summed.
+  bool tangent_needs_evaluate() const noexcept override { return false; }
   int tangent_states(const double* u, int start) override {
     const auto& el = m_model.elements();
     const std::size_t ne = el.size();

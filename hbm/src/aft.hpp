@@ -70,6 +70,8 @@ class AftLaw {
   ///   tangent_end(mono, row).
   /// tangent_states() returns m, or -1 when the law has no tangent march (the generic path).
   virtual int tangent_states(const double* /*u*/, int /*start*/) { return -1; }
+  /// False when tangent_states() needs no preceding evaluate(u) (the law rebuilds its march from u).
+  virtual bool tangent_needs_evaluate() const noexcept { return true; }
   /// The internal states start as unit columns offset .. offset + m - 1.
   virtual void tangent_begin(Eigen::Index /*cols*/, Eigen::Index /*offset*/) {}
   /// df_0 = kt_0 dd_0 + rho_0 at the start sample; returns kt_0.

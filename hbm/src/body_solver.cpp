@@ -441,8 +441,11 @@ BodyPoint BodyHarmonicBalance::Impl::make_point(const Eigen::Ref<const Eigen::Ve
 
 bool BodyHarmonicBalance::Impl::floquet(BodyPoint& pt, int start_sample) {
   const double w = 2.0 * kPi * pt.frequency_hz;
-  // The laws' periodic states at the point (the smooth laws keep their march for the tangent).
-  if (!eval(w, 0.0, pt.coefficients.data(), false)) return false;
+  // The laws' periodic states at the point (the smooth laws keep their march for the tangent; the
+  // Masing family rebuilds its own from the samples).
+  bool needs = false;
+  for (const Axis& e : axes) needs = needs || e.law->tangent_needs_evaluate();
+  if (needs && !eval(w, 0.0, pt.coefficients.data(), false)) return false;
   // Each axis's deflection samples; the march starts at the maximum of the axis that moves most
   // (its slipping elements are all clamped there: no memory states for it).
   axis_u.resize(axes.size());
