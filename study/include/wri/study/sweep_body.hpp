@@ -57,8 +57,10 @@ SweepResult sweep_body(const BodySystem& system, const ExcitationSpec& spec, con
 /// the two bracketing curve points (as sweep_hbm does for one axis), once per crossing. Rows carry
 /// the first harmonic of each output (amplitude, ratio to the base amplitude or force, phase), the
 /// peak acceleration ratio of translations from the time series of all harmonics, and the
-/// stability verdict: `stability_unknown` in the status where Hill's method gives none (every
-/// axis law with memory), and such rows count as not known stable. A grid frequency no curve
+/// stability verdict (BodyHarmonicBalance::stability: Hill's method for memory-free laws, the
+/// Floquet map for laws with memory): `stability_unknown` in the status where neither gives one (a
+/// law on the generic AFT path, an unconverged point), and such rows count as not known stable. A
+/// grid frequency no curve
 /// reaches is a converged=false row `not_reached`.
 SweepResult sweep_body_hbm(const BodySystem& system, const ExcitationSpec& spec, const std::vector<double>& grid,
                            const BodySweepSettings& settings, RowSink& sink, const ProgressFn& progress = {});
