@@ -1,6 +1,7 @@
 #include "wri/validation/canister_validation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -504,12 +505,20 @@ void shock_part(const BodySystem& sys, bool quick, Section& s, std::vector<Check
                            r.message, dt);
       continue;
     }
+    std::array<double, 3> peak{kNaN, kNaN, kNaN};
+    double largest = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      for (std::size_t k = 0; k < r.outputs.size(); ++k)
+        if (r.outputs[k].kind == BodyOutput::Kind::Cg && r.outputs[k].component == c)
+          peak[static_cast<std::size_t>(c)] = r.peak[k];
+      largest = std::max(largest, peak[static_cast<std::size_t>(c)]);
+    }
     std::string acc;
     for (int c = 0; c < 3; ++c) {
-      double pk = kNaN;
-      for (std::size_t k = 0; k < r.outputs.size(); ++k)
-        if (r.outputs[k].kind == BodyOutput::Kind::Cg && r.outputs[k].component == c) pk = r.peak[k];
-      acc += (c ? " / " : "") + fmt::format("{:.3g}", pk / transient::kStandardGravity);
+      // A direction the pulse does not drive (by symmetry) moves by round-off: it reads 0.
+      const double pk = peak[static_cast<std::size_t>(c)];
+      acc += (c ? " / " : "") +
+             (pk < 1e-12 * largest ? std::string("0") : fmt::format("{:.3g}", pk / transient::kStandardGravity));
     }
     std::string defl;
     for (int ax = 0; ax < 3; ++ax) {
