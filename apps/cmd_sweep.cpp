@@ -21,7 +21,10 @@
 #include "wri/hbm/solver.hpp"
 #include "wri/iterative/iterative.hpp"
 #include "wri/ruzicka/solver.hpp"
+#include "wri/structure/linear.hpp"
+#include "wri/structure/system.hpp"
 #include "wri/study/sweep_body.hpp"
+#include "wri/study/sweep_structure.hpp"
 
 namespace wri::app {
 /// Output paths exist, are writable and are not inputs (apps/main.cpp); throws InputError.
@@ -119,28 +122,110 @@ HbmSettings hbm_settings(const SweepCli& o) {
   return h;
 }
 
-/// --base-direction x,y,z: three finite numbers, not all zero; InputError naming the option.
+/// --base-direction x,y,z (default 0,0,1): wri::app::parse_base_direction, as random and shock.
 Vec3 base_direction_of(const SweepCli& o) {
-  if (o.base_direction.empty()) return {0.0, 0.0, 1.0};
-  std::vector<double> v;
-  std::size_t start = 0;
-  const std::string& t = o.base_direction;
-  for (;;) {
-    const std::size_t comma = t.find(',', start);
-    const std::string item = t.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || end == item.c_str() || *end != '\0' || !std::isfinite(x))
-      throw InputError(fmt::format("--base-direction '{}': '{}' is not a finite number; give x,y,z", t, item));
-    v.push_back(x);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+  return o.base_direction.empty() ? Vec3{0.0, 0.0, 1.0} : parse_base_direction(o.base_direction);
+}
+
+/// The single-axis iterative solver's options that the Newton method on many mount axes (a rigid
+/// body, a structure) has no use for, and harmonic balance's unless `hbm`: the first one given.
+const char* single_axis_option(const SweepCli& o, bool hbm) {
+  const iterative::Options d;
+  return o.method != "robust"                       ? "--method"
+         : o.start != "previous"                    ? "--start"
+         : o.relaxation != 1.0                      ? "--relaxation"
+         : o.step_tolerance != d.step_tolerance     ? "--tolerance"
+         : o.z_min != 0.0                           ? "--z-min"
+         : o.z_max != 0.0                           ? "--z-max"
+         : o.nodes_per_decade != d.nodes_per_decade ? "--nodes-per-decade"
+         : hbm                                      ? nullptr
+         : !o.direction.empty()                     ? "--direction"
+         : o.harmonics != HbmSettings{}.harmonics   ? "--harmonics"
+         : o.samples != 0                           ? "--samples"
+         : o.odd_only                               ? "--odd-only"
+                                                    : nullptr;
+}
+
+/// Prints the notes and the summary, and gives the exit code from the rows (a body or a structure).
+int finish_many_outputs(const SweepCli& o, const SweepResult& res, const CsvStream& csv, const char* note_word) {
+  for (const std::string& w : res.warnings) fmt::print(stderr, "wri sweep: {}: {}\n", note_word, w);
+  if (o.summary) {
+    const std::string text = format_reports(res.reports);
+    std::FILE* to = (o.out.empty() || o.out == "-") ? stderr : stdout;
+    std::fputs(text.c_str(), to);
   }
-  if (v.size() != 3)
-    throw InputError(fmt::format("--base-direction '{}': {} numbers given; give three, x,y,z", t, v.size()));
-  if (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0)
-    throw InputError(fmt::format("--base-direction '{}': a direction of zero length", t));
-  return {v[0], v[1], v[2]};
+  if (res.converged == 0) {
+    fmt::print(stderr, "wri sweep: error: no point converged ({} points); see the status column\n", res.points);
+    return kNotConverged;
+  }
+  if (csv.unconverged_rows() > 0)
+    fmt::print(stderr, "wri sweep: warning: {} of {} rows have converged=false; see the status column\n",
+               csv.unconverged_rows(), csv.rows());
+  return kOk;
+}
+
+/// wri sweep on a flexible-structure system file (docs/structure.md §Nonlinear response): the
+/// Craig-Bampton reduction swept by the iterative method.
+int run_structure(const SweepCli& o) {
+  const Vec3 direction = base_direction_of(o);
+  if (o.solver == "hbm" || o.solver == "ruzicka" || o.solver == "all")
+    throw CLI::ValidationError(
+        "--solver", fmt::format("'{}' on a flexible structure: {}; use --solver iterative (the default)", o.solver,
+                                o.solver == "ruzicka" ? "Ruzicka's closed form is for one mass on one isolator axis"
+                                                      : "harmonic balance does not run on a structure yet"));
+  if (o.solver != "iterative")
+    throw CLI::ValidationError("--solver", fmt::format("'{}' on a flexible structure: use --solver iterative", o.solver));
+  if (const char* single = single_axis_option(o, false))
+    throw CLI::ValidationError(single, fmt::format("does not apply to a flexible structure (the iterative method there "
+                                                   "is Newton's on every mount axis's amplitude, continued both ways; "
+                                                   "docs/structure.md); drop {}",
+                                                   single));
+  if (!o.force.empty())
+    throw CLI::ValidationError("--force",
+                               "a force on a flexible structure needs the DOF it acts at, which --force does not name; "
+                               "use --base-amplitude or --base-accel");
+  if (o.threads != 1)
+    throw CLI::ValidationError("--threads", "a structure sweep runs on one thread (its continuation is sequential); "
+                                            "drop --threads");
+  const structure::StructureSystemFile file = structure::read_structure_system(o.system_path);
+  for (const std::string& w : file.warnings) fmt::print(stderr, "wri sweep: warning: {}\n", w);
+  const structure::StructureSystem& system = file.system;
+  StructureSweepSettings s;
+  s.base_direction = direction;
+  for (const std::string& label : o.outputs) {
+    try {
+      (void)parse_structure_output(label, system);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("--output: {}", e.what()));
+    }
+    s.outputs.push_back(label);
+  }
+  if (o.definition != "auto") {
+    Definition def = Definition::FirstHarmonic;
+    if (!parse_definition(o.definition, def))
+      throw CLI::ValidationError("--definition",
+                                 fmt::format("'{}' is not auto, first-harmonic or secant", o.definition));
+    s.definition = def;
+  }
+  const iterative::Options d;
+  if (o.residual_tolerance != d.residual_tolerance) s.options.tolerance = o.residual_tolerance;
+  if (o.max_iterations != d.max_iterations) s.options.max_iterations = o.max_iterations;
+  const ExcitationSpec spec = excitation_of(o);
+  const std::vector<double> grid = parse_frequency_grid(o.freq, "--freq");
+  {
+    std::vector<std::string> inputs{o.system_path, system.stiffness_file, system.mass_file};
+    check_outputs({{"--out", o.out}, {"--plot", o.plot}}, inputs);
+  }
+  const StructureCarrier carrier = reduced_carrier(system, structure::reduce(system));
+  ProgressBar::set_quiet(o.quiet);
+  CsvStream csv(o.out, false, 1, !o.plot.empty(), grid.size(), output_stream(o.out));
+  ProgressBar bar;
+  const SweepResult res = sweep_structure(system, carrier, spec, grid, s, csv, bar.callback());
+  csv.commit();
+  if (!o.plot.empty())
+    write_plot(o.plot, fmt::format("{}: {}", system.name.empty() ? o.system_path : system.name, res.subtitle),
+               spec.kind, csv.plot_rows());
+  return finish_many_outputs(o, res, csv, "note");
 }
 
 /// wri sweep on a rigid-body system file (docs/multibody.md §Sweep CSV of a rigid body).
@@ -169,21 +254,8 @@ int run_body(const SweepCli& o) {
     throw CLI::ValidationError("--solver", fmt::format("'{}' on a rigid body: use --solver iterative or hbm (ruzicka "
                                                        "where the body reduces to one axis)",
                                                        o.solver));
-  // Options of the single-axis iterative solver that the body's Newton method has no use for.
   const iterative::Options d;
-  const char* single = o.method != "robust"                       ? "--method"
-                       : o.start != "previous"                    ? "--start"
-                       : o.relaxation != 1.0                      ? "--relaxation"
-                       : o.step_tolerance != d.step_tolerance     ? "--tolerance"
-                       : o.z_min != 0.0                           ? "--z-min"
-                       : o.z_max != 0.0                           ? "--z-max"
-                       : o.nodes_per_decade != d.nodes_per_decade ? "--nodes-per-decade"
-                       : s.solver == BodySolverKind::Hbm          ? nullptr
-                       : !o.direction.empty()                     ? "--direction"
-                       : o.harmonics != HbmSettings{}.harmonics   ? "--harmonics"
-                       : o.samples != 0                           ? "--samples"
-                       : o.odd_only                               ? "--odd-only"
-                                                                  : nullptr;
+  const char* single = single_axis_option(o, s.solver == BodySolverKind::Hbm);
   if (single)
     throw CLI::ValidationError(single, fmt::format("does not apply to a rigid body (the iterative method there is "
                                                    "Newton's on every mount axis's amplitude, continued both ways; "
@@ -216,23 +288,11 @@ int run_body(const SweepCli& o) {
   if (!o.plot.empty())
     write_plot(o.plot, fmt::format("{}: {}", system.name.empty() ? o.system_path : system.name, res.subtitle),
                spec.kind, csv.plot_rows());
-  for (const std::string& w : res.warnings) fmt::print(stderr, "wri sweep: note: {}\n", w);
-  if (o.summary) {
-    const std::string text = format_reports(res.reports);
-    std::FILE* to = (o.out.empty() || o.out == "-") ? stderr : stdout;
-    std::fputs(text.c_str(), to);
-  }
-  if (res.converged == 0) {
-    fmt::print(stderr, "wri sweep: error: no point converged ({} points); see the status column\n", res.points);
-    return kNotConverged;
-  }
-  if (csv.unconverged_rows() > 0)
-    fmt::print(stderr, "wri sweep: warning: {} of {} rows have converged=false; see the status column\n",
-               csv.unconverged_rows(), csv.rows());
-  return kOk;
+  return finish_many_outputs(o, res, csv, "note");
 }
 
 int run(const SweepCli& o) {
+  if (structure::is_structure_file(io::read_json_file(o.system_path))) return run_structure(o);
   if (io::system_file_kind(o.system_path) == io::SystemFileKind::RigidBody) return run_body(o);
   if (!o.outputs.empty())
     throw CLI::ValidationError("--output",

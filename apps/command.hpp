@@ -43,9 +43,8 @@ void write_output(const std::string& path, const std::string& text);
 /// Parses "1,2,3e-3" into numbers; throws CLI::ValidationError naming `option`.
 std::vector<double> parse_number_list(const std::string& text, const std::string& option);
 
-/// Parses "x,y,z" into a unit direction. Text that is not a number is a bad command line
-/// (CLI::ValidationError naming `option`); not three numbers, or a zero vector, bad input
-/// (wri::InputError naming `option` and the text).
+/// Parses "x,y,z" into a unit direction. Text that is not three finite numbers, or a zero vector,
+/// is bad input (wri::InputError naming `option` and the text: exit 3 in every command).
 Vec3 parse_base_direction(const std::string& text, const std::string& option = "--base-direction");
 
 /// CLI11 check for a numeric option: a finite number ("nan", "inf" and text are refused, so a

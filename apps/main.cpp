@@ -57,10 +57,15 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
 }
 
 Vec3 parse_base_direction(const std::string& text, const std::string& option) {
-  const std::vector<double> v = parse_number_list(text, option);
+  std::vector<double> v;
+  try {
+    v = parse_number_list(text, option);
+  } catch (const CLI::ValidationError&) {
+    throw InputError(fmt::format("{} {}: not three finite numbers; give x,y,z", option, text));
+  }
   if (v.size() != 3) throw InputError(fmt::format("{} {}: expected three numbers x,y,z", option, text));
   try {
-    return unit_direction({v[0], v[1], v[2]}, option);
+    return unit_direction({v[0], v[1], v[2]}, "the direction");
   } catch (const std::invalid_argument& e) {
     throw InputError(fmt::format("{} {}: {}", option, text, e.what()));
   }
