@@ -174,7 +174,8 @@ int run_structure(const SweepCli& o) {
                                 o.solver == "ruzicka" ? "Ruzicka's closed form is for one mass on one isolator axis"
                                                       : "harmonic balance does not run on a structure yet"));
   if (o.solver != "iterative")
-    throw CLI::ValidationError("--solver", fmt::format("'{}' on a flexible structure: use --solver iterative", o.solver));
+    throw CLI::ValidationError("--solver",
+                               fmt::format("'{}' on a flexible structure: use --solver iterative", o.solver));
   if (const char* single = single_axis_option(o, false))
     throw CLI::ValidationError(single, fmt::format("does not apply to a flexible structure (the iterative method there "
                                                    "is Newton's on every mount axis's amplitude, continued both ways; "
@@ -185,8 +186,9 @@ int run_structure(const SweepCli& o) {
                                "a force on a flexible structure needs the DOF it acts at, which --force does not name; "
                                "use --base-amplitude or --base-accel");
   if (o.threads != 1)
-    throw CLI::ValidationError("--threads", "a structure sweep runs on one thread (its continuation is sequential); "
-                                            "drop --threads");
+    throw CLI::ValidationError("--threads",
+                               "a structure sweep runs on one thread (its continuation is sequential); "
+                               "drop --threads");
   const structure::StructureSystemFile file = structure::read_structure_system(o.system_path);
   for (const std::string& w : file.warnings) fmt::print(stderr, "wri sweep: warning: {}\n", w);
   const structure::StructureSystem& system = file.system;

@@ -68,7 +68,8 @@ TEST(IterativeStructure, ARigidBodyWrittenAsACarrierIsTheBodySolver) {
     m.name = "M" + std::to_string(i);
     m.at_m = at[i];
     const Vec3 tc{0, i % 2 ? h : -h, h}, sh{1, 0, 0};
-    m.axes = {tc, sh, Vec3{tc[1] * sh[2] - tc[2] * sh[1], tc[2] * sh[0] - tc[0] * sh[2], tc[0] * sh[1] - tc[1] * sh[0]}};
+    m.axes = {tc, sh,
+              Vec3{tc[1] * sh[2] - tc[2] * sh[1], tc[2] * sh[0] - tc[0] * sh[2], tc[0] * sh[1] - tc[1] * sh[0]}};
     m.models = {bilinear(2e4, 3e4, 1.0), bilinear(1e4, 2e4, 0.8), bilinear(1.5e4, 1e4, 1.2)};
     m.viscous_Ns_per_m = {2.0, 1.0, 1.0};
     m.structural_loss_N_per_m = {300.0, 200.0, 100.0};

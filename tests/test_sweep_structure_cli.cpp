@@ -46,9 +46,8 @@ fs::path write_structure(const fs::path& dir) {
   int i = 0;
   for (int node : {0, 5, 24, 29}) {
     if (i++ > 0) mounts += ", ";
-    mounts += "{\"name\": \"A" + std::to_string(i) + "\", \"dofs\": [" +
-              std::to_string(6 * node) + ", " + std::to_string(6 * node + 1) + ", " + std::to_string(6 * node + 2) +
-              "], " + iso;
+    mounts += "{\"name\": \"A" + std::to_string(i) + "\", \"dofs\": [" + std::to_string(6 * node) + ", " +
+              std::to_string(6 * node + 1) + ", " + std::to_string(6 * node + 2) + "], " + iso;
   }
   const fs::path file = dir / "frame.json";
   std::ofstream(file) << R"({"name": "frame", "structure": {"stiffness": "K.mtx", "mass": "M.mtx", "cutoff_hz": 400,)"
@@ -96,7 +95,8 @@ TEST(SweepStructureCli, TheCsvIsTheLibrarysAndItsNumbersTheCarrierSolvers) {
   structure::StructureExcitation e;
   e.base_amplitude = 3e-4;
   e.base_direction = s.base_direction;
-  const iterative::CarrierSweep sw = iterative::sweep_carrier(solver, study::carrier_excitation(sf.system, carrier, e), grid);
+  const iterative::CarrierSweep sw =
+      iterative::sweep_carrier(solver, study::carrier_excitation(sf.system, carrier, e), grid);
   std::istringstream lines(csv);
   std::string line;
   std::getline(lines, line);
@@ -105,8 +105,8 @@ TEST(SweepStructureCli, TheCsvIsTheLibrarysAndItsNumbersTheCarrierSolvers) {
     const std::vector<std::string> c = split(line);
     if (std::stod(c[2]) != 3e-4 || c[5] != "0") continue;
     const double f = std::stod(c[4]);
-    const std::size_t i = static_cast<std::size_t>(std::lower_bound(grid.begin(), grid.end(), f * (1 - 1e-9)) -
-                                                   grid.begin());
+    const std::size_t i =
+        static_cast<std::size_t>(std::lower_bound(grid.begin(), grid.end(), f * (1 - 1e-9)) - grid.begin());
     ASSERT_LT(i, grid.size());
     const iterative::CarrierSolution* sol = nullptr;
     for (const iterative::CarrierSolution& x : sw.points[i].solutions)
@@ -128,6 +128,21 @@ TEST(SweepStructureCli, TheCsvIsTheLibrarysAndItsNumbersTheCarrierSolvers) {
   }
   EXPECT_EQ(checked, 2 * grid.size());
   (void)kPi;
+}
+
+TEST(SweepStructureCli, TheShippedExampleIsThisFrame) {
+  // docs/structure.md's example runs apps/examples/structure-frame/frame.json: the same matrices
+  test::ScratchDir dir("example");
+  const fs::path file = write_structure(dir.dir);
+  const structure::StructureSystemFile made = structure::read_structure_system(file.string());
+  const structure::StructureSystemFile shipped =
+      structure::read_structure_system(test::source_path("apps/examples/structure-frame/frame.json"));
+  EXPECT_EQ(shipped.system.stiffness.value, made.system.stiffness.value);
+  EXPECT_EQ(shipped.system.stiffness.row, made.system.stiffness.row);
+  EXPECT_EQ(shipped.system.mass.value, made.system.mass.value);
+  ASSERT_EQ(shipped.system.mounts.size(), made.system.mounts.size());
+  for (std::size_t m = 0; m < made.system.mounts.size(); ++m)
+    EXPECT_EQ(shipped.system.mounts[m].dofs, made.system.mounts[m].dofs);
 }
 
 TEST(SweepStructureCli, BadOutputsDirectionsAndMethodsAreRefusedWithNoOutput) {
@@ -158,7 +173,8 @@ TEST(SweepStructureCli, BadOutputsDirectionsAndMethodsAreRefusedWithNoOutput) {
     EXPECT_NE(r.err.find(c.names), std::string::npos) << c.args << ": " << r.err;
     EXPECT_FALSE(fs::exists(out)) << c.args;
   }
-  const test::CliRun force = test::run_wri("sweep " + file.string() + " --force 1 --freq 5:100:8 --out " + out.string());
+  const test::CliRun force =
+      test::run_wri("sweep " + file.string() + " --force 1 --freq 5:100:8 --out " + out.string());
   EXPECT_EQ(force.code, 2) << force.err;
   EXPECT_NE(force.err.find("--force"), std::string::npos) << force.err;
   EXPECT_FALSE(fs::exists(out));

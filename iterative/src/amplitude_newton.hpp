@@ -55,8 +55,8 @@ struct Frame {
   using CMat = Eigen::Matrix<cd, N, N>;
   using CVec = Eigen::Matrix<cd, N, 1>;
   double omega = 0.0;
-  CVec rhs;  ///< F0
-  CMat base;  ///< D0
+  CVec rhs;           ///< F0
+  CMat base;          ///< D0
   std::vector<cd> s;  ///< s_e per axis; empty: every s_e = 0 (nothing added to the load)
 };
 

@@ -151,8 +151,7 @@ CarrierSolver::CarrierSolver(CarrierSystem system, Definition definition, Carrie
     if (!m_models.back()) throw std::invalid_argument(fmt::format("{}: the model gave no amplitude model", a.name));
     const double zc = a.model->characteristic_displacement();
     if (!(std::isfinite(zc) && zc > 0.0))
-      throw std::invalid_argument(
-          fmt::format("{}: the model gives no characteristic displacement ({})", a.name, zc));
+      throw std::invalid_argument(fmt::format("{}: the model gives no characteristic displacement ({})", a.name, zc));
     m_floor.push_back(kFloorRatio * zc);
     m_stuck.push_back(stuck_stiffness(*a.model));
     m_slipping.push_back(slipping_stiffness(*a.model));
@@ -227,7 +226,8 @@ std::vector<cd> CarrierSolver::linear_response(const CarrierExcitation& excitati
     const cd ke = k[e].value();
     const detail::SparseRow& row = rows[e];
     for (std::size_t p = 0; p < row.index.size(); ++p) {
-      for (std::size_t q = 0; q < row.index.size(); ++q) D(row.index[p], row.index[q]) += ke * row.value[p] * row.value[q];
+      for (std::size_t q = 0; q < row.index.size(); ++q)
+        D(row.index[p], row.index[q]) += ke * row.value[p] * row.value[q];
       if (!fr.s.empty()) rhs(row.index[p]) += ke * fr.s[e] * row.value[p];
     }
   }
@@ -269,7 +269,8 @@ double CarrierSolver::equation_residual(const CarrierExcitation& excitation, dou
       cx = C.cast<cd>() * x;
     }
     Eigen::VectorXcd iso = Eigen::VectorXcd::Zero(N), f = Eigen::VectorXcd::Zero(N);
-    for (std::size_t i = 0; i < n && !excitation.force.empty(); ++i) f(static_cast<Eigen::Index>(i)) = excitation.force[i];
+    for (std::size_t i = 0; i < n && !excitation.force.empty(); ++i)
+      f(static_cast<Eigen::Index>(i)) = excitation.force[i];
     for (std::size_t e = 0; e < axis_count(); ++e) {
       const CarrierAxis& a = m_system.axes[e];
       cd d = 0.0;
@@ -297,8 +298,8 @@ CarrierSweep sweep_carrier(const CarrierSolver& solver, const CarrierExcitation&
     throw std::invalid_argument(fmt::format("the excitation gives {} axis base factors for {} axes",
                                             excitation.axis_base.size(), solver.axis_count()));
   if (!excitation.force.empty() && excitation.force.size() != solver.system().size)
-    throw std::invalid_argument(fmt::format("the excitation gives {} forces for {} coordinates", excitation.force.size(),
-                                            solver.system().size));
+    throw std::invalid_argument(fmt::format("the excitation gives {} forces for {} coordinates",
+                                            excitation.force.size(), solver.system().size));
   if (!std::isfinite(excitation.base_amplitude) || !all_finite(excitation.axis_base) || !all_finite(excitation.force))
     throw std::invalid_argument("the excitation holds a value that is not a finite number");
   CarrierSweep out;

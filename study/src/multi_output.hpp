@@ -60,8 +60,9 @@ struct OutputTrack {
 /// The summary of one (level, output) from its track: the peak over the rows the track took, and
 /// the grid frequency above which every converged row is below 1 when the next grid point was
 /// solved (`solved_at[i]`), else "not known above". Notes are the caller's.
-inline LevelReport output_report(const std::string& solver, ExcitationKind kind, double level, const std::vector<double>& grid,
-                          std::size_t solved, const OutputTrack& t, const std::vector<char>& solved_at) {
+inline LevelReport output_report(const std::string& solver, ExcitationKind kind, double level,
+                                 const std::vector<double>& grid, std::size_t solved, const OutputTrack& t,
+                                 const std::vector<char>& solved_at) {
   LevelReport rep;
   rep.solver = solver;
   rep.kind = kind;
@@ -90,8 +91,8 @@ inline LevelReport output_report(const std::string& solver, ExcitationKind kind,
 }
 
 inline SweepRow body_row(ExcitationKind kind, double level, double f_hz, int branch, double amplitude, double ratio,
-                  double phase_deg, double storage, double eta, bool converged, int iterations, bool stable,
-                  std::string status) {
+                         double phase_deg, double storage, double eta, bool converged, int iterations, bool stable,
+                         std::string status) {
   SweepRow r;
   r.solver = "iterative";
   r.excitation = kind;

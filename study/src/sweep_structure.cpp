@@ -70,8 +70,8 @@ std::string StructureOutput::label() const {
 StructureOutput parse_structure_output(std::string_view label, const structure::StructureSystem& system) {
   const std::string text(label);
   const auto bad = [&](const std::string& why) {
-    return std::invalid_argument(
-        fmt::format("output '{}': {} (expected dof:NAME of the file's outputs or mount:NAME.tc|shear|roll)", text, why));
+    return std::invalid_argument(fmt::format(
+        "output '{}': {} (expected dof:NAME of the file's outputs or mount:NAME.tc|shear|roll)", text, why));
   };
   StructureOutput o;
   if (text.rfind("dof:", 0) == 0) {
@@ -84,8 +84,8 @@ StructureOutput parse_structure_output(std::string_view label, const structure::
       }
     std::string names;
     for (const structure::NamedDof& d : system.outputs) names += (names.empty() ? "" : ", ") + d.name;
-    throw bad(fmt::format("the system has no output named '{}' (its outputs: {})", o.name,
-                          names.empty() ? "none" : names));
+    throw bad(
+        fmt::format("the system has no output named '{}' (its outputs: {})", o.name, names.empty() ? "none" : names));
   }
   if (text.rfind("mount:", 0) == 0) {
     o.kind = StructureOutput::Kind::Mount;
@@ -199,7 +199,8 @@ iterative::CarrierExcitation carrier_excitation(const structure::StructureSystem
       if (l.dof >= s.dof_count())
         throw std::invalid_argument(fmt::format("a load at DOF {} outside the model's {} DOFs", l.dof, s.dof_count()));
       if (carrier.reduction)
-        for (std::size_t c = 0; c < carrier.system.size; ++c) x.force[c] += carrier.reduction->transformation(l.dof, c) * l.force;
+        for (std::size_t c = 0; c < carrier.system.size; ++c)
+          x.force[c] += carrier.reduction->transformation(l.dof, c) * l.force;
       else
         x.force[l.dof] += l.force;
     }
@@ -208,8 +209,8 @@ iterative::CarrierExcitation carrier_excitation(const structure::StructureSystem
 }
 
 std::size_t append_structure_point_rows(const StructureCarrier& carrier, const iterative::CarrierPoint& point,
-                                        ExcitationKind kind, double level,
-                                        const std::vector<StructureOutput>& outputs, std::vector<SweepRow>& rows) {
+                                        ExcitationKind kind, double level, const std::vector<StructureOutput>& outputs,
+                                        std::vector<SweepRow>& rows) {
   const double omega = 2.0 * kPi * point.frequency_hz;
   const cd ref = reference(kind, level, omega);
   std::size_t converged = 0;
@@ -283,20 +284,19 @@ SweepResult sweep_structure(const structure::StructureSystem& system, const Stru
   const iterative::CarrierSolver solver(carrier.system, definition, settings.options);
 
   SweepResult out;
-  out.subtitle = fmt::format(
-      "iterative on the structure ({} coordinates{}), {} k(Z), continuation {}", carrier.system.size,
-      carrier.reduction ? fmt::format(": Craig-Bampton below {:g} Hz", carrier.reduction->cutoff_hz) : "",
-      to_string(definition),
-      settings.up && settings.down ? "both ways"
-      : settings.up                ? "up"
-                                   : "down");
+  out.subtitle =
+      fmt::format("iterative on the structure ({} coordinates{}), {} k(Z), continuation {}", carrier.system.size,
+                  carrier.reduction ? fmt::format(": Craig-Bampton below {:g} Hz", carrier.reduction->cutoff_hz) : "",
+                  to_string(definition),
+                  settings.up && settings.down ? "both ways"
+                  : settings.up                ? "up"
+                                               : "down");
   const std::size_t levels = spec.levels.size();
   std::vector<SweepRow> rows;
   for (std::size_t l = 0; l < levels; ++l) {
     const double level = spec.levels[l];
     structure::StructureExcitation se;
-    se.base_input =
-        spec.kind == ExcitationKind::BaseAcceleration ? BaseInput::Acceleration : BaseInput::Displacement;
+    se.base_input = spec.kind == ExcitationKind::BaseAcceleration ? BaseInput::Acceleration : BaseInput::Displacement;
     se.base_amplitude = level;
     se.base_direction = d;
     const iterative::CarrierExcitation x = carrier_excitation(system, carrier, se);

@@ -38,11 +38,11 @@ namespace wri::iterative {
 
 /// One isolator axis between the carrier and the base.
 struct CarrierAxis {
-  std::string name;                                ///< for messages ("A1.tc")
+  std::string name;                                 ///< for messages ("A1.tc")
   std::vector<std::pair<std::size_t, double>> row;  ///< B_e: (coordinate, coefficient), each coordinate once
-  IsolatorModelPtr model;                          ///< the axis's isolator model
-  double viscous_Ns_per_m = 0.0;                   ///< c_e
-  double structural_loss_N_per_m = 0.0;            ///< k''_s,e, added to the model's k''
+  IsolatorModelPtr model;                           ///< the axis's isolator model
+  double viscous_Ns_per_m = 0.0;                    ///< c_e
+  double structural_loss_N_per_m = 0.0;             ///< k''_s,e, added to the model's k''
 };
 
 /// The carrier: dense symmetric n x n matrices, row-major (entry (i, j) at i n + j).
@@ -62,9 +62,9 @@ struct CarrierSystem {
 /// The excitation of a carrier at one level.
 struct CarrierExcitation {
   BaseInput base_input = BaseInput::Displacement;
-  double base_amplitude = 0.0;     ///< Y [m] or A [m/s^2]; 0: the base does not move
-  std::vector<double> axis_base;   ///< b_e per axis (e . d); empty: the base does not move
-  std::vector<double> force;       ///< F per coordinate; empty: none
+  double base_amplitude = 0.0;    ///< Y [m] or A [m/s^2]; 0: the base does not move
+  std::vector<double> axis_base;  ///< b_e per axis (e . d); empty: the base does not move
+  std::vector<double> force;      ///< F per coordinate; empty: none
   /// Y(w): base_amplitude, or -A / w^2 for an acceleration (0 when the base does not move).
   double base_displacement(double omega) const noexcept;
 };

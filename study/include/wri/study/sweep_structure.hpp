@@ -77,8 +77,8 @@ struct StructureSweepSettings {
 /// the base amplitude Y (Y = -A / w^2 for an acceleration), mount outputs the deflection d_e over Y
 /// with the axis's k' and (k'' + k''_s) / k'. Returns the number of converged solutions.
 std::size_t append_structure_point_rows(const StructureCarrier& carrier, const iterative::CarrierPoint& point,
-                                        ExcitationKind kind, double level,
-                                        const std::vector<StructureOutput>& outputs, std::vector<SweepRow>& rows);
+                                        ExcitationKind kind, double level, const std::vector<StructureOutput>& outputs,
+                                        std::vector<SweepRow>& rows);
 
 /// The sweep of a structure at the levels of `spec` (base displacement or acceleration along the
 /// direction), rows streamed into `sink` in grid order per level, one report per (level, dof
