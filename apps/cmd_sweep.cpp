@@ -298,8 +298,8 @@ int run(const SweepCli& o) {
   if (io::system_file_kind(o.system_path) == io::SystemFileKind::RigidBody) return run_body(o);
   if (!o.outputs.empty())
     throw CLI::ValidationError("--output",
-                               "names an output of a rigid body (docs/multibody.md); a single-axis "
-                               "system has one, the mass's motion: drop --output");
+                               "names an output of a rigid body or a structure (docs/multibody.md, docs/structure.md); "
+                               "a single-axis system has one, the mass's motion: drop --output");
   if (!o.base_direction.empty()) {
     const Vec3 d = base_direction_of(o);
     if (d[0] != 0.0 || d[1] != 0.0 || d[2] <= 0.0)
@@ -405,7 +405,8 @@ const Registration registration{Command{
     "sweep", "steady-state response over frequency at several excitation levels (thesis Fig. 3.14)",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<SweepCli>();
-      sub.add_option("system", o->system_path, "system JSON file (mass, isolators, isolator model)")->required();
+      sub.add_option("system", o->system_path, "system JSON file (a single-axis system, a rigid body or a structure)")
+          ->required();
       sub.add_option("--solver", o->solver,
                      "iterative (thesis Table 3.3), ruzicka (closed form, bilinear systems only), hbm (multi-harmonic "
                      "balance) or all")
@@ -450,11 +451,11 @@ const Registration registration{Command{
       sub.add_option("--threads", o->threads, "threads: levels and frequency blocks in parallel, same output as 1")
           ->capture_default_str();
       sub.add_option("--base-direction", o->base_direction,
-                     "rigid body: direction x,y,z of the base motion (or of the force at the CG), default 0,0,1; "
-                     "a single-axis system accepts only 0,0,1");
+                     "rigid body or structure: direction x,y,z of the base motion (or of the force at the CG), "
+                     "default 0,0,1; a single-axis system accepts only 0,0,1");
       sub.add_option("--output", o->outputs,
-                     "rigid body: an output label (cg.z, point:NAME.x, mount:A1.tc), repeatable; default: the CG's "
-                     "six motions, every point and every mount axis");
+                     "rigid body: an output label (cg.z, point:NAME.x, mount:A1.tc), structure: dof:NAME or "
+                     "mount:A1.tc; repeatable; default: every motion, point and mount axis");
       sub.add_flag("--quiet", o->quiet, "no progress bar on a terminal and no note on the size of a huge run");
       return [o] { return run(*o); };
     }}};
