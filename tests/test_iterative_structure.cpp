@@ -23,6 +23,9 @@ constexpr double kClosedFormTol = 1e-12;
 /// solved to 1e-11 in ln a; the responses agree to the Newton tolerance times dln k/dln a (<= 1)
 /// amplified by the conditioning near the resonances (~1e2).
 constexpr double kBodyTol = 1e-8;
+/// The defining equation at the returned X (CarrierSolver::equation_residual): the amplitude
+/// mismatch of the last iterate (<= 1e-11 in ln a) times dln k/dln a (<= 1), with a factor 100.
+constexpr double kEquationTol = 1e-9;
 
 IsolatorModelPtr bilinear(double k_inf, double k, double slip) {
   return std::make_shared<MasingModel>(k_inf, std::vector<JenkinsElement>{{k, slip}});
@@ -53,6 +56,9 @@ TEST(IterativeStructure, OneMassOnALinearAxisIsTheClosedForm) {
     ASSERT_TRUE(p.any_converged()) << f;
     EXPECT_LE(std::abs(p.solutions[0].motion[0] - expected), kClosedFormTol * std::abs(expected)) << f;
     EXPECT_LE(std::abs(p.solutions[0].deflection[0] - (expected - 1e-3)), kClosedFormTol * std::abs(expected)) << f;
+    const std::vector<cd> lin = solver.linear_response(x, f, {ComplexStiffness{4e4, 0.05 * 4e4}});
+    ASSERT_EQ(lin.size(), 1u);
+    EXPECT_LE(std::abs(lin[0] - expected), kClosedFormTol * std::abs(expected)) << f;
   }
 }
 
@@ -126,7 +132,7 @@ TEST(IterativeStructure, ARigidBodyWrittenAsACarrierIsTheBodySolver) {
             << grid[i] << " axis " << e;
       }
       EXPECT_EQ(b.stable, s.stable) << grid[i];
-      EXPECT_LE(carrier.equation_residual(cx, grid[i], s.motion), 1e-9) << grid[i];
+      EXPECT_LE(carrier.equation_residual(cx, grid[i], s.motion), kEquationTol) << grid[i];
     }
   }
   EXPECT_GT(slipping, 1.0 / 3e4);  // past the slip displacement: the nonlinear regime

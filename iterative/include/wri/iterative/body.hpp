@@ -21,7 +21,8 @@
 /// slows Newton's convergence, it never moves the zero, which is R = 0 evaluated exactly). An axis whose
 /// amplitude lies below its floor (kFloorRatio of the model's characteristic displacement, where
 /// every model is linear to ~1e-12: a mount axis the excitation does not reach) is held at the
-/// floor.
+/// floor. The Newton code is shared with the mounted linear carrier (carrier.hpp: a flexible
+/// structure's reduced model), at the fixed size 6 here.
 ///
 /// Thread safety: the solver is immutable after construction; every member is const and may be
 /// called from any number of threads (the AmplitudeModel contract makes at() thread-safe).
