@@ -99,7 +99,7 @@ TEST(CrossStructureIterative, LinearIsolatorsGiveTheReducedLinearResponse) {
     e.base_amplitude = input == BaseInput::Displacement ? 2e-4 : 3.0;
     e.base_direction = {0.3, 0.2, 0.9};
     e.loads = {{2, 0.5}, {6 * 7 + 2, 0.2}};  // at an attachment DOF and at an interior DOF
-    const iterative::CarrierExcitation x = study::carrier_excitation(s, carrier, e);
+    const CarrierExcitation x = study::carrier_excitation(s, carrier, e);
     for (double f = 2.0; f < 200.0; f *= 1.09) {
       const structure::StructureResponse ref = structure::reduced_response(s, cb, k, 2 * kPi * f, e);
       const iterative::CarrierPoint p = solver.solve(x, f);
@@ -134,8 +134,8 @@ TEST(CrossStructureIterative, TheReducedModelIsTheFullModelBelowHalfTheCutoff) {
   structure::StructureExcitation e;
   e.base_amplitude = 1e-4;  // the slip displacements are 3.3e-5 .. 1e-4 m
   e.base_direction = {0.3, 0.2, 0.9};
-  const iterative::CarrierExcitation xr = study::carrier_excitation(s, red, e);
-  const iterative::CarrierExcitation xf = study::carrier_excitation(s, full, e);
+  const CarrierExcitation xr = study::carrier_excitation(s, red, e);
+  const CarrierExcitation xf = study::carrier_excitation(s, full, e);
   std::vector<double> grid;
   for (int i = 0; i < 24; ++i) grid.push_back(5.0 * std::pow(0.5 * cutoff / 5.0, i / 23.0));
   const iterative::CarrierSweep sw = iterative::sweep_carrier(rs, xr, grid);
@@ -276,7 +276,7 @@ TEST(CrossStructureIterative, AVeryStiffStructureIsTheRigidBody) {
   structure::StructureExcitation se;
   se.base_amplitude = Y;
   se.base_direction = dir;
-  const iterative::CarrierExcitation cx = study::carrier_excitation(s, carrier, se);
+  const CarrierExcitation cx = study::carrier_excitation(s, carrier, se);
   std::vector<double> grid;
   for (int i = 0; i < 30; ++i) grid.push_back(4.0 * std::pow(25.0, i / 29.0));  // 4 .. 100 Hz
   const iterative::BodySweep bs = iterative::sweep_body(rigid, bx, grid);

@@ -33,11 +33,11 @@ IsolatorModelPtr bilinear(double k_inf, double k, double slip) {
 IsolatorModelPtr linear(double k) { return std::make_shared<MasingModel>(k, std::vector<JenkinsElement>{}); }
 
 TEST(IterativeStructure, OneMassOnALinearAxisIsTheClosedForm) {
-  iterative::CarrierSystem c;
+  CarrierSystem c;
   c.size = 1;
   c.stiffness = {0.0};
   c.mass = {2.5};
-  iterative::CarrierAxis a;
+  CarrierAxis a;
   a.name = "A.tc";
   a.row = {{0, 1.0}};
   a.model = linear(4e4);
@@ -45,7 +45,7 @@ TEST(IterativeStructure, OneMassOnALinearAxisIsTheClosedForm) {
   a.structural_loss_N_per_m = 0.05 * 4e4;
   c.axes = {a};
   const iterative::CarrierSolver solver(c, Definition::FirstHarmonic);
-  iterative::CarrierExcitation x;
+  CarrierExcitation x;
   x.base_amplitude = 1e-3;
   x.axis_base = {1.0};
   for (double f = 1.0; f < 300.0; f *= 1.13) {
@@ -83,7 +83,7 @@ TEST(IterativeStructure, ARigidBodyWrittenAsACarrierIsTheBodySolver) {
   }
   body.validate();
   const iterative::BodySolver rigid(body, Definition::FirstHarmonic);
-  iterative::CarrierSystem c;
+  CarrierSystem c;
   c.size = 6;
   const Mat6 M = body.mass_matrix();
   for (int r = 0; r < 6; ++r)
@@ -91,11 +91,11 @@ TEST(IterativeStructure, ARigidBodyWrittenAsACarrierIsTheBodySolver) {
   c.stiffness.assign(36, 0.0);
   const Vec3 d{0.2, 0.5, 0.8};
   const double dn = std::sqrt(0.04 + 0.25 + 0.64);
-  iterative::CarrierExcitation cx;
+  CarrierExcitation cx;
   cx.base_amplitude = 2e-4;
   for (std::size_t m = 0; m < body.mounts.size(); ++m)
     for (int a = 0; a < 3; ++a) {
-      iterative::CarrierAxis ax;
+      CarrierAxis ax;
       ax.name = body.mounts[m].name;
       const Vec6 row = body.axis_row(m, a);
       for (std::size_t q = 0; q < 6; ++q)
@@ -139,17 +139,17 @@ TEST(IterativeStructure, ARigidBodyWrittenAsACarrierIsTheBodySolver) {
 }
 
 TEST(IterativeStructure, BadCarriersAreRefusedAndBadPointsAreStatuses) {
-  iterative::CarrierSystem c;
+  CarrierSystem c;
   c.size = 2;
   c.stiffness = {1e4, -1e4, -1e4, 1e4};
   c.mass = {1.0, 0.0, 0.0, 1.0};
-  iterative::CarrierAxis a;
+  CarrierAxis a;
   a.name = "A.tc";
   a.row = {{0, 1.0}};
   a.model = bilinear(1e4, 2e4, 1.0);
   c.axes = {a};
   EXPECT_NO_THROW(iterative::CarrierSolver(c, Definition::FirstHarmonic));
-  iterative::CarrierSystem bad = c;
+  CarrierSystem bad = c;
   bad.axes[0].row = {{2, 1.0}};
   EXPECT_THROW(iterative::CarrierSolver(bad, Definition::FirstHarmonic), std::invalid_argument);
   bad = c;
@@ -160,12 +160,12 @@ TEST(IterativeStructure, BadCarriersAreRefusedAndBadPointsAreStatuses) {
   EXPECT_THROW(iterative::CarrierSolver(bad, Definition::FirstHarmonic), std::invalid_argument);
   // an undamped carrier hit exactly at... any frequency <= 0 or a wrong-sized excitation: no solution
   const iterative::CarrierSolver solver(c, Definition::FirstHarmonic);
-  iterative::CarrierExcitation x;
+  CarrierExcitation x;
   x.base_amplitude = 1e-3;
   x.axis_base = {1.0};
   EXPECT_FALSE(solver.solve_from(x, 0.0, {1e-4}).converged());
   EXPECT_FALSE(solver.solve_from(x, 10.0, {1e-4, 1e-4}).converged());
-  iterative::CarrierExcitation wrong = x;
+  CarrierExcitation wrong = x;
   wrong.axis_base = {1.0, 0.5};
   EXPECT_FALSE(solver.solve_from(wrong, 10.0, {1e-4}).converged());
   EXPECT_THROW(iterative::sweep_carrier(solver, wrong, {10.0}), std::invalid_argument);

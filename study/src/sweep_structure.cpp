@@ -30,12 +30,12 @@ using multi_output::reference;
 
 /// Mount axis e's row on the coordinates: axis vector u at the coordinates of its x, y, z DOFs.
 void add_axes(const structure::StructureSystem& s, const std::vector<std::array<std::size_t, 3>>& slots,
-              iterative::CarrierSystem& c) {
+              CarrierSystem& c) {
   for (std::size_t m = 0; m < s.mounts.size(); ++m) {
     const structure::StructureMount& mount = s.mounts[m];
     for (int a = 0; a < 3; ++a) {
       const auto au = static_cast<std::size_t>(a);
-      iterative::CarrierAxis axis;
+      CarrierAxis axis;
       axis.name = fmt::format("mount {} axis {}", mount.name, mount_axis_name(a));
       for (int p = 0; p < 3; ++p)
         if (mount.axes[au][static_cast<std::size_t>(p)] != 0.0)
@@ -130,7 +130,7 @@ std::vector<StructureOutput> default_structure_outputs(const structure::Structur
 StructureCarrier reduced_carrier(const structure::StructureSystem& s, structure::CraigBampton cb) {
   StructureCarrier out;
   const std::size_t r = cb.size();
-  iterative::CarrierSystem& c = out.system;
+  CarrierSystem& c = out.system;
   c.size = r;
   c.stiffness.resize(r * r);
   c.mass.resize(r * r);
@@ -162,7 +162,7 @@ StructureCarrier reduced_carrier(const structure::StructureSystem& s, structure:
 StructureCarrier full_carrier(const structure::StructureSystem& s) {
   StructureCarrier out;
   const std::size_t n = s.dof_count();
-  iterative::CarrierSystem& c = out.system;
+  CarrierSystem& c = out.system;
   c.size = n;
   c.stiffness.assign(n * n, 0.0);
   c.mass.assign(n * n, 0.0);
@@ -183,9 +183,9 @@ StructureCarrier full_carrier(const structure::StructureSystem& s) {
   return out;
 }
 
-iterative::CarrierExcitation carrier_excitation(const structure::StructureSystem& s, const StructureCarrier& carrier,
-                                                const structure::StructureExcitation& e) {
-  iterative::CarrierExcitation x;
+CarrierExcitation carrier_excitation(const structure::StructureSystem& s, const StructureCarrier& carrier,
+                                     const structure::StructureExcitation& e) {
+  CarrierExcitation x;
   x.base_input = e.base_input;
   x.base_amplitude = e.base_amplitude;
   if (e.base_amplitude != 0.0) {
@@ -299,7 +299,7 @@ SweepResult sweep_structure(const structure::StructureSystem& system, const Stru
     se.base_input = spec.kind == ExcitationKind::BaseAcceleration ? BaseInput::Acceleration : BaseInput::Displacement;
     se.base_amplitude = level;
     se.base_direction = d;
-    const iterative::CarrierExcitation x = carrier_excitation(system, carrier, se);
+    const CarrierExcitation x = carrier_excitation(system, carrier, se);
     iterative::CarrierSweepOptions so;
     so.up = settings.up;
     so.down = settings.down;

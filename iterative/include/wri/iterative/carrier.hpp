@@ -31,43 +31,11 @@
 
 #include "wri/core/amplitude_model.hpp"
 #include "wri/core/body_excitation.hpp"
+#include "wri/core/carrier.hpp"
 #include "wri/iterative/body.hpp"
 #include "wri/iterative/solver.hpp"
 
 namespace wri::iterative {
-
-/// One isolator axis between the carrier and the base.
-struct CarrierAxis {
-  std::string name;                                 ///< for messages ("A1.tc")
-  std::vector<std::pair<std::size_t, double>> row;  ///< B_e: (coordinate, coefficient), each coordinate once
-  IsolatorModelPtr model;                           ///< the axis's isolator model
-  double viscous_Ns_per_m = 0.0;                    ///< c_e
-  double structural_loss_N_per_m = 0.0;             ///< k''_s,e, added to the model's k''
-};
-
-/// The carrier: dense symmetric n x n matrices, row-major (entry (i, j) at i n + j).
-struct CarrierSystem {
-  std::size_t size = 0;
-  std::vector<double> stiffness;  ///< K (positive semidefinite: a free carrier is held by its isolators)
-  std::vector<double> mass;       ///< M (positive definite)
-  std::vector<double> damping;    ///< C; empty: none
-  double loss_factor = 0.0;       ///< eta: the carrier's structural damping, K (1 + j eta)
-  std::vector<CarrierAxis> axes;
-
-  /// Throws std::invalid_argument naming what is wrong: sizes, non-finite entries, an axis row
-  /// outside the coordinates or repeated, a missing model, a negative dashpot or loss.
-  void validate() const;
-};
-
-/// The excitation of a carrier at one level.
-struct CarrierExcitation {
-  BaseInput base_input = BaseInput::Displacement;
-  double base_amplitude = 0.0;    ///< Y [m] or A [m/s^2]; 0: the base does not move
-  std::vector<double> axis_base;  ///< b_e per axis (e . d); empty: the base does not move
-  std::vector<double> force;      ///< F per coordinate; empty: none
-  /// Y(w): base_amplitude, or -A / w^2 for an acceleration (0 when the base does not move).
-  double base_displacement(double omega) const noexcept;
-};
 
 /// The Newton settings are the rigid body's.
 using CarrierOptions = BodyOptions;

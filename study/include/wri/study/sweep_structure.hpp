@@ -45,7 +45,7 @@ std::vector<StructureOutput> default_structure_outputs(const structure::Structur
 /// rows that recover each named output DOF from them, and what turns DOF loads into coordinate
 /// forces.
 struct StructureCarrier {
-  iterative::CarrierSystem system;
+  CarrierSystem system;
   std::vector<std::vector<double>> output_rows;  ///< per system.outputs: x_dof = row . X
   /// The reduction (x = T q); null: the coordinates are the full model's DOFs.
   std::shared_ptr<const structure::CraigBampton> reduction;
@@ -61,9 +61,8 @@ StructureCarrier full_carrier(const structure::StructureSystem& system);
 /// The carrier's excitation: b_e = e . d per axis (d normalised), Y or A, loads at DOFs as forces
 /// on the coordinates (T^T F). Throws std::invalid_argument for a zero direction or a load outside
 /// the model.
-iterative::CarrierExcitation carrier_excitation(const structure::StructureSystem& system,
-                                                const StructureCarrier& carrier,
-                                                const structure::StructureExcitation& excitation);
+CarrierExcitation carrier_excitation(const structure::StructureSystem& system, const StructureCarrier& carrier,
+                                     const structure::StructureExcitation& excitation);
 
 struct StructureSweepSettings {
   std::optional<Definition> definition;  ///< none: first-harmonic
