@@ -72,6 +72,7 @@ inline LevelReport output_report(const std::string& solver, ExcitationKind kind,
   rep.peak_hz = t.peak_hz;
   rep.peak_value = t.peak_value;
   rep.peak_z_m = t.peak_amplitude;
+  rep.amplitude_name = "|X|";  // an output's absolute motion, not a relative displacement
   rep.peak_refined = false;
   rep.peak_at_grid_end = t.peak_hz && (t.peak_i == 0 || t.peak_i + 1 == grid.size());
   rep.onset_refined = false;

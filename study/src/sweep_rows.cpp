@@ -322,6 +322,17 @@ LevelReport level_report(const iterative::LevelSummary& sum, ExcitationKind kind
   return rep;
 }
 
+namespace {
+
+/// "Z = 1.234 mm", "|X| = 1.234 mm" or "|x| = 0.001234 in the DOF's unit".
+std::string amplitude(const LevelReport& r) {
+  const double z = r.peak_z_m.value_or(kNaN);
+  if (r.amplitude_in_dof_unit) return fmt::format("{} = {:.4g} in the DOF's unit", r.amplitude_name, z);
+  return fmt::format("{} = {:.4g} mm", r.amplitude_name, 1e3 * z);
+}
+
+}  // namespace
+
 std::string format_reports(const std::vector<LevelReport>& reports) {
   std::string out, solver;
   for (const LevelReport& r : reports) {
@@ -335,8 +346,7 @@ std::string format_reports(const std::vector<LevelReport>& reports) {
           "  resonance unbounded{}: the response reaches the amplitude limit, so the peak is not "
           "known; the largest solved {} is a lower bound",
           r.unbounded_near_hz ? fmt::format(" near {:.6g} Hz", *r.unbounded_near_hz) : std::string(), what);
-      out += r.peak_hz ? fmt::format(": {:.6g}{} at {:.6g} Hz (Z = {:.4g} mm)\n", *r.peak_value, unit, *r.peak_hz,
-                                     r.peak_z_m.value_or(kNaN) * 1e3)
+      out += r.peak_hz ? fmt::format(": {:.6g}{} at {:.6g} Hz ({})\n", *r.peak_value, unit, *r.peak_hz, amplitude(r))
                        : std::string("\n");
     } else if (r.peak_hz) {
       std::string how;
@@ -347,8 +357,8 @@ std::string format_reports(const std::vector<LevelReport>& reports) {
             r.peak_at_grid_end ? " or beyond the grid" : "");
       else if (r.peak_at_grid_end)
         how = "; at the end of the grid: the response may rise beyond it";
-      out += fmt::format("  resonance {:.6g} Hz, {} {:.6g}{} (Z = {:.4g} mm){}\n", *r.peak_hz, what, *r.peak_value,
-                         unit, r.peak_z_m.value_or(kNaN) * 1e3, how);
+      out += fmt::format("  resonance {:.6g} Hz, {} {:.6g}{} ({}){}\n", *r.peak_hz, what, *r.peak_value, unit,
+                         amplitude(r), how);
     } else {
       out += "  resonance: no converged stable solution\n";
     }

@@ -342,6 +342,8 @@ SweepResult sweep_structure(const structure::StructureSystem& system, const Stru
       if (outputs[k].kind != StructureOutput::Kind::Dof) continue;  // the summary speaks of the motion
       LevelReport rep = output_report("iterative structure, output " + outputs[k].label(), spec.kind, level, grid,
                                       solved, track[k], solved_at);
+      rep.amplitude_name = "|x|";
+      rep.amplitude_in_dof_unit = true;
       if (std::any_of(multi.begin(), multi.end(), [](char c) { return c != 0; }))
         rep.notes.push_back("several solutions (continuation up and down disagree: a fold) at " +
                             band_list(bands(grid, multi)));

@@ -194,6 +194,12 @@ struct LevelReport {
   double level = 0.0;
   std::size_t frequencies = 0, solved = 0;  ///< grid points; of which with a converged solution
   std::optional<double> peak_hz, peak_value, peak_z_m;
+  /// What peak_z_m is, as the summary names it: "Z" (a single-axis system's relative displacement),
+  /// "|X|" (an output's absolute motion amplitude: a body's or a structure's); printed in mm, or
+  /// as a number in the output DOF's own unit when `amplitude_in_dof_unit` (a structure's DOF may be
+  /// a rotation, which its file does not mark).
+  std::string amplitude_name = "Z";
+  bool amplitude_in_dof_unit = false;
   /// The peak was located between grid points (further solves); false: the largest grid value,
   /// which a grid coarser than the resonance misses (the summary says so).
   bool peak_refined = false;
