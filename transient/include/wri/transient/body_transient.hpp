@@ -83,18 +83,20 @@ struct AxisExtremes {
   std::string mount;
   int axis = 0;  ///< 0 tc, 1 shear, 2 roll
   double max_m = 0.0, min_m = 0.0;
+  std::string name;           ///< the label when not empty (a carrier's axis); else from mount and axis
   std::string label() const;  ///< "mount:NAME.tc"
 };
 
 struct EnergyBalance {
   double input_J = 0.0;       ///< W_in at the end
   double kinetic_J = 0.0;     ///< relative kinetic energy z'^T M z' / 2 at the end
+  double elastic_J = 0.0;     ///< a carrier's own elastic energy z^T K z / 2 at the end (0 for a body)
   double viscous_J = 0.0;     ///< dissipated by the dashpots
   double mount_work_J = 0.0;  ///< work done on the mounts (stored + dissipated in them)
   double stored_J = 0.0;      ///< elastic energy in the mounts at the end; NaN when a law's is unknown
   double hysteretic_J = 0.0;  ///< mount_work - stored; NaN when stored is
-  /// max over the step ends of |W_in - KE - W_visc - W_mount|, divided by the largest of W_in,
-  /// KE, W_visc, |W_mount| over the transient.
+  /// max over the step ends of |W_in - KE - W_visc - W_mount| (KE with a carrier's elastic
+  /// energy), divided by the largest of W_in, KE, W_visc, |W_mount| over the transient.
   double relative_error = 0.0;
 };
 
@@ -103,10 +105,13 @@ struct IntegratorStats {
   long reversals = 0;  ///< located axis reversals (each ends a step)
 };
 
-struct TransientResult {
+/// The transient of a system whose outputs are of type Output (BodyOutput for a body,
+/// CarrierOutput for a carrier: carrier_transient.hpp).
+template <class Output>
+struct BasicTransientResult {
   TransientStatus status = TransientStatus::Ok;
   std::string message;
-  std::vector<BodyOutput> outputs;
+  std::vector<Output> outputs;
   std::vector<double> time_s;               ///< uniform samples from 0
   std::vector<double> base_accel_m_per_s2;  ///< the base acceleration along the direction
   std::vector<std::vector<double>> values;  ///< values[o][i]: output o at time_s[i] (see options)
@@ -117,6 +122,7 @@ struct TransientResult {
   double end_time_s = 0.0;  ///< time reached
   bool ok() const noexcept { return status == TransientStatus::Ok; }
 };
+using TransientResult = BasicTransientResult<BodyOutput>;
 
 /// The transient of `system` when its base accelerates by pulse(t) along `base_direction` (any
 /// length > 0), from rest. Throws std::invalid_argument for a zero direction, an invalid pulse or
