@@ -1,6 +1,7 @@
-// wri shock: the transient of a rigid body (or a single-axis system) on hysteretic isolators under a
-// base acceleration pulse, its peaks, mount deflections, shock response spectra and energy balance
-// (wri::transient, docs/shock.md).
+// wri shock: the transient of a rigid body (or a single-axis system, or a flexible structure) on
+// hysteretic isolators under a base acceleration pulse, its peaks, mount deflections, shock response
+// spectra and energy balance (wri::transient, docs/shock.md; a structure through
+// wri::study::structure_shock, docs/structure.md).
 #include <unistd.h>
 
 #include <cmath>
@@ -16,6 +17,10 @@
 #include "staged_output.hpp"
 #include "wri/core/input_error.hpp"
 #include "wri/core/io.hpp"
+#include "wri/structure/linear.hpp"
+#include "wri/structure/system.hpp"
+#include "wri/study/shock_structure.hpp"
+#include "wri/study/sweep_structure.hpp"
 #include "wri/transient/body_transient.hpp"
 #include "wri/transient/pulse.hpp"
 #include "wri/transient/shock.hpp"
@@ -28,7 +33,7 @@ namespace fs = std::filesystem;
 using namespace wri::transient;
 
 struct ShockOptions {
-  std::string file, pulse, direction = "0,0,1", out, outputs;
+  std::string file, pulse, direction = "0,0,1", out, outputs, model = "reduced";
   double duration = 0.0, sample_interval = 0.0, rtol = 1e-9;
   double srs_damping = kSrsDefaultDamping, srs_min = 10.0, srs_max = 2000.0;
   int srs_per_octave = 12;
@@ -61,7 +66,13 @@ std::vector<std::string> split_labels(const std::string& text) {
   return out;
 }
 
+template <class Run>
+int write_and_report(const ShockOptions& o, const Run& run, const Pulse& pulse, const Vec3& dir,
+                     const ShockSettings& settings, const fs::path& out, const fs::path& parent);
+
 int run(const ShockOptions& o) {
+  if (o.model != "reduced" && o.model != "full")
+    throw InputError(fmt::format("--model {}: expected reduced or full", o.model));
   const Pulse pulse = load_pulse(o.pulse);
   const Vec3 dir = parse_base_direction(o.direction);
   if (!(o.srs_damping >= 0.0 && o.srs_damping < 1.0))
@@ -97,6 +108,24 @@ int run(const ShockOptions& o) {
     throw InputError(fmt::format("--sample-interval {:g} s: fewer than {:g} samples per period of --srs-max {:g} Hz",
                                  dt_asked, kSrsMinSamplesPerPeriod, o.srs_max));
 
+  if (structure::is_structure_file(io::read_json_file(o.file))) {
+    const structure::StructureSystemFile f = structure::read_structure_system(o.file);
+    for (const std::string& w : f.warnings) fmt::print(stderr, "wri shock: warning: {}\n", w);
+    const structure::StructureSystem& system = f.system;
+    CarrierShockRun run;
+    try {
+      const std::vector<std::string> labels = split_labels(o.outputs);
+      for (const std::string& label : labels) (void)study::parse_structure_output(label, system);
+      const study::StructureCarrier carrier = o.model == "full" ? study::full_carrier(system)
+                                                                : study::reduced_carrier(system, structure::reduce(system));
+      run = study::structure_shock(system, carrier, pulse, dir, labels, settings);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("{}: {}", o.file, e.what()));
+    }
+    return write_and_report(o, run, pulse, dir, settings, out, parent);
+  }
+  if (o.model != "reduced")
+    throw InputError(fmt::format("--model {}: applies to a flexible structure only; {} is not one", o.model, o.file));
   ShockRun run;
   const bool body_file = io::system_file_kind(o.file) == io::SystemFileKind::RigidBody;
   if (body_file) {
@@ -128,7 +157,15 @@ int run(const ShockOptions& o) {
       throw InputError(fmt::format("{}: {}", o.file, e.what()));
     }
   }
-  const TransientResult& r = run.transient;
+  return write_and_report(o, run, pulse, dir, settings, out, parent);
+}
+
+/// Writes the run's files (staged) and prints its one-line summary (a body's or a carrier's run).
+template <class Run>
+int write_and_report(const ShockOptions& o, const Run& run, const Pulse& pulse, const Vec3& dir,
+                     const ShockSettings& settings, const fs::path& out, const fs::path& parent) {
+  std::error_code ec;
+  const auto& r = run.transient;
   if (!r.ok()) {
     fmt::print(stderr, "wri shock: error: {}: the integration stopped ({}); nothing written\n", o.file, r.message);
     return kNotConverged;
@@ -213,10 +250,13 @@ int run(const ShockOptions& o) {
 }
 
 const Registration registration{Command{
-    "shock", "transient of a body on its isolators under a base acceleration pulse: peaks, deflections, SRS",
+    "shock",
+    "transient of a body or structure on its isolators under a base acceleration pulse: peaks, deflections, SRS",
     [](CLI::App& sub) -> std::function<int()> {
       auto o = std::make_shared<ShockOptions>();
-      sub.add_option("file", o->file, "system JSON file (a rigid body on mounts, or a single-axis system)")->required();
+      sub.add_option("file", o->file,
+                     "system JSON file (a rigid body on mounts, a single-axis system, or a flexible structure)")
+          ->required();
       sub.add_option("--pulse", o->pulse,
                      "SHAPE:PEAK:DURATION (half-sine, haversine or sawtooth; e.g. half-sine:50g:11ms), or a CSV file "
                      "of the measured base acceleration (time, accel)")
@@ -225,8 +265,13 @@ const Registration registration{Command{
           ->capture_default_str();
       sub.add_option("--out", o->out, "output folder (time.csv, srs.csv, summary.json)")->required();
       sub.add_option("--outputs", o->outputs,
-                     "comma-separated outputs (cg.z, point:NAME.x, mount:NAME.tc, ...); default: every CG degree of "
-                     "freedom, point and mount axis");
+                     "comma-separated outputs (body: cg.z, point:NAME.x, mount:NAME.tc, ...; structure: dof:NAME, "
+                     "mount:NAME.tc, ...); default: every CG degree of freedom, point and mount axis (structure: every "
+                     "named DOF and mount axis)");
+      sub.add_option("--model", o->model,
+                     "flexible structure: reduced (Craig-Bampton at the file's cutoff_hz) or full (the dense full "
+                     "model, the reduction's reference)")
+          ->capture_default_str();
       sub.add_option("--duration", o->duration, "end time [s]; default: pulse end + 0.25 s")
           ->check(finite_number())
           ->check(CLI::NonNegativeNumber);
