@@ -21,6 +21,7 @@
 #include "wri/random/linearisation.hpp"
 #include "wri/random/monte_carlo.hpp"
 #include "wri/random/study.hpp"
+#include "wri/structure/system.hpp"
 
 namespace wri::app {
 namespace {
@@ -140,6 +141,11 @@ int run_body(const Options& o, const Psd& psd, const fs::path& dir, const fs::pa
 int run(const Options& o) {
   if (o.monte_carlo != 0 && o.monte_carlo < 2)
     throw CLI::ValidationError("--monte-carlo", fmt::format("needs at least 2 realisations (got {})", o.monte_carlo));
+  if (structure::is_structure_file(io::read_json_file(o.system)))
+    throw InputError(fmt::format(
+        "{}: a flexible-structure system file; wri random runs on a single-axis system or a rigid body on mounts "
+        "(docs/random.md), not on a structure yet (a structure runs in wri sweep and wri shock, docs/structure.md)",
+        o.system));
   const Psd psd = load_psd(o.psd);
   const fs::path dir(o.out);
   std::error_code ec;
