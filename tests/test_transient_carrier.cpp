@@ -2,6 +2,7 @@
 // coordinates gives the body integrator's transient; a linear chain on linear isolators is the exact
 // solution of its linear system (matrix exponential); the energy balance of a nonlinear chain; what
 // the carrier refuses.
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -155,8 +156,8 @@ std::vector<double> solve(Matrix A, std::vector<double> b) {
 // The canister (bilinear axes, reversals everywhere) as a six-coordinate carrier: every output of
 // the carrier's transient equals the body integrator's to 1e-7 of its peak (both at rtol 1e-12; the
 // two take different steps, as the carrier's error norm does not scale rotations by the radius of
-// gyration, so they agree to their integration error, not bit for bit: measured 1.5e-8, on cg.rz,
-// and 1e-9 or less on the translations and deflections).
+// gyration, so they agree to their integration error, not bit for bit: measured 2.4e-8, on cg.rz,
+// and 7e-9 on the translations and deflections).
 TEST(TransientCarrier, RigidBodyAsSixCoordinatesIsTheBodyTransient) {
   const BodySystem b = io::read_body_system(source_path("validation/cases/canister.json")).system;
   const Vec3 d = unit_direction({0.3, 0.2, 1.0});
@@ -197,8 +198,8 @@ TEST(TransientCarrier, RigidBodyAsSixCoordinatesIsTheBodyTransient) {
     }
   }
   EXPECT_LT(worst_translation, 1e-8);
-  RecordProperty("worst_translation_difference", std::to_string(worst_translation));
-  RecordProperty("worst_relative_difference", std::to_string(worst));
+  RecordProperty("worst_translation_difference", fmt::format("{:.3g}", worst_translation));
+  RecordProperty("worst_relative_difference", fmt::format("{:.3g}", worst));
   EXPECT_NEAR(car.energy.input_J, body.energy.input_J, 1e-8 * body.energy.input_J);
   EXPECT_EQ(car.energy.elastic_J, 0.0);
 }
@@ -207,7 +208,7 @@ TEST(TransientCarrier, RigidBodyAsSixCoordinatesIsTheBodyTransient) {
 // half-sine: the state x = (z, z') obeys x' = A x + g a(t) exactly, so x(t) = e^{A t} (x0 - Q) +
 // P sin(W t) + Q cos(W t) during the pulse ((A^2 + W^2) Q = -W g A_peak, P = A Q / W) and
 // e^{A (t - tau)} x(tau) after it. Every sample of every output (deflections, the middle mass's
-// absolute acceleration) matches to 1e-7 of its peak at rtol 1e-11.
+// absolute acceleration) matches to 1e-7 of its peak at rtol 1e-11 (measured 5e-9).
 TEST(TransientCarrier, LinearChainIsTheMatrixExponentialSolution) {
   const double kiso = 2e4, c_iso = 15.0, beta = 2e-5;
   const CarrierSystem s = chain(std::make_shared<MasingModel>(kiso, std::vector<JenkinsElement>{}), c_iso, beta);
@@ -279,7 +280,7 @@ TEST(TransientCarrier, LinearChainIsTheMatrixExponentialSolution) {
       ASSERT_LT(e, 1e-7) << outs[k].name << " t = " << r.time_s[i];
     }
   }
-  RecordProperty("worst_relative_error", std::to_string(worst));
+  RecordProperty("worst_relative_error", fmt::format("{:.3g}", worst));
   EXPECT_LT(r.energy.relative_error, 1e-8);
 }
 
