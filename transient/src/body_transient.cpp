@@ -123,6 +123,7 @@ struct Model {
     return 0.5 * e;
   }
   double elastic_energy(const State&) const { return 0.0; }
+  double reversal_velocity_floor() const { return kReversalVelocityFloor; }
 };
 
 Mat3 invert3(const Mat3& a) {

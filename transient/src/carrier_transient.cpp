@@ -115,6 +115,7 @@ struct CarrierModel {
     return 0.5 * e;
   }
   double kinetic_energy(const State& y) const { return quadratic(M, y.data() + n); }
+  double reversal_velocity_floor() const { return kCarrierReversalVelocityFloor; }
   double elastic_energy(const State& y) const { return K.empty() ? 0.0 : quadratic(K, y.data()); }
 };
 

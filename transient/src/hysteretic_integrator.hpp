@@ -11,6 +11,8 @@
 //   begin(t, forcing, load, g)             load at t, g = the applied forces
 //   finish(y, load, g, p_mount, dy)        g minus the linear forces, dy = (z', M^-1 g, powers)
 //   kinetic_energy(y), elastic_energy(y)
+//   reversal_velocity_floor()              reversals of axes slower than this times the fastest
+//                                          so far are not located
 //   axes                                   AxisLawT<Row> per axis with a model
 // and dot_row / subtract_row overloads for its Row.
 
@@ -255,7 +257,7 @@ class Integrator {
     for (const auto& e : m_md.axes)
       vmax = std::max({vmax, std::abs(dot_row(e.row, m_y.data() + m_n)), std::abs(dot_row(e.row, m_y1.data() + m_n))});
     m_vmax_seen = std::max(m_vmax_seen, vmax);
-    const double vfloor = kReversalVelocityFloor * m_vmax_seen;
+    const double vfloor = m_md.reversal_velocity_floor() * m_vmax_seen;
     std::vector<char>& ending = m_ending;
     ending.assign(m_md.axes.size(), 0);
     bool cut = false;

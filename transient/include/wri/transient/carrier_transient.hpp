@@ -40,6 +40,14 @@ namespace wri::transient {
 
 /// See the file comment: relative to the largest entry of the term checked.
 inline constexpr double kRigidTranslationTolerance = 1e-8;
+/// The carrier's kReversalVelocityFloor (body_transient.hpp): reversals of an axis slower than this
+/// times the fastest axis so far are not located. Higher than the body's: a Craig-Bampton basis
+/// carries its eigensolver's round-off, so an axis the excitation does not drive (a shear axis
+/// under a vertical pulse on a symmetric structure) moves at ~1e-9 of the driven ones and would
+/// end most steps at a "reversal" (the example frame, 0.1 s: 10 942 reversals in 13 600 steps at
+/// 1e-12, 2 288 in 5 056 at 1e-7, the peaks unchanged to 1e-8); the
+/// hysteresis such an axis misses is of the order of its motion, below 1e-7 of the driven axes'.
+inline constexpr double kCarrierReversalVelocityFloor = 1e-7;
 
 /// An output of a carrier's transient.
 struct CarrierOutput {
