@@ -116,8 +116,8 @@ int run(const ShockOptions& o) {
     try {
       const std::vector<std::string> labels = split_labels(o.outputs);
       for (const std::string& label : labels) (void)study::parse_structure_output(label, system);
-      const study::StructureCarrier carrier = o.model == "full" ? study::full_carrier(system)
-                                                                : study::reduced_carrier(system, structure::reduce(system));
+      const study::StructureCarrier carrier =
+          o.model == "full" ? study::full_carrier(system) : study::reduced_carrier(system, structure::reduce(system));
       run = study::structure_shock(system, carrier, pulse, dir, labels, settings);
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("{}: {}", o.file, e.what()));

@@ -18,9 +18,12 @@ inline std::filesystem::path write_frame(const std::filesystem::path& dir, doubl
   structure::write_matrix_market((dir / "M.mtx").string(), m.M);
   const std::string mdl = model;
   const std::string iso = R"("axes": {"tc": [0, 0, 1], "shear": [1, 0, 0]},
-        "tc": {"model": ")" + mdl + R"(", "k_inf": 2e4, "k": 3e4, "slip_force": 1},
-        "shear": {"model": ")" + mdl + R"(", "k_inf": 1e4, "k": 2e4, "slip_force": 1},
-        "roll": {"model": ")" + mdl + R"(", "k_inf": 1.5e4, "k": 1e4, "slip_force": 1}})";
+        "tc": {"model": ")" +
+                          mdl + R"(", "k_inf": 2e4, "k": 3e4, "slip_force": 1},
+        "shear": {"model": ")" +
+                          mdl + R"(", "k_inf": 1e4, "k": 2e4, "slip_force": 1},
+        "roll": {"model": ")" +
+                          mdl + R"(", "k_inf": 1.5e4, "k": 1e4, "slip_force": 1}})";
   std::string mounts;
   int i = 0;
   for (int node : {0, 5, 24, 29}) {

@@ -77,8 +77,8 @@ TEST(ShockStructureCli, RefusalsNameTheReasonAndWriteNothing) {
   }
   test::ScratchDir d2("bad2");
   const fs::path file = test::write_frame(d2.dir, 0.0);
-  auto r = test::run_wri("shock " + file.string() + " --pulse half-sine:20g:11ms --outputs dof:nope --out " +
-                         out.string());
+  auto r =
+      test::run_wri("shock " + file.string() + " --pulse half-sine:20g:11ms --outputs dof:nope --out " + out.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.err.find("output 'dof:nope'"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));

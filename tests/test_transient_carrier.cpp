@@ -186,7 +186,8 @@ TEST(TransientCarrier, RigidBodyAsSixCoordinatesIsTheBodyTransient) {
   ASSERT_EQ(car.time_s.size(), body.time_s.size());
   double worst = 0.0, worst_translation = 0.0;
   std::vector<bool> bo_translation;
-  for (const BodyOutput& bo : body.outputs) bo_translation.push_back(!(bo.kind == BodyOutput::Kind::Cg && bo.component >= 3));
+  for (const BodyOutput& bo : body.outputs)
+    bo_translation.push_back(!(bo.kind == BodyOutput::Kind::Cg && bo.component >= 3));
   for (std::size_t k = 0; k < outs.size(); ++k) {
     ASSERT_GT(body.peak[k], 0.0) << outs[k].name;
     EXPECT_NEAR(car.peak[k], body.peak[k], 1e-7 * body.peak[k]) << outs[k].name;
@@ -288,8 +289,8 @@ TEST(TransientCarrier, LinearChainIsTheMatrixExponentialSolution) {
 // W_mount closes to 1e-6 at every step end, and the mounts' stored energy plus hysteresis is their
 // work.
 TEST(TransientCarrier, EnergyBalanceOfANonlinearChain) {
-  const CarrierSystem s = chain(std::make_shared<MasingModel>(1e4, std::vector<JenkinsElement>{{3e4, 40.0}}), 5.0,
-                                1e-5);
+  const CarrierSystem s =
+      chain(std::make_shared<MasingModel>(1e4, std::vector<JenkinsElement>{{3e4, 40.0}}), 5.0, 1e-5);
   const transient::Pulse pulse = transient::Pulse::classical(transient::PulseShape::HalfSine, 40 * 9.80665, 0.011);
   transient::TransientOptions o;
   o.duration_s = 0.2;
@@ -325,7 +326,9 @@ TEST(TransientCarrier, RefusesWhatHasNoTimeDomainLawOrIsNotFree) {
   EXPECT_NE(message(s, {1.0, 1.0}, {}).find("isolator at 2: a structural loss"), std::string::npos);
   s = chain(iso, 0.0, 0.0);
   s.stiffness[0] += 1e5;  // grounded otherwise than through the isolators
-  EXPECT_NE(message(s, {1.0, 1.0}, {}).find("isolator at 0: the base translation moves the carrier's side of this axis by 0.90566"), std::string::npos);
+  EXPECT_NE(message(s, {1.0, 1.0}, {})
+                .find("isolator at 0: the base translation moves the carrier's side of this axis by 0.90566"),
+            std::string::npos);
   s = chain(iso, 0.0, 0.0);
   // The base moves the two ends differently: no rigid translation does that.
   EXPECT_NE(message(s, {1.0, 0.5}, {}).find("not free to translate"), std::string::npos);

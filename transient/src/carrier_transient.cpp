@@ -138,9 +138,8 @@ CarrierModel build_model(const CarrierSystem& s, const std::vector<double>& axis
                       ax.name, ax.structural_loss_N_per_m));
     const HysteresisLaw* law = ax.model->hysteresis_law();
     if (!law)
-      throw std::invalid_argument(
-          fmt::format("{}: a {} model has no time-domain law, so it cannot be integrated in time", ax.name,
-                      ax.model->kind()));
+      throw std::invalid_argument(fmt::format(
+          "{}: a {} model has no time-domain law, so it cannot be integrated in time", ax.name, ax.model->kind()));
     detail::AxisLawT<detail::SparseRow> e;
     e.row = ax.row;
     e.law = law;
@@ -225,7 +224,8 @@ CarrierTransientResult simulate_shock(const CarrierSystem& system, const std::ve
                                       const TransientOptions& o, const std::vector<std::string>& axis_labels) {
   pulse.validate();
   if (!o.outputs.empty())
-    throw std::invalid_argument("a carrier's outputs are CarrierOutput values (the outputs argument), not body outputs");
+    throw std::invalid_argument(
+        "a carrier's outputs are CarrierOutput values (the outputs argument), not body outputs");
   if (!axis_labels.empty() && axis_labels.size() != system.axes.size())
     throw std::invalid_argument(
         fmt::format("{} axis labels for the carrier's {} axes", axis_labels.size(), system.axes.size()));
@@ -249,8 +249,8 @@ CarrierTransientResult simulate_shock(const CarrierSystem& system, const std::ve
     const CarrierOutput& out = r.outputs[k];
     if (out.is_relative()) {
       if (out.axis >= system.axes.size())
-        throw std::invalid_argument(fmt::format("output {}: axis {} outside the carrier's {} axes", out.name,
-                                                out.axis, system.axes.size()));
+        throw std::invalid_argument(
+            fmt::format("output {}: axis {} outside the carrier's {} axes", out.name, out.axis, system.axes.size()));
     } else {
       if (out.row.size() != n)
         throw std::invalid_argument(

@@ -336,7 +336,6 @@ struct EnergyTracker {
   }
 };
 
-
 /// The output sample times and step limits of a shock run; throws std::invalid_argument for a bad
 /// pulse or option.
 struct ShockTimes {

@@ -170,7 +170,8 @@ CarrierShockRun run_shock(const CarrierSystem& system, const std::vector<double>
                           const std::vector<CarrierOutput>& outputs, const std::vector<std::string>& axis_labels,
                           const ShockSettings& settings) {
   if (!settings.outputs.empty())
-    throw std::invalid_argument("a carrier's outputs are given as CarrierOutput values; settings.outputs must be empty");
+    throw std::invalid_argument(
+        "a carrier's outputs are given as CarrierOutput values; settings.outputs must be empty");
   CarrierShockRun run;
   run.srs_frequency_hz = octave_frequencies(settings.srs_min_hz, settings.srs_max_hz, settings.srs_per_octave);
   const TransientOptions to = options_of(pulse, settings);
