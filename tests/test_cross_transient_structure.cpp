@@ -222,7 +222,9 @@ TEST(CrossTransientStructure, ReducedAndFullModelShockPeaksAgree) {
     const double pa = a.transient.peak[k], pb = b.transient.peak[k];
     RecordProperty(name, fmt::format("{:.6g} {:.6g} {:.3g}", pa, pb, std::abs(pa - pb) / pb));
     if (a.transient.outputs[k].is_relative()) {
-      if (name.find(".tc") != std::string::npos) EXPECT_NEAR(pa, pb, 1e-3 * pb) << name;
+      if (name.find(".tc") != std::string::npos) {
+        EXPECT_NEAR(pa, pb, 1e-3 * pb) << name;
+      }
     } else {
       EXPECT_NEAR(pa, pb, 2e-2 * pb) << name;
     }
