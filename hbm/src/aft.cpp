@@ -43,69 +43,181 @@ class MasingAft final : public AftLaw {
     m_sparse.anchors.reserve(SparseTangent::kMaxAnchors);
     // At most one run per element and clamp; reserved so that the march does not allocate.
     m_sparse.runs.reserve(static_cast<std::size_t>(4 * SparseTangent::kMaxAnchors) + 4 * m.elements().size());
-    m_run.assign(m.elements().size(), -1);
     m_last_clamp.assign(m.elements().size(), 0);
     m_stuck.assign(m.elements().size(), 0);
+    m_clamp_now.assign(m.elements().size(), 0);
+    for (auto* v : {&m_ps_k, &m_ps_y, &m_ps_h}) v->reserve(m.elements().size());
+    for (auto* v : {&m_ps_clamped, &m_ps_stuck}) v->reserve(m.elements().size());
+    m_ps_open.reserve(m.elements().size());
   }
 
   const SparseTangent* sparse() const noexcept override { return m_sparse_valid ? &m_sparse : nullptr; }
 
   bool evaluate(const double* u, double* f, const RowMat* q, RowMat* g) override {
     m_sparse_valid = false;
-    if (g && evaluate_sparse(u, f)) {
+    if (!g) {
+      evaluate_forces(u, f);
+      return true;
+    }
+    if (evaluate_sparse(u, f)) {
       m_sparse_valid = true;
       return true;
     }
     return evaluate_dense(u, f, q, g);
   }
 
+  // The march on the packed slipping elements (setup() leaves them in m_ps_*, element order):
+  // every sample updates all of them branch-free, H = clamp(H + k du, -Y, Y); the elements that
+  // never slip add their line as one (sum c0 + sum k u). Returns the sum of the slipping H and
+  // marks in m_ps_clamped which of them clamped; `changed` when a stuck/clamped state flipped.
+  double march_packed(double du, double& k_stuck, bool& changed) {
+    const std::size_t ns = m_ps_k.size();
+    double* hs = m_ps_h.data();
+    const double* ks = m_ps_k.data();
+    const double* ys = m_ps_y.data();
+    char* cl = m_ps_clamped.data();
+    const char* st = m_ps_stuck.data();
+    // Four independent partial sums (the sums' latency, not the arithmetic, bounds a sample).
+    double f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0, s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int flips = 0;
+    auto one = [&](std::size_t q, double& fs, double& ss) {
+      const double h = hs[q] + ks[q] * du;
+      const bool c = h >= ys[q] || h <= -ys[q];
+      const double z = h >= ys[q] ? ys[q] : (h <= -ys[q] ? -ys[q] : h);
+      hs[q] = z;
+      fs += z;
+      ss += c ? 0.0 : ks[q];
+      cl[q] = static_cast<char>(c);
+      flips += c == static_cast<bool>(st[q]);
+    };
+    std::size_t q = 0;
+    for (; q + 3 < ns; q += 4) {
+      one(q, f0, s0);
+      one(q + 1, f1, s1);
+      one(q + 2, f2, s2);
+      one(q + 3, f3, s3);
+    }
+    for (; q < ns; ++q) one(q, f0, s0);
+    f0 += f2;
+    f1 += f3;
+    s0 += s2;
+    s1 += s3;
+    k_stuck = s0 + s1;
+    changed = flips != 0;
+    return f0 + f1;
+  }
+
+  // Sum of the never-slipping lines and packing of the slipping elements (clamped at +Y at the
+  // maximum, step 0).
+  void pack(double& c_never, double& k_never) {
+    const auto& el = m_model.elements();
+    c_never = k_never = 0.0;
+    m_ps_k.clear();
+    m_ps_y.clear();
+    for (std::size_t i = 0; i < el.size(); ++i) {
+      if (m_slips[i]) {
+        m_ps_k.push_back(el[i].k);
+        m_ps_y.push_back(el[i].slip_force);
+      } else {
+        c_never += m_c0[i];
+        k_never += el[i].k;
+      }
+    }
+    const std::size_t ns = m_ps_k.size();
+    m_ps_h.assign(m_ps_y.begin(), m_ps_y.end());
+    m_ps_clamped.assign(ns, 1);
+    m_ps_stuck.assign(ns, 0);
+    m_ps_open.assign(ns, 0);
+  }
+
+  // Forces only (no derivative).
+  void evaluate_forces(const double* u, double* f) {
+    int p = 0, pm = 0;
+    extremes(u, m_n, p, pm);
+    setup(u, p, pm);
+    double c_never = 0.0, k_never = 0.0;
+    pack(c_never, k_never);
+    double y_sum = 0.0;
+    for (double y : m_ps_y) y_sum += y;
+    f[p] = m_model.spring_force(u[p]) + (c_never + k_never * u[p]) + y_sum;
+    double k_stuck = 0.0;
+    bool changed = false;
+    for (int step = 1; step < m_n; ++step) {
+      const int j = (p + step) % m_n;
+      const int jp = (j + m_n - 1) % m_n;
+      const double h = march_packed(u[j] - u[jp], k_stuck, changed);
+      f[j] = m_model.spring_force(u[j]) + (c_never + k_never * u[j]) + h;
+    }
+  }
+
+  // Registers anchor sample r; false when there are already kMaxAnchors.
+  bool anchor_slot(int r, int& out) {
+    int& slot = m_slot[static_cast<std::size_t>(r)];
+    if (slot < 0) {
+      if (static_cast<int>(m_sparse.anchors.size()) == SparseTangent::kMaxAnchors) return false;
+      slot = static_cast<int>(m_sparse.anchors.size());
+      m_sparse.anchors.push_back(r);
+    }
+    out = slot;
+    return true;
+  }
+
   // The march with the derivative kept as d and reversal columns; false when more than
-  // kMaxAnchors distinct reversal samples occur (then the dense path is used).
+  // kMaxAnchors distinct reversal samples occur (then the dense path is used). A slipping element
+  // stuck since its clamp at sample r adds k to d and one run to column r from the step it left
+  // the clamp to the step it clamps again; an element that never slips and is anchored adds one run
+  // over the whole period.
   bool evaluate_sparse(const double* u, double* f) {
     const auto& el = m_model.elements();
-    const std::size_t ne = el.size();
     int p = 0, pm = 0;
     extremes(u, m_n, p, pm);
     setup(u, p, pm);
     for (int r : m_sparse.anchors) m_slot[static_cast<std::size_t>(r)] = -1;
     m_sparse.anchors.clear();
     m_sparse.runs.clear();
-    std::fill(m_run.begin(), m_run.end(), -1);
-    for (int step = 0; step < m_n; ++step) {
+    double c_never = 0.0, k_never = 0.0;
+    pack(c_never, k_never);
+    for (std::size_t i = 0; i < el.size(); ++i) {
+      if (m_slips[i] || m_anchor[i] < 0) continue;
+      int slot = 0;
+      if (!anchor_slot(m_anchor[i], slot)) return false;
+      m_sparse.runs.push_back({slot, p, m_n, el[i].k});
+    }
+    const std::size_t ns = m_ps_k.size();
+    double y_sum = 0.0;
+    for (double y : m_ps_y) y_sum += y;
+    f[p] = m_model.spring_force(u[p]) + (c_never + k_never * u[p]) + y_sum;
+    m_sparse.d[static_cast<std::size_t>(p)] = m_model.spring_slope(u[p]) + k_never;
+    double k_stuck = 0.0;
+    bool changed = false;
+    for (int step = 1; step < m_n; ++step) {
       const int j = (p + step) % m_n;
       const int jp = (j + m_n - 1) % m_n;
-      double fj = m_model.spring_force(u[j]);
-      double dj = m_model.spring_slope(u[j]);
-      for (std::size_t i = 0; i < ne; ++i) {
-        const double k = el[i].k;
-        bool clamped = false;
-        const double h = march_element(i, step, u[j], u[jp], j, clamped);
-        fj += h;
-        if (clamped) {
-          m_run[i] = -1;
-          continue;
-        }
-        dj += k;
-        const int r = m_anchor[i];
-        if (r < 0) continue;
-        int& slot = m_slot[static_cast<std::size_t>(r)];
-        if (slot < 0) {
-          if (static_cast<int>(m_sparse.anchors.size()) == SparseTangent::kMaxAnchors) return false;
-          slot = static_cast<int>(m_sparse.anchors.size());
-          m_sparse.anchors.push_back(r);
-        }
-        // Element i is stuck since its clamp at r: extend its run (consecutive march steps) or
-        // open one.
-        if (m_run[i] >= 0) {
-          ++m_sparse.runs[static_cast<std::size_t>(m_run[i])].length;
-        } else {
-          m_run[i] = static_cast<int>(m_sparse.runs.size());
-          m_sparse.runs.push_back({slot, j, 1, k});
+      const double h = march_packed(u[j] - u[jp], k_stuck, changed);
+      if (changed) {
+        for (std::size_t q = 0; q < ns; ++q) {
+          const bool stuck = !m_ps_clamped[q];
+          if (stuck == static_cast<bool>(m_ps_stuck[q])) continue;
+          m_ps_stuck[q] = static_cast<char>(stuck);
+          if (stuck) {  // left its clamp at the previous sample
+            int slot = 0;
+            if (!anchor_slot(jp, slot)) return false;
+            m_ps_open[q] = static_cast<int>(m_sparse.runs.size());
+            m_sparse.runs.push_back({slot, j, step, m_ps_k[q]});  // length: the opening step until closed
+          } else {
+            SparseTangent::Run& run = m_sparse.runs[static_cast<std::size_t>(m_ps_open[q])];
+            run.length = step - run.length;
+          }
         }
       }
-      f[j] = fj;
-      m_sparse.d[static_cast<std::size_t>(j)] = dj;
+      f[j] = m_model.spring_force(u[j]) + (c_never + k_never * u[j]) + h;
+      m_sparse.d[static_cast<std::size_t>(j)] = m_model.spring_slope(u[j]) + k_never + k_stuck;
     }
+    for (std::size_t q = 0; q < ns; ++q)
+      if (m_ps_stuck[q]) {
+        SparseTangent::Run& run = m_sparse.runs[static_cast<std::size_t>(m_ps_open[q])];
+        run.length = m_n - run.length;
+      }
     return true;
   }
 
@@ -406,24 +518,32 @@ class MasingAft final : public AftLaw {
   // clamp groups of the tangent march.
   void march_clamps(int jn, double du, int anchor, bool groups = false) {
     const auto& el = m_model.elements();
-    for (std::size_t i = 0; i < el.size(); ++i) {
-      if (!m_slips[i]) continue;
+    const std::size_t ne = el.size();
+    const bool at_max = jn == m_tp;
+    // Branch-free over the elements: H, and the anchor of an element that stays clamped; the few
+    // that change between stuck and clamped (joining or leaving a clamp group) after, in element
+    // order.
+    int flips = 0;
+    for (std::size_t i = 0; i < ne; ++i) {
       const double k = el[i].k, y = el[i].slip_force;
-      double h = m_h[i] + k * du;
-      bool clamped = jn == m_tp;
-      if (h >= y) {
-        h = y;
-        clamped = true;
-      } else if (h <= -y) {
-        h = -y;
-        clamped = true;
-      }
-      m_h[i] = h;
-      if (clamped) {
-        if (groups && m_stuck[i]) leave(i, k);
+      const double h = m_h[i] + k * du;
+      const bool c = at_max || h >= y || h <= -y;
+      const double z = h >= y ? y : (h <= -y ? -y : h);
+      const bool slips = m_slips[i] != 0, stuck = m_stuck[i] != 0;
+      m_h[i] = slips ? z : m_h[i];
+      m_last_clamp[i] = slips && c && !stuck ? anchor : m_last_clamp[i];
+      m_clamp_now[i] = static_cast<char>(c);
+      flips += slips && c == stuck;
+    }
+    if (flips == 0) return;
+    for (std::size_t i = 0; i < ne; ++i) {
+      if (!m_slips[i] || static_cast<bool>(m_clamp_now[i]) != static_cast<bool>(m_stuck[i])) continue;
+      const double k = el[i].k;
+      if (m_clamp_now[i]) {
+        if (groups) leave(i, k);
         m_stuck[i] = 0;
         m_last_clamp[i] = anchor;
-      } else if (!m_stuck[i]) {
+      } else {
         if (groups) join(i, k);
         m_stuck[i] = 1;
       }
@@ -461,7 +581,11 @@ class MasingAft final : public AftLaw {
   std::vector<int> m_anchor;
   std::vector<char> m_slips;
   std::vector<int> m_slot;  // anchor sample -> index in m_sparse.anchors, -1 when unused
-  std::vector<int> m_run;   // element -> its open run in m_sparse.runs, -1 when clamped
+  // The slipping elements packed for the march (element order): k, Y, H, clamped at the current
+  // sample, stuck before it, index of the open run.
+  std::vector<double> m_ps_k, m_ps_y, m_ps_h;
+  std::vector<char> m_ps_clamped, m_ps_stuck;
+  std::vector<int> m_ps_open;
   // monodromy(): work rows and the clamp groups
   using RowVec = Eigen::RowVectorXd;
   RowVec m_dz, m_dv, m_acc, m_unew, m_accnew, m_rho, m_cnever;
@@ -469,6 +593,7 @@ class MasingAft final : public AftLaw {
   std::vector<double> m_kacc;
   std::vector<int> m_cnt, m_active, m_last_clamp;
   std::vector<char> m_stuck;
+  std::vector<char> m_clamp_now;  // march_clamps(): clamped at the current sample
   SparseTangent m_sparse;
   bool m_sparse_valid = false;
   // tangent march
