@@ -173,13 +173,19 @@ bool jacobian(const Axes& axes, const std::vector<SparseRow>& rows, const Eval<N
     const bool held = ev.g[e] <= axes.axis_floor(e);
     const cd ue = held ? 0.0 : std::conj(ev.d[e]) / (ev.g[e] * ev.g[e]);
     const SparseRow& row = rows[e];
+    const std::size_t nr = row.index.size();
+    // u_e's nonzero coefficients once per row (at most N of them), not once per column f.
+    cd u[static_cast<std::size_t>(N > 0 ? N : 1)];
+    const bool small = N > 0 && nr <= static_cast<std::size_t>(N);
+    if (small && !held)
+      for (std::size_t p = 0; p < nr; ++p) u[p] = ue * row.value[p];
     for (std::size_t f = 0; f < n; ++f) {
       double x = 0.0;
       if (!held)
-        for (std::size_t p = 0; p < row.index.size(); ++p) {
-          const cd u = ue * row.value[p];
+        for (std::size_t p = 0; p < nr; ++p) {
+          const cd up = small ? u[p] : ue * row.value[p];
           const cd w = v[f](row.index[p]);
-          x += u.real() * w.real() - u.imag() * w.imag();
+          x += up.real() * w.real() - up.imag() * w.imag();
         }
       J(static_cast<Eigen::Index>(e), static_cast<Eigen::Index>(f)) = x - (e == f ? 1.0 : 0.0);
     }

@@ -25,15 +25,25 @@ using Frame6 = detail::Frame<6>;
 
 bool finite(const AmplitudePoint& p) noexcept { return detail::finite_point(p); }
 
-/// The nonzero coefficients of each B_e.
-std::vector<detail::SparseRow> sparse_rows(const std::vector<Vec6>& rows) {
-  std::vector<detail::SparseRow> out(rows.size());
-  for (std::size_t e = 0; e < rows.size(); ++e)
+/// The nonzero coefficients of each B_e into `out` (its rows' storage reused).
+void fill_sparse_rows(const std::vector<Vec6>& rows, std::vector<detail::SparseRow>& out) {
+  out.resize(rows.size());
+  for (std::size_t e = 0; e < rows.size(); ++e) {
+    out[e].index.clear();
+    out[e].value.clear();
+    out[e].index.reserve(6);
+    out[e].value.reserve(6);
     for (int i = 0; i < 6; ++i)
       if (rows[e][static_cast<std::size_t>(i)] != 0.0) {
         out[e].index.push_back(i);
         out[e].value.push_back(rows[e][static_cast<std::size_t>(i)]);
       }
+  }
+}
+
+std::vector<detail::SparseRow> sparse_rows(const std::vector<Vec6>& rows) {
+  std::vector<detail::SparseRow> out;
+  fill_sparse_rows(rows, out);
   return out;
 }
 
@@ -144,9 +154,11 @@ BodySolution BodySolver::solve_from(const BodyExcitation& excitation, double fre
   const std::size_t n = axis_count();
   Frame6 fr;
   if (start_m.size() != n || !make_frame(m_system, m_rows, m_viscous, excitation, frequency_hz, fr)) return out;
-  std::vector<detail::SparseRow> rows;
+  // The rows per thread, refilled in place: a sweep solves thousands of frequencies, and the
+  // rows' allocations were a tenth of a solve.
+  thread_local std::vector<detail::SparseRow> rows;
   try {
-    rows = sparse_rows(m_rows);
+    fill_sparse_rows(m_rows, rows);
   } catch (...) {
     return out;
   }
