@@ -45,7 +45,6 @@ class MasingAft final : public AftLaw {
     m_sparse.runs.reserve(static_cast<std::size_t>(4 * SparseTangent::kMaxAnchors) + 4 * m.elements().size());
     m_last_clamp.assign(m.elements().size(), 0);
     m_stuck.assign(m.elements().size(), 0);
-    m_clamp_now.assign(m.elements().size(), 0);
     for (auto* v : {&m_ps_k, &m_ps_y, &m_ps_h}) v->reserve(m.elements().size());
     for (auto* v : {&m_ps_clamped, &m_ps_stuck}) v->reserve(m.elements().size());
     m_ps_open.reserve(m.elements().size());
@@ -518,32 +517,24 @@ class MasingAft final : public AftLaw {
   // clamp groups of the tangent march.
   void march_clamps(int jn, double du, int anchor, bool groups = false) {
     const auto& el = m_model.elements();
-    const std::size_t ne = el.size();
-    const bool at_max = jn == m_tp;
-    // Branch-free over the elements: H, and the anchor of an element that stays clamped; the few
-    // that change between stuck and clamped (joining or leaving a clamp group) after, in element
-    // order.
-    int flips = 0;
-    for (std::size_t i = 0; i < ne; ++i) {
+    for (std::size_t i = 0; i < el.size(); ++i) {
+      if (!m_slips[i]) continue;
       const double k = el[i].k, y = el[i].slip_force;
-      const double h = m_h[i] + k * du;
-      const bool c = at_max || h >= y || h <= -y;
-      const double z = h >= y ? y : (h <= -y ? -y : h);
-      const bool slips = m_slips[i] != 0, stuck = m_stuck[i] != 0;
-      m_h[i] = slips ? z : m_h[i];
-      m_last_clamp[i] = slips && c && !stuck ? anchor : m_last_clamp[i];
-      m_clamp_now[i] = static_cast<char>(c);
-      flips += slips && c == stuck;
-    }
-    if (flips == 0) return;
-    for (std::size_t i = 0; i < ne; ++i) {
-      if (!m_slips[i] || static_cast<bool>(m_clamp_now[i]) != static_cast<bool>(m_stuck[i])) continue;
-      const double k = el[i].k;
-      if (m_clamp_now[i]) {
-        if (groups) leave(i, k);
+      double h = m_h[i] + k * du;
+      bool clamped = jn == m_tp;
+      if (h >= y) {
+        h = y;
+        clamped = true;
+      } else if (h <= -y) {
+        h = -y;
+        clamped = true;
+      }
+      m_h[i] = h;
+      if (clamped) {
+        if (groups && m_stuck[i]) leave(i, k);
         m_stuck[i] = 0;
         m_last_clamp[i] = anchor;
-      } else {
+      } else if (!m_stuck[i]) {
         if (groups) join(i, k);
         m_stuck[i] = 1;
       }
@@ -593,7 +584,6 @@ class MasingAft final : public AftLaw {
   std::vector<double> m_kacc;
   std::vector<int> m_cnt, m_active, m_last_clamp;
   std::vector<char> m_stuck;
-  std::vector<char> m_clamp_now;  // march_clamps(): clamped at the current sample
   SparseTangent m_sparse;
   bool m_sparse_valid = false;
   // tangent march
