@@ -69,7 +69,7 @@ class MasingAft final : public AftLaw {
   // every sample updates all of them branch-free, H = clamp(H + k du, -Y, Y); the elements that
   // never slip add their line as one (sum c0 + sum k u). Returns the sum of the slipping H and
   // marks in m_ps_clamped which of them clamped; `changed` when a stuck/clamped state flipped.
-  double march_packed(double du, double& k_stuck, bool& changed) {
+  [[gnu::always_inline]] double march_packed(double du, double& k_stuck, bool& changed) {
     const std::size_t ns = m_ps_k.size();
     double* hs = m_ps_h.data();
     const double* ks = m_ps_k.data();
@@ -104,6 +104,16 @@ class MasingAft final : public AftLaw {
     k_stuck = s0 + s1;
     changed = flips != 0;
     return f0 + f1;
+  }
+
+  // MasingModel::spring_force / spring_slope, the same expressions inline in the march.
+  double spring_force(double x) const noexcept {
+    const auto& g = m_model.poly();
+    return x * (g[0] + x * (g[1] + x * g[2]));
+  }
+  double spring_slope(double x) const noexcept {
+    const auto& g = m_model.poly();
+    return g[0] + x * (2.0 * g[1] + 3.0 * g[2] * x);
   }
 
   // Sum of the never-slipping lines and packing of the slipping elements (clamped at +Y at the
@@ -141,11 +151,9 @@ class MasingAft final : public AftLaw {
     f[p] = m_model.spring_force(u[p]) + (c_never + k_never * u[p]) + y_sum;
     double k_stuck = 0.0;
     bool changed = false;
-    for (int step = 1; step < m_n; ++step) {
-      const int j = (p + step) % m_n;
-      const int jp = (j + m_n - 1) % m_n;
+    for (int step = 1, jp = p, j = p + 1 == m_n ? 0 : p + 1; step < m_n; ++step, jp = j, j = j + 1 == m_n ? 0 : j + 1) {
       const double h = march_packed(u[j] - u[jp], k_stuck, changed);
-      f[j] = m_model.spring_force(u[j]) + (c_never + k_never * u[j]) + h;
+      f[j] = spring_force(u[j]) + (c_never + k_never * u[j]) + h;
     }
   }
 
@@ -189,9 +197,7 @@ class MasingAft final : public AftLaw {
     m_sparse.d[static_cast<std::size_t>(p)] = m_model.spring_slope(u[p]) + k_never;
     double k_stuck = 0.0;
     bool changed = false;
-    for (int step = 1; step < m_n; ++step) {
-      const int j = (p + step) % m_n;
-      const int jp = (j + m_n - 1) % m_n;
+    for (int step = 1, jp = p, j = p + 1 == m_n ? 0 : p + 1; step < m_n; ++step, jp = j, j = j + 1 == m_n ? 0 : j + 1) {
       const double h = march_packed(u[j] - u[jp], k_stuck, changed);
       if (changed) {
         for (std::size_t q = 0; q < ns; ++q) {
@@ -209,8 +215,8 @@ class MasingAft final : public AftLaw {
           }
         }
       }
-      f[j] = m_model.spring_force(u[j]) + (c_never + k_never * u[j]) + h;
-      m_sparse.d[static_cast<std::size_t>(j)] = m_model.spring_slope(u[j]) + k_never + k_stuck;
+      f[j] = spring_force(u[j]) + (c_never + k_never * u[j]) + h;
+      m_sparse.d[static_cast<std::size_t>(j)] = spring_slope(u[j]) + k_never + k_stuck;
     }
     for (std::size_t q = 0; q < ns; ++q)
       if (m_ps_stuck[q]) {
