@@ -44,10 +44,7 @@ inline bool finite_point(const AmplitudePoint& p) noexcept {
 }
 
 /// The nonzero coefficients of one mount axis's row B_e (coordinate, value), in coordinate order.
-struct SparseRow {
-  std::vector<int> index;
-  std::vector<double> value;
-};
+using SparseRow = SparseAxisRow;
 
 /// The pieces of one frequency shared by the evaluations of a solve.
 template <int N>

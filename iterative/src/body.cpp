@@ -25,25 +25,15 @@ using Frame6 = detail::Frame<6>;
 
 bool finite(const AmplitudePoint& p) noexcept { return detail::finite_point(p); }
 
-/// The nonzero coefficients of each B_e into `out` (its rows' storage reused).
-void fill_sparse_rows(const std::vector<Vec6>& rows, std::vector<detail::SparseRow>& out) {
-  out.resize(rows.size());
-  for (std::size_t e = 0; e < rows.size(); ++e) {
-    out[e].index.clear();
-    out[e].value.clear();
-    out[e].index.reserve(6);
-    out[e].value.reserve(6);
+/// The nonzero coefficients of each B_e.
+std::vector<detail::SparseRow> sparse_rows(const std::vector<Vec6>& rows) {
+  std::vector<detail::SparseRow> out(rows.size());
+  for (std::size_t e = 0; e < rows.size(); ++e)
     for (int i = 0; i < 6; ++i)
       if (rows[e][static_cast<std::size_t>(i)] != 0.0) {
         out[e].index.push_back(i);
         out[e].value.push_back(rows[e][static_cast<std::size_t>(i)]);
       }
-  }
-}
-
-std::vector<detail::SparseRow> sparse_rows(const std::vector<Vec6>& rows) {
-  std::vector<detail::SparseRow> out;
-  fill_sparse_rows(rows, out);
   return out;
 }
 
@@ -94,6 +84,7 @@ BodySolver::BodySolver(const BodySystem& system, Definition definition, BodyOpti
       m_loss.push_back(mount.structural_loss_N_per_m[static_cast<std::size_t>(a)]);
       m_viscous.push_back(mount.viscous_Ns_per_m[static_cast<std::size_t>(a)]);
     }
+  m_sparse_rows = sparse_rows(m_rows);
   m_stuck = m_system.axis_stiffness(StiffnessState::Stuck);
   m_slipping = m_system.axis_stiffness(StiffnessState::Slipping);
 }
@@ -154,14 +145,7 @@ BodySolution BodySolver::solve_from(const BodyExcitation& excitation, double fre
   const std::size_t n = axis_count();
   Frame6 fr;
   if (start_m.size() != n || !make_frame(m_system, m_rows, m_viscous, excitation, frequency_hz, fr)) return out;
-  // The rows per thread, refilled in place: a sweep solves thousands of frequencies, and the
-  // rows' allocations were a tenth of a solve.
-  thread_local std::vector<detail::SparseRow> rows;
-  try {
-    fill_sparse_rows(m_rows, rows);
-  } catch (...) {
-    return out;
-  }
+  const std::vector<detail::SparseRow>& rows = m_sparse_rows;  // built once: a tenth of a solve per frequency
   detail::ChordLU* held = chord && chord->impl ? chord->impl.get() : nullptr;
   const detail::NewtonEnd<6> end = detail::newton(*this, rows, fr, m_options, start_m, held, kChordContraction);
   out.status = end.status;
@@ -193,7 +177,7 @@ std::vector<double> BodySolver::linear_start(const BodyExcitation& excitation, d
   try {
     std::vector<std::complex<double>> ke(n);
     for (std::size_t e = 0; e < n; ++e) ke[e] = std::complex<double>(k[e], m_loss[e]);
-    return detail::linear_amplitudes(sparse_rows(m_rows), fr, ke);
+    return detail::linear_amplitudes(m_sparse_rows, fr, ke);
   } catch (...) {
     return std::vector<double>(n, 0.0);
   }

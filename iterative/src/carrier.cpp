@@ -118,6 +118,7 @@ CarrierSolver::CarrierSolver(CarrierSystem system, Definition definition, Carrie
     m_stuck.push_back(stuck_stiffness(*a.model));
     m_slipping.push_back(slipping_stiffness(*a.model));
   }
+  m_sparse_rows = sparse_rows(m_system);
 }
 
 AmplitudePoint CarrierSolver::axis_stiffness(std::size_t e, double amplitude_m) const noexcept {
@@ -133,7 +134,7 @@ CarrierSolution CarrierSolver::solve_from(const CarrierExcitation& excitation, d
   out.residual = kInf;
   const std::size_t n = axis_count();
   try {
-    const std::vector<detail::SparseRow> rows = sparse_rows(m_system);
+    const std::vector<detail::SparseRow>& rows = m_sparse_rows;
     FrameN fr;
     if (start_m.size() != n || !make_frame(m_system, rows, excitation, frequency_hz, fr)) return out;
     detail::ChordLU* held = chord && chord->impl ? chord->impl.get() : nullptr;
@@ -164,7 +165,7 @@ std::vector<double> CarrierSolver::linear_start(const CarrierExcitation& excitat
                                                 StiffnessState state) const noexcept {
   const std::size_t n = axis_count();
   try {
-    const std::vector<detail::SparseRow> rows = sparse_rows(m_system);
+    const std::vector<detail::SparseRow>& rows = m_sparse_rows;
     FrameN fr;
     if (!make_frame(m_system, rows, excitation, frequency_hz, fr)) return std::vector<double>(n, 0.0);
     const std::vector<double>& k = state == StiffnessState::Stuck ? m_stuck : m_slipping;
@@ -179,7 +180,7 @@ std::vector<double> CarrierSolver::linear_start(const CarrierExcitation& excitat
 std::vector<cd> CarrierSolver::linear_response(const CarrierExcitation& excitation, double frequency_hz,
                                                const std::vector<ComplexStiffness>& k) const {
   if (k.size() != axis_count()) return {};
-  const std::vector<detail::SparseRow> rows = sparse_rows(m_system);
+  const std::vector<detail::SparseRow>& rows = m_sparse_rows;
   FrameN fr;
   if (!make_frame(m_system, rows, excitation, frequency_hz, fr)) return {};
   Eigen::MatrixXcd D = fr.base;

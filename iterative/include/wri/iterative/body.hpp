@@ -45,6 +45,13 @@ namespace wri::iterative {
 
 using CVec6 = std::array<std::complex<double>, 6>;
 
+/// The nonzero coefficients of one mount-axis row B_e (coordinate indices and their values): what
+/// the Newton iterations multiply by, built once per solver.
+struct SparseAxisRow {
+  std::vector<int> index;
+  std::vector<double> value;
+};
+
 struct BodyOptions {
   /// Converged when max_e |ln(|B_e Z| / a_e)| <= tolerance: every axis's amplitude of the returned
   /// Z equals, to this relative tolerance, the amplitude its stiffness was evaluated at.
@@ -166,6 +173,7 @@ class BodySolver {
   BodyOptions m_options;
   std::vector<std::shared_ptr<const AmplitudeModel>> m_models;  // per axis
   std::vector<Vec6> m_rows;                                     // B_e
+  std::vector<SparseAxisRow> m_sparse_rows;                     // B_e's nonzero coefficients
   std::vector<double> m_floor, m_loss, m_viscous;               // per axis
   std::vector<double> m_stuck, m_slipping;                      // per axis storage at the two limits
 };

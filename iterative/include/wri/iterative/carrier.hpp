@@ -122,6 +122,7 @@ class CarrierSolver {
   CarrierOptions m_options;
   std::vector<std::shared_ptr<const AmplitudeModel>> m_models;
   std::vector<double> m_floor, m_stuck, m_slipping;
+  std::vector<SparseAxisRow> m_sparse_rows;  // B_e, from the axes' rows, built once
 };
 
 using CarrierSweepOptions = BodySweepOptions;
