@@ -10,6 +10,8 @@ endforeach()
 target_link_libraries(test_calibration_engine PRIVATE NLopt::nlopt)
 # Hill's method checked against Eigen's eigenvalues of the whole quadratic problem (header-only).
 target_link_libraries(test_hbm_samples PRIVATE Eigen3::Eigen)
+# The carrier's linear limit checked against Eigen's complex LU of the same equations.
+target_link_libraries(test_hbm_carrier PRIVATE Eigen3::Eigen)
 # The rigid body's random response checked against a dense quadrature of Eigen's 6 x 6 solves.
 target_link_libraries(test_random_body PRIVATE Eigen3::Eigen)
 # wri::structure's tests compare with Eigen's dense solvers (structure_fe.hpp builds the meshes).
