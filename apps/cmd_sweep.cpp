@@ -165,22 +165,40 @@ int finish_many_outputs(const SweepCli& o, const SweepResult& res, const CsvStre
 }
 
 /// wri sweep on a flexible-structure system file (docs/structure.md §Nonlinear response): the
-/// Craig-Bampton reduction swept by the iterative method.
+/// Craig-Bampton reduction swept by the iterative method or by harmonic balance.
 int run_structure(const SweepCli& o) {
   const Vec3 direction = base_direction_of(o);
-  if (o.solver == "hbm" || o.solver == "ruzicka" || o.solver == "all")
+  if (o.solver == "ruzicka" || o.solver == "all")
     throw CLI::ValidationError(
-        "--solver", fmt::format("'{}' on a flexible structure: {}; use --solver iterative (the default)", o.solver,
+        "--solver", fmt::format("'{}' on a flexible structure: {}; use --solver iterative (the default) or hbm", o.solver,
                                 o.solver == "ruzicka" ? "Ruzicka's closed form is for one mass on one isolator axis"
-                                                      : "harmonic balance does not run on a structure yet"));
-  if (o.solver != "iterative")
+                                                      : "the solvers run one at a time on a structure"));
+  if (o.solver != "iterative" && o.solver != "hbm")
     throw CLI::ValidationError("--solver",
-                               fmt::format("'{}' on a flexible structure: use --solver iterative", o.solver));
-  if (const char* single = single_axis_option(o, false))
+                               fmt::format("'{}' on a flexible structure: use --solver iterative or hbm", o.solver));
+  const bool hbm = o.solver == "hbm";
+  if (const char* single = single_axis_option(o, hbm))
     throw CLI::ValidationError(single, fmt::format("does not apply to a flexible structure (the iterative method there "
                                                    "is Newton's on every mount axis's amplitude, continued both ways; "
                                                    "docs/structure.md); drop {}",
                                                    single));
+  if (hbm) {
+    if (o.odd_only)
+      throw CLI::ValidationError("--odd-only",
+                                 "a structure's steady state need not be odd-symmetric (its mount axes couple through "
+                                 "the structure): drop --odd-only");
+    const iterative::Options d;
+    const char* iterative_only = o.definition != "auto"                     ? "--definition"
+                                 : o.residual_tolerance != d.residual_tolerance ? "--residual-tolerance"
+                                 : o.max_iterations != d.max_iterations         ? "--max-iterations"
+                                                                                : nullptr;
+    if (iterative_only)
+      throw CLI::ValidationError(iterative_only,
+                                 fmt::format("steers the iterative method on a structure; harmonic balance integrates "
+                                             "the isolators' force laws over the period with its own Newton "
+                                             "settings: drop {} or use --solver iterative",
+                                             iterative_only));
+  }
   if (!o.force.empty())
     throw CLI::ValidationError("--force",
                                "a force on a flexible structure needs the DOF it acts at, which --force does not name; "
@@ -194,6 +212,10 @@ int run_structure(const SweepCli& o) {
   const structure::StructureSystem& system = file.system;
   StructureSweepSettings s;
   s.base_direction = direction;
+  if (hbm) {
+    s.solver = StructureSolverKind::Hbm;
+    s.hbm = hbm_settings(o);
+  }
   for (const std::string& label : o.outputs) {
     try {
       (void)parse_structure_output(label, system);
@@ -220,7 +242,7 @@ int run_structure(const SweepCli& o) {
   }
   const StructureCarrier carrier = reduced_carrier(system, structure::reduce(system));
   ProgressBar::set_quiet(o.quiet);
-  CsvStream csv(o.out, false, 1, !o.plot.empty(), grid.size(), output_stream(o.out));
+  CsvStream csv(o.out, hbm, 1, !o.plot.empty(), grid.size(), output_stream(o.out));
   ProgressBar bar;
   const SweepResult res = sweep_structure(system, carrier, spec, grid, s, csv, bar.callback());
   csv.commit();

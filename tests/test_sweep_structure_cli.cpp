@@ -1,7 +1,7 @@
 // `wri sweep` on a flexible-structure file against the library (wri/study/sweep_structure.hpp):
 // the CSV is the library's byte for byte and its numbers are the carrier solver's, any base
-// direction is swept, and bad outputs, directions and the methods that do not run on a structure
-// are refused naming the option, with no output written.
+// direction is swept, and bad outputs, directions, harmonic-balance settings and the methods that
+// do not run on a structure are refused naming the option, with no output written.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -161,7 +161,10 @@ TEST(SweepStructureCli, BadOutputsDirectionsAndMethodsAreRefusedWithNoOutput) {
       {" --base-direction 0,0,0", "--base-direction", 3},
       {" --base-direction 1,0", "--base-direction", 3},
       {" --base-direction a,b,c", "--base-direction", 3},
-      {" --solver hbm", "harmonic balance does not run on a structure yet", 2},
+      {" --solver hbm --odd-only", "--odd-only", 2},
+      {" --solver hbm --definition secant", "--definition", 2},
+      {" --solver hbm --harmonics 0", "harmonics", 2},
+      {" --solver hbm --samples 6", "samples", 2},
       {" --solver ruzicka", "Ruzicka's closed form is for one mass on one isolator axis", 2},
       {" --solver all", "--solver", 2},
       {" --method fixed-point", "--method", 2},

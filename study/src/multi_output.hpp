@@ -1,6 +1,9 @@
 #pragma once
 // Rows and per-output summaries shared by the sweeps with named outputs (a rigid body,
-// sweep_body.cpp; a flexible structure, sweep_structure.cpp). Internal to wri::study.
+// sweep_body.cpp; a flexible structure, sweep_structure.cpp), and the grid crossings of their
+// harmonic-balance curves. Internal to wri::study.
+#include <algorithm>
+#include <cmath>
 #include <complex>
 #include <limits>
 #include <optional>
@@ -109,6 +112,69 @@ inline SweepRow body_row(ExcitationKind kind, double level, double f_hz, int bra
   r.stable = stable;
   r.status = std::move(status);
   return r;
+}
+
+/// Samples per period of the peak-acceleration time series of a harmonic-balance row.
+inline constexpr int kPeakSamples = 512;
+
+/// max over t of |sum_h -(h w)^2 (a_h cos h wt + b_h sin h wt) + base''(t)| for the coefficients
+/// `c` = [a_0, a_1, b_1, ...] of a motion and the base acceleration amplitude `base_acc` along the
+/// output (the base moves as Re(Y e^{j wt}), y'' = -w^2 Y cos wt for real Y; 0 for an absolute motion).
+inline double peak_acceleration(const std::vector<double>& c, int H, double omega, double base_acc) {
+  constexpr double kPi = 3.14159265358979323846;
+  double peak = 0.0;
+  for (int j = 0; j < kPeakSamples; ++j) {
+    const double th = 2.0 * kPi * j / kPeakSamples;
+    double a = base_acc * std::cos(th);
+    for (int h = 1; h <= H; ++h) {
+      const double hw2 = (h * omega) * (h * omega);
+      a -= hw2 * (c[static_cast<std::size_t>(2 * h - 1)] * std::cos(h * th) +
+                  c[static_cast<std::size_t>(2 * h)] * std::sin(h * th));
+    }
+    peak = std::max(peak, std::abs(a));
+  }
+  return peak;
+}
+
+/// Harmonic balance rows at a grid frequency f: every crossing of f by every curve (points with
+/// frequency_hz and coefficients), solved at f by `solve(guess)` from the coefficients
+/// interpolated between the two bracketing curve points, once per distinct steady state (both
+/// directions trace one curve). any_crossing: some curve reaches f.
+template <class Point, class Curve, class Solve>
+std::vector<Point> crossings(const std::vector<Curve>& curves, double f, bool& any_crossing, Solve solve) {
+  std::vector<Point> found;
+  any_crossing = false;
+  for (const Curve& c : curves)
+    for (std::size_t k = 0; k + 1 < c.points.size(); ++k) {
+      double fa = c.points[k].frequency_hz, fb = c.points[k + 1].frequency_hz;
+      // a curve's ends lie on the band's ends up to rounding: a grid end there is on the curve
+      const double near = 1e-9 * f;
+      if (std::abs(fa - f) <= near) fa = f;
+      if (std::abs(fb - f) <= near) fb = f;
+      const bool last = k + 2 == c.points.size();
+      const bool crosses =
+          fa != fb && ((fa <= f && (f < fb || (last && f == fb))) || (fb <= f && (f < fa || (last && f == fa))));
+      if (!crosses) continue;
+      any_crossing = true;
+      const double t = (f - fa) / (fb - fa);
+      std::vector<double> guess(c.points[k].coefficients.size());
+      for (std::size_t q = 0; q < guess.size(); ++q)
+        guess[q] = (1.0 - t) * c.points[k].coefficients[q] + t * c.points[k + 1].coefficients[q];
+      Point p = solve(guess);
+      // the same steady state reached from two crossings (both directions trace one curve) is one
+      bool same = false;
+      for (const Point& e : found) {
+        if (!e.converged() || !p.converged()) continue;
+        double diff = 0.0, mag = 0.0;
+        for (std::size_t q = 0; q < p.coefficients.size(); ++q) {
+          diff = std::max(diff, std::abs(p.coefficients[q] - e.coefficients[q]));
+          mag = std::max(mag, std::abs(e.coefficients[q]));
+        }
+        same = same || diff <= 1e-7 * mag;
+      }
+      if (!same) found.push_back(std::move(p));
+    }
+  return found;
 }
 
 }  // namespace wri::study::multi_output

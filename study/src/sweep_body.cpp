@@ -305,30 +305,6 @@ SweepResult sweep_body(const BodySystem& system, const ExcitationSpec& spec, con
   return out;
 }
 
-namespace {
-
-/// Samples per period of the peak-acceleration time series of a harmonic-balance row.
-constexpr int kPeakSamples = 512;
-
-/// max over t of |sum_h -(h w)^2 (a_h cos h wt + b_h sin h wt) + base''(t)| for the coefficients
-/// `c` = [a_0, a_1, b_1, ...] of a relative motion and the base acceleration amplitude `base_acc`
-/// along the output (the base moves as Re(Y e^{j wt}), y'' = -w^2 Y cos wt for real Y).
-double peak_acceleration(const std::vector<double>& c, int H, double omega, double base_acc) {
-  double peak = 0.0;
-  for (int j = 0; j < kPeakSamples; ++j) {
-    const double th = 2.0 * kPi * j / kPeakSamples;
-    double a = base_acc * std::cos(th);
-    for (int h = 1; h <= H; ++h) {
-      const double hw2 = (h * omega) * (h * omega);
-      a -= hw2 * (c[static_cast<std::size_t>(2 * h - 1)] * std::cos(h * th) +
-                  c[static_cast<std::size_t>(2 * h)] * std::sin(h * th));
-    }
-    peak = std::max(peak, std::abs(a));
-  }
-  return peak;
-}
-
-}  // namespace
 
 SweepResult sweep_body_hbm(const BodySystem& system, const ExcitationSpec& spec, const std::vector<double>& grid,
                            const BodySweepSettings& settings, RowSink& sink, const ProgressFn& progress_fn) {
@@ -382,39 +358,13 @@ SweepResult sweep_body_hbm(const BodySystem& system, const ExcitationSpec& spec,
       const double f = grid[i];
       const double omega = 2.0 * kPi * f;
       // every crossing of f by every curve, solved at f from the interpolated coefficients
-      std::vector<hbm::BodyPoint> found;
       bool any_crossing = false;
-      for (const hbm::BodyCurve& c : curves)
-        for (std::size_t k = 0; k + 1 < c.points.size(); ++k) {
-          double fa = c.points[k].frequency_hz, fb = c.points[k + 1].frequency_hz;
-          // a curve's ends lie on the band's ends up to rounding: a grid end there is on the curve
-          const double near = 1e-9 * f;
-          if (std::abs(fa - f) <= near) fa = f;
-          if (std::abs(fb - f) <= near) fb = f;
-          const bool last = k + 2 == c.points.size();
-          const bool crosses =
-              fa != fb && ((fa <= f && (f < fb || (last && f == fb))) || (fb <= f && (f < fa || (last && f == fa))));
-          if (!crosses) continue;
-          any_crossing = true;
-          const double t = (f - fa) / (fb - fa);
-          std::vector<double> guess(c.points[k].coefficients.size());
-          for (std::size_t q = 0; q < guess.size(); ++q)
-            guess[q] = (1.0 - t) * c.points[k].coefficients[q] + t * c.points[k + 1].coefficients[q];
-          hbm::BodyPoint p = solver.solve(x, f, guess);
-          if (p.converged()) solver.stability(p);
-          // the same steady state reached from two crossings (both directions trace one curve) is one
-          bool same = false;
-          for (const hbm::BodyPoint& e : found) {
-            if (!e.converged() || !p.converged()) continue;
-            double diff = 0.0, mag = 0.0;
-            for (std::size_t q = 0; q < p.coefficients.size(); ++q) {
-              diff = std::max(diff, std::abs(p.coefficients[q] - e.coefficients[q]));
-              mag = std::max(mag, std::abs(e.coefficients[q]));
-            }
-            same = same || diff <= 1e-7 * mag;
-          }
-          if (!same) found.push_back(std::move(p));
-        }
+      const std::vector<hbm::BodyPoint> found =
+          multi_output::crossings<hbm::BodyPoint>(curves, f, any_crossing, [&](const std::vector<double>& guess) {
+            hbm::BodyPoint p = solver.solve(x, f, guess);
+            if (p.converged()) solver.stability(p);
+            return p;
+          });
       std::vector<SweepRow> rows;
       const cd ref = reference(spec.kind, level, omega);
       const Vec6 yb = x.base_motion(omega);
@@ -455,7 +405,7 @@ SweepResult sweep_body_hbm(const BodySystem& system, const ExcitationSpec& spec,
           r.output = o.label();
           r.translation_output = translation(o);
           if (ok && translation(o)) {
-            const double peak = peak_acceleration(p.series(row), H, omega, -omega * omega * base_along);
+            const double peak = multi_output::peak_acceleration(p.series(row), H, omega, -omega * omega * base_along);
             const double denom = spec.kind == ExcitationKind::Force ? level : omega * omega * std::abs(ref);
             r.peak_accel_ratio = peak / denom;
           }

@@ -48,7 +48,10 @@ void add_axes(const structure::StructureSystem& s, const std::vector<std::array<
   }
 }
 
-std::vector<StructureOutput> outputs_of(const structure::StructureSystem& system, const StructureSweepSettings& s) {
+}  // namespace
+
+std::vector<StructureOutput> structure_outputs_of(const structure::StructureSystem& system,
+                                                  const StructureSweepSettings& s) {
   if (s.outputs.empty()) return default_structure_outputs(system);
   std::vector<StructureOutput> out;
   for (const std::string& label : s.outputs) {
@@ -60,8 +63,6 @@ std::vector<StructureOutput> outputs_of(const structure::StructureSystem& system
   }
   return out;
 }
-
-}  // namespace
 
 std::string StructureOutput::label() const {
   return kind == Kind::Dof ? "dof:" + name : fmt::format("mount:{}.{}", name, mount_axis_name(component));
@@ -263,6 +264,8 @@ std::size_t append_structure_point_rows(const StructureCarrier& carrier, const i
 SweepResult sweep_structure(const structure::StructureSystem& system, const StructureCarrier& carrier,
                             const ExcitationSpec& spec, const std::vector<double>& grid,
                             const StructureSweepSettings& settings, RowSink& sink, const ProgressFn& progress_fn) {
+  if (settings.solver == StructureSolverKind::Hbm)
+    return sweep_structure_hbm(system, carrier, spec, grid, settings, sink, progress_fn);
   Vec3 d;
   try {
     d = unit_direction(settings.base_direction, "the base direction");
@@ -274,7 +277,7 @@ SweepResult sweep_structure(const structure::StructureSystem& system, const Stru
                        "a force on a structure needs the DOF it acts at, which a sweep level does not name; sweep a "
                        "base displacement or acceleration (the library takes forces at DOFs: "
                        "study::carrier_excitation with structure::StructureExcitation::loads)");
-  const std::vector<StructureOutput> outputs = outputs_of(system, settings);
+  const std::vector<StructureOutput> outputs = structure_outputs_of(system, settings);
   std::string why;
   if (!settings.options.is_valid(&why)) throw SettingError("options", why);
   if (!settings.up && !settings.down) throw SettingError("direction", "give at least one continuation direction");

@@ -2,7 +2,8 @@
 /// \file sweep_structure.hpp
 /// Frequency sweeps of a flexible structure on isolators (docs/structure.md §Nonlinear response):
 /// the structure reduced by Craig-Bampton (wri::structure::reduce), its reduced matrices handed to
-/// the iterative method's mounted carrier (wri::iterative::CarrierSolver), and one CSV row per
+/// the iterative method's mounted carrier (wri::iterative::CarrierSolver) or to harmonic balance
+/// on the same carrier (wri::hbm::CarrierHarmonicBalance), and one CSV row per
 /// (level, frequency, solution, output) in the rigid body's shape (sweep_body.hpp). What
 /// `wri sweep` runs on a structure system file. Nothing here prints; bad settings throw
 /// SettingError naming the setting.
@@ -64,12 +65,22 @@ StructureCarrier full_carrier(const structure::StructureSystem& system);
 CarrierExcitation carrier_excitation(const structure::StructureSystem& system, const StructureCarrier& carrier,
                                      const structure::StructureExcitation& excitation);
 
+/// Which method sweeps the structure.
+enum class StructureSolverKind {
+  Iterative,  ///< iterative::CarrierSolver, continuation in both directions
+  Hbm,        ///< hbm::CarrierHarmonicBalance: arclength continuation, rows at the grid's crossings
+};
+
 struct StructureSweepSettings {
-  std::optional<Definition> definition;  ///< none: first-harmonic
-  iterative::CarrierOptions options;
+  StructureSolverKind solver = StructureSolverKind::Iterative;
+  std::optional<Definition> definition;  ///< none: first-harmonic (iterative only)
+  iterative::CarrierOptions options;     ///< iterative only
   Vec3 base_direction{0.0, 0.0, 1.0};  ///< the base translation's direction
   std::vector<std::string> outputs;    ///< labels (StructureOutput::label); empty: default_structure_outputs
-  bool up = true, down = true;         ///< continuation directions (at least one)
+  bool up = true, down = true;         ///< continuation directions of the iterative method (at least one)
+  /// Harmonic balance (solver Hbm): H and N (odd_only is refused: the mounts couple through the
+  /// structure) and its own directions (up: from the grid's low end; down: from the high end).
+  HbmSettings hbm;
 };
 
 /// The rows of one solved grid point for each output: dof outputs the absolute motion row . X over
@@ -85,9 +96,24 @@ std::size_t append_structure_point_rows(const StructureCarrier& carrier, const i
 /// for a zero or non-finite direction, SettingError("output") for an unknown label,
 /// SettingError("options") for invalid options, SettingError("direction") with neither direction,
 /// SettingError("excitation") for a force (it needs the DOF it acts at: the library's
-/// carrier_excitation takes loads at DOFs).
+/// carrier_excitation takes loads at DOFs). With settings.solver Hbm: sweep_structure_hbm.
 SweepResult sweep_structure(const structure::StructureSystem& system, const StructureCarrier& carrier,
                             const ExcitationSpec& spec, const std::vector<double>& grid,
                             const StructureSweepSettings& settings, RowSink& sink, const ProgressFn& progress = {});
+
+/// The harmonic-balance sweep of the structure, as sweep_body_hbm on a body (sweep_body.hpp): per
+/// level and direction one pseudo-arclength curve of hbm::CarrierHarmonicBalance over the grid's
+/// band; every grid frequency a curve crosses solved by Newton at exactly that frequency from the
+/// interpolated coefficients, with its stability (Hill for memory-free laws, the Floquet map for
+/// laws with memory). Rows as sweep_structure's (dof outputs the first harmonic of the absolute
+/// motion over Y, mount outputs the first harmonic of the deflection B_e x - s_e over Y; no k', k''
+/// columns) plus peak_accel_ratio of dof outputs (max |x''(t)| over all harmonics, over w^2 |Y|)
+/// and harmonics; `not_reached` rows where no curve reaches a grid frequency, `stability_unknown`
+/// and `unstable` in the status. Throws as sweep_structure, and SettingError("harmonics"),
+/// ("samples"), ("odd_only"), ("direction"), ("freq") for bad harmonic-balance settings.
+SweepResult sweep_structure_hbm(const structure::StructureSystem& system, const StructureCarrier& carrier,
+                                const ExcitationSpec& spec, const std::vector<double>& grid,
+                                const StructureSweepSettings& settings, RowSink& sink,
+                                const ProgressFn& progress = {});
 
 }  // namespace wri::study
