@@ -1,8 +1,9 @@
 // wri sweep on a flexible structure: a generated frame plate (6 DOFs per node) on four bilinear
 // isolators at its corners, its Craig-Bampton reduction (cutoff 400 Hz), and the iterative
 // method's sweep of the reduced model over 200 log-spaced frequencies, continued both ways at one
-// base level (study::sweep_structure, what `wri sweep STRUCTURE.json` runs). Counters: the full and
-// reduced sizes, and the sweep's converged solutions.
+// base level (study::sweep_structure, what `wri sweep STRUCTURE.json` runs), and harmonic balance's
+// sweep of it (H = 3, continuation up, stability at every point: `--solver hbm`) over 40
+// frequencies. Counters: the full and reduced sizes, and the sweep's converged rows.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -79,6 +80,29 @@ void BM_StructureSweep200(benchmark::State& state) {
   state.counters["converged"] = static_cast<double>(converged);
 }
 BENCHMARK(BM_StructureSweep200)->Arg(18)->Arg(40)->Unit(benchmark::kMillisecond);
+
+void BM_StructureHbmSweep40(benchmark::State& state) {
+  const structure::StructureSystem s = plate_on_isolators(18);
+  const study::StructureCarrier carrier = study::reduced_carrier(s, structure::reduce(s));
+  std::vector<double> grid;
+  for (int i = 0; i < 40; ++i) grid.push_back(5.0 * std::pow(200.0 / 5.0, i / 39.0));
+  study::StructureSweepSettings settings;
+  settings.solver = study::StructureSolverKind::Hbm;
+  settings.hbm.harmonics = static_cast<int>(state.range(0));
+  settings.base_direction = {0.3, 0.2, 0.9};
+  std::size_t converged = 0;
+  for (auto _ : state) {
+    study::RowCollector rows;
+    const study::SweepResult r =
+        study::sweep_structure(s, carrier, {ExcitationKind::BaseDisplacement, {3e-4}}, grid, settings, rows);
+    converged = r.converged;
+    benchmark::DoNotOptimize(rows.rows.data());
+  }
+  state.counters["dofs"] = static_cast<double>(s.dof_count());
+  state.counters["reduced"] = static_cast<double>(carrier.system.size);
+  state.counters["converged"] = static_cast<double>(converged);
+}
+BENCHMARK(BM_StructureHbmSweep40)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

@@ -151,9 +151,11 @@ std::vector<Point> crossings(const std::vector<Curve>& curves, double f, bool& a
       const double near = 1e-9 * f;
       if (std::abs(fa - f) <= near) fa = f;
       if (std::abs(fb - f) <= near) fb = f;
+      // each segment holds its start point, and the curve's last segment its end too (a downward
+      // curve's first point, the band's high end, is its first segment's start)
       const bool last = k + 2 == c.points.size();
-      const bool crosses =
-          fa != fb && ((fa <= f && (f < fb || (last && f == fb))) || (fb <= f && (f < fa || (last && f == fa))));
+      const bool crosses = (fa < fb && fa <= f && (f < fb || (last && f == fb))) ||
+                           (fb < fa && f <= fa && (f > fb || (last && f == fb)));
       if (!crosses) continue;
       any_crossing = true;
       const double t = (f - fa) / (fb - fa);
