@@ -170,9 +170,10 @@ int run_structure(const SweepCli& o) {
   const Vec3 direction = base_direction_of(o);
   if (o.solver == "ruzicka" || o.solver == "all")
     throw CLI::ValidationError(
-        "--solver", fmt::format("'{}' on a flexible structure: {}; use --solver iterative (the default) or hbm", o.solver,
-                                o.solver == "ruzicka" ? "Ruzicka's closed form is for one mass on one isolator axis"
-                                                      : "the solvers run one at a time on a structure"));
+        "--solver",
+        fmt::format("'{}' on a flexible structure: {}; use --solver iterative (the default) or hbm", o.solver,
+                    o.solver == "ruzicka" ? "Ruzicka's closed form is for one mass on one isolator axis"
+                                          : "the solvers run one at a time on a structure"));
   if (o.solver != "iterative" && o.solver != "hbm")
     throw CLI::ValidationError("--solver",
                                fmt::format("'{}' on a flexible structure: use --solver iterative or hbm", o.solver));
@@ -188,7 +189,7 @@ int run_structure(const SweepCli& o) {
                                  "a structure's steady state need not be odd-symmetric (its mount axes couple through "
                                  "the structure): drop --odd-only");
     const iterative::Options d;
-    const char* iterative_only = o.definition != "auto"                     ? "--definition"
+    const char* iterative_only = o.definition != "auto"                         ? "--definition"
                                  : o.residual_tolerance != d.residual_tolerance ? "--residual-tolerance"
                                  : o.max_iterations != d.max_iterations         ? "--max-iterations"
                                                                                 : nullptr;

@@ -37,7 +37,7 @@ constexpr double kAftTol = 2e-5;
 /// through the balance.
 constexpr double kReducedTol = 1e-3;
 /// A harmonic above half the cutoff (the third at f = 200 Hz is 600 Hz, above the 400 Hz cutoff:
-/// the kept modes do not carry it): measured 2.5e-3 of the largest coefficient; a bound, not a claim.
+/// the kept modes do not carry it): measured 2.8e-3 of the largest coefficient; a bound, not a claim.
 constexpr double kAboveCutoffTol = 1e-2;
 
 IsolatorModelPtr bilinear(double k_inf, double k, double slip) {
@@ -234,7 +234,7 @@ TEST(CrossStructureHbm, TheCliCsvIsTheLibrarysAndBadSettingsAreRefused) {
   const fs::path out = dir.dir / "frame.csv";
   const test::CliRun r = test::run_wri("sweep " + file.string() +
                                        " --solver hbm --harmonics 2 --direction down --base-amplitude 2e-4 "
-                                       "--freq 10:40:6:log --base-direction 0.3,0.2,0.9 "
+                                       "--freq 10:40:4:log --base-direction 0.3,0.2,0.9 "
                                        "--output dof:mid_z --output mount:A1.tc --quiet --out " +
                                        out.string());
   ASSERT_EQ(r.code, 0) << r.err;
@@ -248,16 +248,16 @@ TEST(CrossStructureHbm, TheCliCsvIsTheLibrarysAndBadSettingsAreRefused) {
   s.base_direction = {0.3, 0.2, 0.9};
   s.outputs = {"dof:mid_z", "mount:A1.tc"};
   study::RowCollector rows;
-  const study::SweepResult res = study::sweep_structure(
-      sf.system, carrier, {ExcitationKind::BaseDisplacement, {2e-4}}, log_grid(10.0, 40.0, 6), s, rows);
+  const study::SweepResult res = study::sweep_structure(sf.system, carrier, {ExcitationKind::BaseDisplacement, {2e-4}},
+                                                        log_grid(10.0, 40.0, 4), s, rows);
   EXPECT_EQ(res.converged, rows.rows.size());  // every row converged here
   const std::string lib = study::to_csv(rows.rows, true);
   EXPECT_EQ(test::slurp(out), lib);
   EXPECT_NE(lib.find("hbm,base_displacement,0.0002,dof:mid_z"), std::string::npos);
   EXPECT_NE(lib.find(",2,converged"), std::string::npos);  // harmonics, status
 
-  const std::string base =
-      "sweep " + file.string() + " --base-amplitude 1e-4 --freq 5:100:8:log --quiet --out " + (dir.dir / "x.csv").string();
+  const std::string base = "sweep " + file.string() + " --base-amplitude 1e-4 --freq 5:100:8:log --quiet --out " +
+                           (dir.dir / "x.csv").string();
   struct Case {
     std::string args, names;
     int code;

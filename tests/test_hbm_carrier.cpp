@@ -128,7 +128,8 @@ TEST(HbmCarrier, RigidBodyAsSixCoordinateCarrierEqualsTheBody) {
       // the deflection of an axis: B_e x - s_e = B_e z
       const Vec6 row = body.axis_row(3, 0);
       const std::vector<double> dz = pb.series(row), dx = cs.axis_deflection(pc, 9);
-      for (int i = 0; i < nf; ++i) EXPECT_NEAR(dz[static_cast<std::size_t>(i)], dx[static_cast<std::size_t>(i)], kBodyTol * size);
+      for (int i = 0; i < nf; ++i)
+        EXPECT_NEAR(dz[static_cast<std::size_t>(i)], dx[static_cast<std::size_t>(i)], kBodyTol * size);
     }
   }
 }
@@ -156,9 +157,9 @@ CarrierSystem small_carrier(bool linear_axes) {
   a0.viscous_Ns_per_m = 1.0;
   a1.name = "a1";
   a1.row = {{1, 0.6}, {2, 0.8}};
-  a1.model = linear_axes ? linear(8e3)
-                         : std::make_shared<MasingModel>(std::array<double, 3>{8e3, 0.0, 5e9},
-                                                         std::vector<JenkinsElement>{});
+  a1.model = linear_axes
+                 ? linear(8e3)
+                 : std::make_shared<MasingModel>(std::array<double, 3>{8e3, 0.0, 5e9}, std::vector<JenkinsElement>{});
   a2.name = "a2";
   a2.row = {{2, 1.0}};
   a2.model = linear(5e3);
@@ -232,7 +233,8 @@ TEST(HbmCarrier, LinearAxesAtOneHarmonicAreTheComplexSolve) {
           rhs[i] = x.force[static_cast<std::size_t>(i)];
           for (int k = 0; k < 3; ++k) {
             const std::size_t ik = static_cast<std::size_t>(3 * i + k);
-            d(i, k) = cd(c.stiffness[ik], c.loss_factor * c.stiffness[ik]) - w * w * c.mass[ik] + cd(0, w * c.damping[ik]);
+            d(i, k) =
+                cd(c.stiffness[ik], c.loss_factor * c.stiffness[ik]) - w * w * c.mass[ik] + cd(0, w * c.damping[ik]);
           }
         }
         for (std::size_t e = 0; e < c.axes.size(); ++e) {
@@ -240,7 +242,8 @@ TEST(HbmCarrier, LinearAxesAtOneHarmonicAreTheComplexSolve) {
           const cd ke(stuck_stiffness(*a.model), a.structural_loss_N_per_m + w * a.viscous_Ns_per_m);
           for (const auto& [p, bp] : a.row) {
             rhs[static_cast<Eigen::Index>(p)] += ke * y * x.axis_base[e] * bp;
-            for (const auto& [q, bq] : a.row) d(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) += ke * bp * bq;
+            for (const auto& [q, bq] : a.row)
+              d(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) += ke * bp * bq;
           }
         }
         const Eigen::Vector3cd ref = d.partialPivLu().solve(rhs);
@@ -249,7 +252,8 @@ TEST(HbmCarrier, LinearAxesAtOneHarmonicAreTheComplexSolve) {
         const int nf = 2 * H + 1;
         const double size = ref.cwiseAbs().maxCoeff();
         for (int k = 0; k < 3; ++k) {
-          const cd xk(p.coefficients[static_cast<std::size_t>(k * nf + 1)], -p.coefficients[static_cast<std::size_t>(k * nf + 2)]);
+          const cd xk(p.coefficients[static_cast<std::size_t>(k * nf + 1)],
+                      -p.coefficients[static_cast<std::size_t>(k * nf + 2)]);
           EXPECT_LE(std::abs(xk - ref[k]), kLinearTol * size) << "H " << H << ", " << f << " Hz, coordinate " << k;
           for (int i = 0; i < nf; ++i)
             if (i != 1 && i != 2)

@@ -75,8 +75,7 @@ struct BodyHarmonicBalance::Impl {
   void set_problem(const BodyExcitation& e);
 };
 
-BodyHarmonicBalance::Impl::Impl(const BodySystem& s, Options o)
-    : system(s), core(o, 6, body_samples(s, o)) {
+BodyHarmonicBalance::Impl::Impl(const BodySystem& s, Options o) : system(s), core(o, 6, body_samples(s, o)) {
   for (std::size_t a = 0; a < system.mounts.size(); ++a) {
     const Mount& m = system.mounts[a];
     for (int ax = 0; ax < 3; ++ax) {

@@ -107,8 +107,8 @@ struct CarrierHarmonicBalance::Impl {
 
   void set_problem(const CarrierExcitation& e) {
     if (!e.axis_base.empty() && e.axis_base.size() != system.axes.size())
-      throw std::invalid_argument(fmt::format("the excitation's axis_base has {} values for {} axes",
-                                              e.axis_base.size(), system.axes.size()));
+      throw std::invalid_argument(
+          fmt::format("the excitation's axis_base has {} values for {} axes", e.axis_base.size(), system.axes.size()));
     if (!e.force.empty() && e.force.size() != system.size)
       throw std::invalid_argument(
           fmt::format("the excitation's force has {} values for {} coordinates", e.force.size(), system.size));

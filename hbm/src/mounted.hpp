@@ -79,12 +79,12 @@ struct MountedBalance {
   using MatN = Eigen::Matrix<double, N, N>;
   using VecN = Eigen::Matrix<double, N, 1>;
   struct Axis {
-    VecN b;                              // B_e
+    VecN b;                               // B_e
     std::unique_ptr<detail::AftLaw> law;  // the axis's AFT evaluator
-    double f_s = 0.0;                    // static force at zero deflection
-    double loss = 0.0;                   // k''_e
-    double dashpot = 0.0;                // c_e (only its base share is used here: C holds c_e B_e^T B_e)
-    double stuck = 0.0;                  // the stuck stiffness (the carrier's residual reference)
+    double f_s = 0.0;                     // static force at zero deflection
+    double loss = 0.0;                    // k''_e
+    double dashpot = 0.0;                 // c_e (only its base share is used here: C holds c_e B_e^T B_e)
+    double stuck = 0.0;                   // the stuck stiffness (the carrier's residual reference)
   };
 
   Options options;
@@ -220,8 +220,8 @@ struct MountedBalance {
   }
 
   double length_scale(bool base_moves) const {
-    if (base_moves) return base_input == BaseInput::Displacement ? std::abs(base_amplitude)
-                                                                  : std::abs(base_amplitude) / (w0 * w0);
+    if (base_moves)
+      return base_input == BaseInput::Displacement ? std::abs(base_amplitude) : std::abs(base_amplitude) / (w0 * w0);
     VecN tf = t.cwiseProduct(load);
     const double l = tf.template lpNorm<Eigen::Infinity>() / k0;
     return l > 0.0 ? l : 1.0;
@@ -547,7 +547,7 @@ struct MountedBalance {
     Eigen::Matrix<double, N, Eigen::Dynamic> bm(nc, ne);
     for (Eigen::Index e = 0; e < ne; ++e) bm.col(e) = axes[live[static_cast<std::size_t>(e)]].b;
     Eigen::Matrix<double, N, Eigen::Dynamic> dq = Eigen::MatrixXd::Zero(nc, d), dv = Eigen::MatrixXd::Zero(nc, d),
-                                           acc(nc, d), rhs(nc, d), dq_new(nc, d);
+                                             acc(nc, d), rhs(nc, d), dq_new(nc, d);
     detail::RowMat dd(ne, d), dd_new(ne, d), rho(ne, d);
     Eigen::VectorXd kt(ne);
     dq.leftCols(nc).setIdentity();

@@ -305,7 +305,6 @@ SweepResult sweep_body(const BodySystem& system, const ExcitationSpec& spec, con
   return out;
 }
 
-
 SweepResult sweep_body_hbm(const BodySystem& system, const ExcitationSpec& spec, const std::vector<double>& grid,
                            const BodySweepSettings& settings, RowSink& sink, const ProgressFn& progress_fn) {
   Vec3 d;

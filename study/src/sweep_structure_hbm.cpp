@@ -87,8 +87,10 @@ SweepResult sweep_structure_hbm(const structure::StructureSystem& system, const 
     std::vector<hbm::CarrierCurve> curves;
     for (int pass = 0; pass < 2; ++pass) {
       if ((pass == 0 && !hs.up) || (pass == 1 && !hs.down)) continue;
+      // the rows' verdicts are the grid solutions' own (below); the curve's points need none (a
+      // Floquet march per curve point would double the sweep's cost)
       hbm::ContinuationOptions co;
-      co.stability = true;
+      co.stability = false;
       curves.push_back(pass == 0 ? hbm::continue_in_frequency(solver, x, f_lo, f_hi, co)
                                  : hbm::continue_in_frequency(solver, x, f_hi, f_lo, co));
       ++done;

@@ -104,8 +104,7 @@ class CarrierHarmonicBalance {
 
   /// As BodyHarmonicBalance::solve. Throws std::invalid_argument for an excitation whose sizes do
   /// not match the carrier (axis_base, force).
-  CarrierPoint solve(const CarrierExcitation& excitation, double frequency_hz,
-                     const std::vector<double>& initial = {});
+  CarrierPoint solve(const CarrierExcitation& excitation, double frequency_hz, const std::vector<double>& initial = {});
   /// As BodyHarmonicBalance::stability (Hill, or Floquet for laws with memory), at the excitation
   /// of the last solve() or continuation.
   void stability(CarrierPoint& point);

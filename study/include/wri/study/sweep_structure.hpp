@@ -75,9 +75,9 @@ struct StructureSweepSettings {
   StructureSolverKind solver = StructureSolverKind::Iterative;
   std::optional<Definition> definition;  ///< none: first-harmonic (iterative only)
   iterative::CarrierOptions options;     ///< iterative only
-  Vec3 base_direction{0.0, 0.0, 1.0};  ///< the base translation's direction
-  std::vector<std::string> outputs;    ///< labels (StructureOutput::label); empty: default_structure_outputs
-  bool up = true, down = true;         ///< continuation directions of the iterative method (at least one)
+  Vec3 base_direction{0.0, 0.0, 1.0};    ///< the base translation's direction
+  std::vector<std::string> outputs;      ///< labels (StructureOutput::label); empty: default_structure_outputs
+  bool up = true, down = true;           ///< continuation directions of the iterative method (at least one)
   /// Harmonic balance (solver Hbm): H and N (odd_only is refused: the mounts couple through the
   /// structure) and its own directions (up: from the grid's low end; down: from the high end).
   HbmSettings hbm;
@@ -113,7 +113,6 @@ SweepResult sweep_structure(const structure::StructureSystem& system, const Stru
 /// ("samples"), ("odd_only"), ("direction"), ("freq") for bad harmonic-balance settings.
 SweepResult sweep_structure_hbm(const structure::StructureSystem& system, const StructureCarrier& carrier,
                                 const ExcitationSpec& spec, const std::vector<double>& grid,
-                                const StructureSweepSettings& settings, RowSink& sink,
-                                const ProgressFn& progress = {});
+                                const StructureSweepSettings& settings, RowSink& sink, const ProgressFn& progress = {});
 
 }  // namespace wri::study
