@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <fmt/core.h>
 
 #include "wri/core/body_excitation.hpp"
 #include "wri/core/body_system.hpp"
@@ -94,6 +95,7 @@ TEST(HbmCarrier, RigidBodyAsSixCoordinateCarrierEqualsTheBody) {
   ASSERT_EQ(bs.samples(), cs.samples());
   const double nd = std::sqrt(0.3 * 0.3 + 0.2 * 0.2 + 0.9 * 0.9);
   const Vec3 d{0.3 / nd, 0.2 / nd, 0.9 / nd};
+  double worst = 0.0, worst_exponent = 0.0;
   for (const BaseInput input : {BaseInput::Displacement, BaseInput::Acceleration}) {
     const double level = input == BaseInput::Displacement ? 1e-4 : 2.0;
     BodyExcitation be;
@@ -117,6 +119,7 @@ TEST(HbmCarrier, RigidBodyAsSixCoordinateCarrierEqualsTheBody) {
           diff = std::max(diff, std::abs(z - x));
         }
       EXPECT_LE(diff, kBodyTol * size) << f << " Hz";
+      worst = std::max(worst, diff / size);
       // Floquet (Jenkins elements): the same verdict and multipliers
       hbm::BodyPoint sb = pb;
       hbm::CarrierPoint sc = pc;
@@ -125,6 +128,7 @@ TEST(HbmCarrier, RigidBodyAsSixCoordinateCarrierEqualsTheBody) {
       EXPECT_EQ(sb.stability, sc.stability) << f;
       EXPECT_NE(sc.stability, hbm::Stability::Unknown) << f;
       EXPECT_NEAR(sb.max_exponent_real, sc.max_exponent_real, kFloquetTol * w) << f;
+      worst_exponent = std::max(worst_exponent, std::abs(sb.max_exponent_real - sc.max_exponent_real) / w);
       // the deflection of an axis: B_e x - s_e = B_e z
       const Vec6 row = body.axis_row(3, 0);
       const std::vector<double> dz = pb.series(row), dx = cs.axis_deflection(pc, 9);
@@ -132,6 +136,8 @@ TEST(HbmCarrier, RigidBodyAsSixCoordinateCarrierEqualsTheBody) {
         EXPECT_NEAR(dz[static_cast<std::size_t>(i)], dx[static_cast<std::size_t>(i)], kBodyTol * size);
     }
   }
+  RecordProperty("worst_relative_difference", fmt::format("{:.3g}", worst));
+  RecordProperty("worst_exponent_difference_per_omega", fmt::format("{:.3g}", worst_exponent));
 }
 
 IsolatorModelPtr linear(double k) { return std::make_shared<MasingModel>(k, std::vector<JenkinsElement>{}); }
@@ -182,6 +188,7 @@ TEST(HbmCarrier, JacobianMatchesCentralDifferences) {
   hbm::Options o;
   o.harmonics = 3;
   hbm::CarrierHarmonicBalance s(small_carrier(false), o);
+  double worst_jacobian = 0.0;
   for (const BaseInput input : {BaseInput::Displacement, BaseInput::Acceleration}) {
     const CarrierExcitation x = small_excitation(input, input == BaseInput::Displacement ? 2e-4 : 3.0);
     for (double f : {12.0, 30.0}) {
@@ -210,9 +217,11 @@ TEST(HbmCarrier, JacobianMatchesCentralDifferences) {
             worst = std::max(worst, std::abs((rp[i] - rm[i]) / (2 * h) - j[c * n + i]));
         }
         EXPECT_LE(worst, kJacobianTol * big) << f << " Hz, offset " << off;
+        worst_jacobian = std::max(worst_jacobian, worst / big);
       }
     }
   }
+  RecordProperty("worst_jacobian_error", fmt::format("{:.3g}", worst_jacobian));
 }
 
 TEST(HbmCarrier, LinearAxesAtOneHarmonicAreTheComplexSolve) {
