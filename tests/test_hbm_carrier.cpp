@@ -2,8 +2,9 @@
 // 6-coordinate carrier in absolute coordinates equals BodyHarmonicBalance in its relative ones
 // (solutions and Floquet verdicts), the residual's Jacobian against central differences on a small
 // carrier with every term (K (1 + j eta), C, dashpots, structural loss, base acceleration), linear
-// axes against the closed-form complex solve, a continuation curve that balances at every point,
-// and the refusals.
+// axes against the closed-form complex solve, Hill's exponents of linear axes against the linear
+// system's eigenvalues, a continuation curve that balances at every point (Floquet verdicts at
+// every point), and the refusals.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <fmt/core.h>
 
 #include "wri/core/body_excitation.hpp"
@@ -270,6 +272,48 @@ TEST(HbmCarrier, LinearAxesAtOneHarmonicAreTheComplexSolve) {
         }
       }
     }
+  }
+}
+
+/// Hill on linear axes without structural loss: the exponents are the eigenvalues of
+/// lambda^2 M + lambda C + K_t (shifted by j h w), so the largest real part is theirs; one eigen-
+/// problem of size 2 n (2H + 1) against one of size 2 n.
+constexpr double kHillLinearTol = 1e-8;
+
+TEST(HbmCarrier, HillOnLinearAxesGivesTheLinearSystemsDecayRate) {
+  CarrierSystem c = small_carrier(true);
+  c.loss_factor = 0.0;
+  for (CarrierAxis& a : c.axes) a.structural_loss_N_per_m = 0.0;
+  hbm::Options o;
+  o.harmonics = 2;
+  hbm::CarrierHarmonicBalance s(c, o);
+  // K_t = K + sum k_e B_e^T B_e, C_t = C + sum c_e B_e^T B_e
+  Eigen::Matrix3d m, k, d;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const std::size_t ij = static_cast<std::size_t>(3 * i + j);
+      m(i, j) = c.mass[ij];
+      k(i, j) = c.stiffness[ij];
+      d(i, j) = c.damping[ij];
+    }
+  for (const CarrierAxis& a : c.axes)
+    for (const auto& [p, bp] : a.row)
+      for (const auto& [q, bq] : a.row) {
+        k(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) += stuck_stiffness(*a.model) * bp * bq;
+        d(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) += a.viscous_Ns_per_m * bp * bq;
+      }
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(6, 6);
+  a.topRightCorner(3, 3).setIdentity();
+  a.bottomLeftCorner(3, 3) = -m.inverse() * k;
+  a.bottomRightCorner(3, 3) = -m.inverse() * d;
+  const double decay = Eigen::EigenSolver<Eigen::MatrixXd>(a).eigenvalues().real().maxCoeff();
+  ASSERT_LT(decay, 0.0);
+  for (double f : {5.0, 20.0, 60.0}) {
+    hbm::CarrierPoint p = s.solve(small_excitation(BaseInput::Displacement, 1e-4), f);
+    ASSERT_TRUE(p.converged());
+    s.stability(p);
+    EXPECT_EQ(p.stability, hbm::Stability::Stable) << f;
+    EXPECT_NEAR(p.max_exponent_real, decay, kHillLinearTol * 2 * kPi * f) << f;
   }
 }
 
