@@ -15,6 +15,7 @@
 
 #include "command.hpp"
 #include "plot.hpp"
+#include "staged_output.hpp"
 #include "sweep_common.hpp"
 #include "wri/calibration/frf_fit.hpp"
 #include "wri/core/input_error.hpp"
@@ -42,7 +43,12 @@ std::vector<Plot> curve_plots(const FrfData& data, const System& base, const Sys
     const FrfLevel& lv = data.levels[l];
     const bool held = std::find(r.held_out.begin(), r.held_out.end(), l) != r.held_out.end();
     Plot p;
-    p.title = fmt::format("{}{}", level_name(data.kind, lv), held ? " (held out of the fit)" : " (fitted)");
+    // With leave-one-level-out the curves drawn are the fits on every level (their held-out
+    // predictions are in residual.svg).
+    p.title = fmt::format("{}{}", level_name(data.kind, lv),
+                          r.fold_scheme == "leave-one-level-out" ? " (models fitted on every level)"
+                          : held                                 ? " (held out of the fit)"
+                                                                 : " (fitted)");
     p.xlabel = "frequency [Hz]";
     p.ylabel = data.kind == FrfKind::Transmissibility ? "|T| = |X/Y|" : "|A/F| [m/s^2/N]";
     p.logy = true;
@@ -144,21 +150,23 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
   const validation::FrfHbmCheck& check = fs_summary.check;
   const nlohmann::json& summary = fs_summary.json;
 
-  // Staging folder beside the destination, renamed into place when every file is written.
-  const fs::path stage = parent / (out.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(stage, ec);
-  fs::create_directory(stage, ec);
-  if (ec) throw InputError(fmt::format("--out {}: cannot create {}: {}", out_dir, stage.string(), ec.message()));
-  try {
-    io::write_file_atomically((stage / "model.json").string(), model_json(r.final_model, declared).dump(2) + "\n");
-    io::write_file_atomically((stage / "baseline.json").string(),
-                              model_json(r.baseline.model, declared).dump(2) + "\n");
-    io::write_file_atomically((stage / "summary.json").string(), summary.dump(2) + "\n");
+  // Staged beside the destination and put in its place when every file is written.
+  StagedFolder stage(parent / fmt::format(".{}.calibrate-staging.{}", out.filename().string(), ::getpid()));
+  if (stage.error())
+    throw InputError(
+        fmt::format("--out {}: cannot create {}: {}", out_dir, stage.path().string(), stage.error().message()));
+  {
+    stage.write("model.json", model_json(r.final_model, declared).dump(2) + "\n");
+    stage.write("baseline.json", model_json(r.baseline.model, declared).dump(2) + "\n");
+    stage.write("summary.json", summary.dump(2) + "\n");
     std::string plots_note;
     try {
       write_svg((stage / "curves.svg").string(), curve_plots(data, base_system, final_system, r));
+      stage.add("curves.svg");
       write_svg((stage / "residual.svg").string(), {residual_plot(data, r)});
+      stage.add("residual.svg");
       write_svg((stage / "identification.svg").string(), {kdyn_plot(r)});
+      stage.add("identification.svg");
     } catch (const InputError& e) {
       plots_note = std::string("\nPlots were not drawn: ") + e.what() + "\n";
     }
@@ -166,17 +174,36 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
     md += fmt::format("Data: {} ({} levels of {}); system: {} (m = {:g} kg, {} isolators).\n\n",
                       fmt::format("{}", data.files.front()) + (data.files.size() > 1 ? " and others" : ""),
                       data.levels.size(), to_string(data.kind), system_file, declared.mass_kg, declared.isolators);
-    md += fmt::format(
-        "Errors: RMS relative error of the {} over the resonance band (measured value >= {} x peak) "
-        "of the levels held out of the fit.\n\n",
-        to_string(data.kind), r.band_fraction);
+    md += fmt::format("Errors: RMS relative error of the {} over {}, of the levels held out of the fit.\n\n",
+                      to_string(data.kind), error_band_text(data.kind, r.band_fraction));
+    if (r.fold_scheme == "leave-one-level-out")
+      md += fmt::format(
+          "Folds: leave-one-level-out: each of the {} levels is predicted once from a fit on the other {}; the "
+          "held-out errors below are those predictions, pooled over every fold. A level whose resonance amplitude "
+          "exceeds every other level's is an extrapolation of the isolator above the amplitudes its fit saw: it is "
+          "predicted and shown, but it does not decide the effects or `explained` (the deciding folds: held-out "
+          "error {} before, {} after).\n\n",
+          data.levels.size(), data.levels.size() - 1, percent(r.decision_baseline_error),
+          percent(r.decision_final_error));
+    else if (r.fold_scheme == "one direction")
+      md +=
+          "Folds: one direction: with two levels the higher is predicted from a fit on the lower (a fit on one "
+          "level has one eq. 6.5 point, and two folds would be a sign test of two, no evidence). The effects are "
+          "decided by the paired t of the held-out points.\n\n";
+    else if (r.fold_scheme == "in-sample")
+      md += "Folds: one level only: errors are in-sample.\n\n";
+    else
+      md += "Folds: the given split (levels held out as asked).\n\n";
     md +=
         "| level | fitted / held out | f_res [Hz] (eq. 6.5) | peak | k' of one isolator [N/m] | loss factor | Z [m] | "
-        "baseline error | final error |\n|---|---|---|---|---|---|---|---|---|\n";
+        "held-out error before | after |\n|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t l = 0; l < data.levels.size(); ++l) {
       const auto& e = r.estimates[l];
       md += fmt::format("| {} | {} | {:.4g} | {:.4g} | {:.4g} | {:.3g} | {:.3g} | {} | {} |\n",
-                        level_name(data.kind, data.levels[l]), r.baseline_levels[l].held_out ? "held out" : "fitted",
+                        level_name(data.kind, data.levels[l]),
+                        r.fold_scheme == "leave-one-level-out"
+                            ? (r.folds[l].extrapolated ? "held out in its fold (extrapolated)" : "held out in its fold")
+                            : (r.baseline_levels[l].held_out ? "held out" : "fitted"),
                         e.frequency_hz, e.peak, e.k_storage_N_per_m, e.loss_factor, e.z_m,
                         percent(r.baseline_levels[l].rms), percent(r.final_levels[l].rms));
     }
@@ -184,7 +211,10 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
         "\nSeed: {}.\n\nBaseline (Masing, {} elements, NLopt through the iterative solver: {}, {} "
         "evaluations): held-out error **{}**.\n\n",
         r.seed_note, r.seed.element_k.size(), r.baseline.status, r.baseline.evaluations, percent(r.baseline_error));
-    md += fmt::format("Noise estimate: {}.\n\n## Effects\n\n", percent(r.noise));
+    md += fmt::format(
+        "Noise: {}, measured from the curves (each point against the cubic through its four neighbours in ln f), "
+        "never from the model's misfit.\n\n## Effects\n\n",
+        percent(r.noise));
     if (r.effects.empty()) md += "None added.\n\n";
     for (const auto& e : r.effects) {
       md +=
@@ -195,9 +225,11 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
     md += "\nRejected:\n\n";
     for (const auto& x : r.rejected) md += fmt::format("- {}: {}\n", x.name, x.reason);
     md += fmt::format(
-        "\nFinal held-out error **{}** (baseline {}). The delivered model (model.json) is refitted on "
-        "every level; its in-sample error is {}.\n\n",
-        percent(r.final_error), percent(r.baseline_error), percent(fs_summary.final_model_in_sample_error));
+        "\nFinal held-out error **{}** (baseline {}); {}: the deciding folds' {} is {} {} x the noise {}. The "
+        "delivered model (model.json) is refitted on every level; its in-sample error is {}.\n\n",
+        percent(r.final_error), percent(r.baseline_error), r.explained ? "**explained**" : "**not explained**",
+        percent(r.decision_final_error), r.explained ? "within" : "above", r.explained_factor, percent(r.noise),
+        percent(fs_summary.final_model_in_sample_error));
     md += fmt::format(
         "Check with harmonic balance (H = {}): RMS relative difference from the iterative solver over the "
         "bands {}{}{}.\n\n",
@@ -209,26 +241,13 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
         "![relative error before and after](residual.svg)\n\n"
         "![eq. 6.5 identification](identification.svg)\n";
     md += plots_note;
-    io::write_file_atomically((stage / "report.md").string(), md);
-  } catch (...) {
-    fs::remove_all(stage, ec);
-    throw;
+    stage.write("report.md", md);
   }
-  // Into place: an old result folder is moved aside first and removed once the new one is there.
-  const fs::path old = parent / (out.filename().string() + ".old-" + std::to_string(::getpid()));
-  const bool had_old = fs::exists(out, ec);
-  if (had_old) fs::rename(out, old, ec);
-  if (ec) {
-    fs::remove_all(stage, ec);
-    throw InputError(fmt::format("--out {}: cannot replace the existing folder", out_dir));
-  }
-  fs::rename(stage, out, ec);
-  if (ec) {
-    if (had_old) fs::rename(old, out, ec);
-    fs::remove_all(stage, ec);
+  try {
+    stage.replace_folder(out, parent / fmt::format(".{}.calibrate-previous.{}", out.filename().string(), ::getpid()));
+  } catch (const fs::filesystem_error&) {
     throw InputError(fmt::format("--out {}: cannot move the results into place", out_dir));
   }
-  if (had_old) fs::remove_all(old, ec);
 
   fmt::print("baseline held-out error {}, final {}; effects:", percent(r.baseline_error), percent(r.final_error));
   if (r.effects.empty()) fmt::print(" none");

@@ -130,7 +130,57 @@ FrfData read_frf(const std::vector<std::string>& files, int min_points) {
     }
     data.files.push_back(path);
   }
-  for (auto& [level, fl] : by_level) {
+  std::vector<FrfLevel> levels;
+  for (auto& [level, fl] : by_level) levels.push_back(std::move(fl));
+  std::vector<std::string> sources = data.files;
+  return make_frf(data.kind, std::move(levels), std::move(sources), min_points);
+}
+
+FrfData make_frf(FrfKind kind, std::vector<FrfLevel> levels, std::vector<std::string> files, int min_points) {
+  FrfData data;
+  data.kind = kind;
+  data.files = std::move(files);
+  if (levels.empty()) throw InputError("no level in the frequency response data");
+  const char* value_name = kind == FrfKind::Transmissibility ? "transmissibility" : "accelerance";
+  for (FrfLevel& fl : levels) {
+    if (fl.lines.empty())
+      for (std::size_t i = 0; i < fl.value.size(); ++i) fl.lines.push_back(static_cast<int>(i) + 1);
+    if (fl.frequency_hz.size() != fl.value.size() || fl.lines.size() != fl.value.size())
+      throw InputError(fmt::format("{}: level {:g}: {} frequencies for {} values", fl.file, fl.level,
+                                   fl.frequency_hz.size(), fl.value.size()));
+    const int first = fl.lines.empty() ? 1 : fl.lines.front();
+    if (!(fl.level > 0.0) || !std::isfinite(fl.level))
+      throw InputError(
+          fmt::format("{}:{}: {} must be > 0, got {}", fl.file, first,
+                      kind == FrfKind::Transmissibility
+                          ? (fl.base_acceleration ? "the base acceleration (level)" : "the base amplitude (level)")
+                          : "the force",
+                      fl.level));
+    if (kind == FrfKind::Transmissibility && !fl.base_acceleration && fl.level > 1.0)
+      throw InputError(fmt::format("{}:{}: base amplitude {:g} m is larger than any isolator test drives; give it in m",
+                                   fl.file, first, fl.level));
+    if (kind == FrfKind::Accelerance) fl.base_acceleration = false;
+    for (std::size_t i = 0; i < fl.value.size(); ++i) {
+      if (!(fl.frequency_hz[i] > 0.0) || !std::isfinite(fl.frequency_hz[i]))
+        throw InputError(fmt::format("{}:{}: frequency must be > 0, got {}", fl.file, fl.lines[i], fl.frequency_hz[i]));
+      if (i > 0 && !(fl.frequency_hz[i] > fl.frequency_hz[i - 1]))
+        throw InputError(
+            fmt::format("{}:{}: frequencies must increase strictly within a level ({} Hz after {} Hz at "
+                        "line {} for level {:g})",
+                        fl.file, fl.lines[i], fl.frequency_hz[i], fl.frequency_hz[i - 1], fl.lines[i - 1], fl.level));
+      if (!(fl.value[i] > 0.0) || !std::isfinite(fl.value[i]))
+        throw InputError(
+            fmt::format("{}:{}: {} must be finite and > 0, got {}", fl.file, fl.lines[i], value_name, fl.value[i]));
+    }
+  }
+  std::stable_sort(levels.begin(), levels.end(),
+                   [](const FrfLevel& a, const FrfLevel& b) { return a.level < b.level; });
+  for (std::size_t l = 1; l < levels.size(); ++l)
+    if (levels[l].level == levels[l - 1].level)
+      throw InputError(fmt::format("{}:{}: level {:g} is also given in {}; give each level once", levels[l].file,
+                                   levels[l].lines.front(), levels[l].level, levels[l - 1].file));
+  for (FrfLevel& fl : levels) {
+    const double level = fl.level;
     if (static_cast<int>(fl.value.size()) < min_points)
       throw InputError(fmt::format("{}:{}: level {:g} has {} points; at least {} are needed to place its resonance",
                                    fl.file, fl.lines.front(), level, fl.value.size(), min_points));
@@ -258,6 +308,26 @@ std::vector<std::size_t> band_points(const FrfLevel& level, double band_fraction
   return idx;
 }
 
+std::vector<std::size_t> error_band(const FrfLevel& level, FrfKind kind, double band_fraction) {
+  std::vector<std::size_t> idx = band_points(level, band_fraction);
+  if (kind != FrfKind::Accelerance) return idx;
+  const auto peak =
+      static_cast<std::size_t>(std::max_element(level.value.begin(), level.value.end()) - level.value.begin());
+  for (std::size_t i = peak + 1; i < level.value.size(); ++i)
+    if (std::find(idx.begin(), idx.end(), i) == idx.end()) idx.push_back(i);
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+std::string error_band_text(FrfKind kind, double band_fraction) {
+  if (kind == FrfKind::Accelerance)
+    return fmt::format(
+        "the resonance band (measured value >= {} x the level's peak) and every point above the resonance (the mass "
+        "line, where an added mass shows)",
+        band_fraction);
+  return fmt::format("the resonance band (measured value >= {} x the level's peak)", band_fraction);
+}
+
 std::vector<LevelError> level_errors(const FrfData& data, const System& system, double band_fraction,
                                      const std::vector<std::size_t>& held_out) {
   std::vector<LevelError> out;
@@ -266,7 +336,7 @@ std::vector<LevelError> level_errors(const FrfData& data, const System& system, 
     FrfLevel band;
     band.level = lv.level;
     band.base_acceleration = lv.base_acceleration;
-    for (std::size_t i : band_points(lv, band_fraction)) {
+    for (std::size_t i : error_band(lv, data.kind, band_fraction)) {
       band.frequency_hz.push_back(lv.frequency_hz[i]);
       band.value.push_back(lv.value[i]);
     }
@@ -301,22 +371,76 @@ double rms_error(const std::vector<LevelError>& levels) {
 }
 
 double estimate_noise(const FrfData& data) {
-  double s = 0.0;
-  std::size_t n = 0;
-  for (const FrfLevel& lv : data.levels)
-    for (std::size_t i = 1; i + 1 < lv.value.size(); ++i) {
-      const double x0 = std::log(lv.frequency_hz[i - 1]), x1 = std::log(lv.frequency_hz[i]),
-                   x2 = std::log(lv.frequency_hz[i + 1]);
-      const double w = (x1 - x0) / (x2 - x0);  // linear interpolation weight of the right point
-      const double r = std::log(lv.value[i]) - ((1.0 - w) * std::log(lv.value[i - 1]) + w * std::log(lv.value[i + 1]));
-      const double var_factor = 1.0 + (1.0 - w) * (1.0 - w) + w * w;  // 3/2 on a uniform grid
-      s += r * r / var_factor;
-      ++n;
+  std::vector<double> scaled;  // |residual| / its white-noise scale, every point
+  for (const FrfLevel& lv : data.levels) {
+    const std::size_t m = lv.value.size();
+    if (m < 5) continue;
+    for (std::size_t i = 2; i + 2 < m; ++i) {
+      // the cubic through the two neighbours on each side (Lagrange, in ln f), evaluated at point i
+      const std::size_t nb[4] = {i - 2, i - 1, i + 1, i + 2};
+      const double x = std::log(lv.frequency_hz[i]);
+      double predicted = 0.0, weights = 0.0;
+      for (int a = 0; a < 4; ++a) {
+        double w = 1.0;
+        const double xa = std::log(lv.frequency_hz[nb[a]]);
+        for (int b = 0; b < 4; ++b)
+          if (b != a) {
+            const double xb = std::log(lv.frequency_hz[nb[b]]);
+            w *= (x - xb) / (xa - xb);
+          }
+        predicted += w * std::log(lv.value[nb[a]]);
+        weights += w * w;
+      }
+      const double r = std::log(lv.value[i]) - predicted;
+      scaled.push_back(std::abs(r) / std::sqrt(1.0 + weights));  // its scatter for white noise: sigma sqrt(1 + sum w^2)
     }
-  return n ? std::sqrt(s / n) : 0.0;
+  }
+  if (scaled.empty()) return 0.0;
+  // The median, over 0.6745 (the median of |N(0, 1)|): the few points at a sharp peak, where the
+  // cubic misses the curve's own shape, do not count.
+  const auto mid = scaled.begin() + static_cast<std::ptrdiff_t>(scaled.size() / 2);
+  std::nth_element(scaled.begin(), mid, scaled.end());
+  constexpr double kMedianAbsNormal = 0.6744897501960817;
+  return *mid / kMedianAbsNormal;
 }
 
 // ------------------------------------------------------------------------------------ seed
+namespace {
+/// The backbone F_i = k_i Z_i through the points with its slopes (from the origin, then between
+/// points) made non-increasing by pool-adjacent-violators, each slope weighted by its amplitude step.
+std::vector<CharacterisationPoint> monotone_backbone(const std::vector<CharacterisationPoint>& table) {
+  struct Block {
+    double slope, width;
+    std::size_t count;
+  };
+  std::vector<Block> blocks;
+  double z_prev = 0.0, f_prev = 0.0;
+  for (const CharacterisationPoint& p : table) {
+    const double f = p.k_dyn_N_per_m * p.amplitude_m, dz = p.amplitude_m - z_prev;
+    blocks.push_back({(f - f_prev) / dz, dz, 1});
+    z_prev = p.amplitude_m, f_prev = f;
+    while (blocks.size() > 1 && blocks[blocks.size() - 1].slope > blocks[blocks.size() - 2].slope) {
+      const Block b = blocks.back();
+      blocks.pop_back();
+      Block& a = blocks.back();
+      a.slope = (a.slope * a.width + b.slope * b.width) / (a.width + b.width);
+      a.width += b.width;
+      a.count += b.count;
+    }
+  }
+  std::vector<CharacterisationPoint> out = table;
+  std::size_t i = 0;
+  double z = 0.0, f = 0.0;
+  for (const Block& b : blocks)
+    for (std::size_t c = 0; c < b.count; ++c, ++i) {
+      f += b.slope * (out[i].amplitude_m - z);
+      z = out[i].amplitude_m;
+      out[i].k_dyn_N_per_m = f / z;
+    }
+  return out;
+}
+}  // namespace
+
 FrfModel seed_model(const std::vector<ResonanceEstimate>& estimates, int elements, std::string* note) {
   std::vector<ResonanceEstimate> e = estimates;
   std::sort(e.begin(), e.end(), [](const ResonanceEstimate& a, const ResonanceEstimate& b) { return a.z_m < b.z_m; });
@@ -331,7 +455,20 @@ FrfModel seed_model(const std::vector<ResonanceEstimate>& estimates, int element
     o.elements = std::max(1, elements);
     o.first_break_factor = 1.0 / kBreakFactor;
     o.last_break_factor = kBreakFactor;
-    const IdentificationResult id = masing_from_kdyn(table, o);
+    IdentificationResult id = masing_from_kdyn(table, o);
+    std::string adjusted;
+    if (id.status != IdentificationStatus::Ok) {
+      // eq. 6.5 points of levels with much loss, or of a set-up with an undeclared mass, need not lie
+      // on a Masing backbone (its slope must not rise). The nearest backbone whose slopes do not
+      // rise (pool-adjacent-violators on the slopes, weighted by the amplitude steps) is a start.
+      const std::vector<CharacterisationPoint> pooled = monotone_backbone(table);
+      const IdentificationResult again = masing_from_kdyn(pooled, o);
+      if (again.status == IdentificationStatus::Ok) {
+        adjusted = " (" + id.message + "; the backbone through them made non-stiffening first)";
+        id = again;
+        id.message.clear();
+      }
+    }
     if (id.status == IdentificationStatus::Ok) {
       // The identified backbone, resampled at `elements` geometric break points u_j (eq. 7.2 on
       // them: k_j = s_j - s_(j+1), d_j = u_j), so that the fit always has `elements` elements, a
@@ -354,9 +491,9 @@ FrfModel seed_model(const std::vector<ResonanceEstimate>& estimates, int element
       if (!(m.k_inf > 0.0)) m.k_inf = 1e-3 * k_stick;
       if (note)
         *note = fmt::format(
-            "§7.3 identification (masing_from_kdyn) from the eq. 6.5 k(Z) of {} levels{}, resampled "
+            "§7.3 identification (masing_from_kdyn) from the eq. 6.5 k(Z) of {} levels{}{}, resampled "
             "to {} elements",
-            table.size(), id.message.empty() ? "" : " (" + id.message + ")", n);
+            table.size(), id.message.empty() ? "" : " (" + id.message + ")", adjusted, n);
       return m;
     }
     if (note) *note = "the eq. 6.5 points do not form a Masing backbone (" + id.message + "); a generic seed was used";

@@ -148,18 +148,6 @@ double objective(const std::vector<double>& x, std::vector<double>& grad, void* 
   return f;
 }
 
-std::vector<std::size_t> default_held_out(std::size_t levels) {
-  std::vector<std::size_t> h;
-  if (levels < 2) return h;
-  if (levels == 2) return {1};
-  if (levels <= 4) {
-    for (std::size_t i = 1; i + 1 < levels; ++i) h.push_back(i);
-    return h;
-  }
-  for (std::size_t i = 1; i + 1 < levels; i += 2) h.push_back(i);
-  return h;
-}
-
 /// Per-level resonance frequency and peak of a model against the measured ones, over each level's
 /// whole measured band.
 struct Diagnosis {
@@ -240,12 +228,6 @@ double paired_t_of(const std::vector<double>& before, const std::vector<double>&
   return paired_t(d);
 }
 
-std::vector<LevelError> select(const std::vector<LevelError>& all, const std::vector<std::size_t>& which) {
-  std::vector<LevelError> out;
-  for (std::size_t i : which) out.push_back(all[i]);
-  return out;
-}
-
 }  // namespace
 
 // ------------------------------------------------------------------------------------ fit
@@ -259,7 +241,7 @@ FitResult fit(const FrfData& data, const System& declared, const std::vector<std
     Band b;
     b.level.level = lv.level;
     b.level.base_acceleration = lv.base_acceleration;
-    for (std::size_t i : band_points(lv, options.band_fraction)) {
+    for (std::size_t i : error_band(lv, data.kind, options.band_fraction)) {
       b.f.push_back(lv.frequency_hz[i]);
       b.v.push_back(lv.value[i]);
     }
@@ -313,11 +295,127 @@ FitResult fit(const FrfData& data, const System& declared, const std::vector<std
   return r;
 }
 
+// ------------------------------------------------------------------------------------ the loop
+namespace {
+
+/// The splits of the levels (SystemOptions::held_out, SystemResult::fold_scheme).
+std::vector<FrfFold> make_folds(std::size_t levels, std::vector<std::size_t> given, std::string& scheme) {
+  std::vector<FrfFold> folds;
+  if (!given.empty()) {
+    std::sort(given.begin(), given.end());
+    given.erase(std::unique(given.begin(), given.end()), given.end());
+    FrfFold f;
+    for (std::size_t h : given)
+      if (h >= levels)
+        throw std::invalid_argument(fmt::format("held-out level index {} out of range ({} levels)", h, levels));
+    f.held_out = given;
+    for (std::size_t l = 0; l < levels; ++l)
+      if (!std::binary_search(given.begin(), given.end(), l)) f.fitted.push_back(l);
+    if (f.fitted.empty()) throw std::invalid_argument("every level is held out: nothing left to fit");
+    scheme = "given split";
+    folds.push_back(std::move(f));
+  } else if (levels == 1) {
+    scheme = "in-sample";
+    folds.push_back({{0}, {}, 0.0, 0.0});
+  } else if (levels == 2) {
+    // One fold: a fit on one level has one eq. 6.5 point, and two folds would give a sign test of
+    // two - no evidence; the higher level is predicted (extrapolation to a larger excitation, the
+    // direction a design uses).
+    scheme = "one direction";
+    folds.push_back({{0}, {1}, 0.0, 0.0});
+  } else {
+    scheme = "leave-one-level-out";
+    for (std::size_t h = 0; h < levels; ++h) {
+      FrfFold f;
+      for (std::size_t l = 0; l < levels; ++l) (l == h ? f.held_out : f.fitted).push_back(l);
+      folds.push_back(std::move(f));
+    }
+  }
+  return folds;
+}
+
+/// The levels a fold is scored on: its held-out ones, else (in-sample) its fitted ones.
+const std::vector<std::size_t>& scored_of(const FrfFold& f) { return f.held_out.empty() ? f.fitted : f.held_out; }
+
+/// A fit and every level's errors by its model.
+struct FoldState {
+  FitResult fit;
+  std::vector<LevelError> levels;
+  FrfModel seed;  ///< the fold's §7.3 seed
+};
+
+/// The Masing baseline on `fitted`: the §7.3 seed from their eq. 6.5 estimates and a second start,
+/// the same slip displacements with equal element stiffnesses (the seed's stuck stiffness shared
+/// out): the fit has many parameters for few levels, so of two local minima the better in-sample
+/// one is kept.
+FitResult baseline_fit(const FrfData& data, const System& declared, const std::vector<std::size_t>& fitted,
+                       const std::vector<ResonanceEstimate>& all_estimates, const FitOptions& options,
+                       FrfModel* seed_out, std::string* note) {
+  std::vector<ResonanceEstimate> estimates;
+  for (std::size_t l : fitted) estimates.push_back(all_estimates[l]);
+  const FrfModel seed = seed_model(estimates, options.elements, note);
+  if (seed_out) *seed_out = seed;
+  FitResult best = fit(data, declared, fitted, seed, {}, options);
+  FrfModel alt = seed;
+  const double total = std::accumulate(alt.element_k.begin(), alt.element_k.end(), 0.0);
+  for (double& k : alt.element_k) k = total / alt.element_k.size();
+  const FitResult second = fit(data, declared, fitted, alt, {}, options);
+  if (second.error < best.error) best = second;
+  return best;
+}
+
+/// Pooled RMS relative error over the scored points of every fold (`deciding`: but extrapolated ones).
+double pooled_error(const std::vector<FrfFold>& folds, const std::vector<FoldState>& st, bool deciding = false) {
+  std::vector<LevelError> all;
+  for (std::size_t f = 0; f < folds.size(); ++f)
+    if (!(deciding && folds[f].extrapolated))
+      for (std::size_t l : scored_of(folds[f])) all.push_back(st[f].levels[l]);
+  return rms_error(all);
+}
+
+double fold_error(const FrfFold& fold, const FoldState& st) {
+  std::vector<LevelError> e;
+  for (std::size_t l : scored_of(fold)) e.push_back(st.levels[l]);
+  return rms_error(e);
+}
+
+/// Squared relative errors of the scored points of every fold (unconverged: 1), in a fixed order.
+std::vector<double> pooled_squares(const std::vector<FrfFold>& folds, const std::vector<FoldState>& st) {
+  std::vector<double> out;
+  for (std::size_t f = 0; f < folds.size(); ++f) {
+    if (folds[f].extrapolated) continue;
+    const std::vector<double> p = point_squares(st[f].levels, scored_of(folds[f]));
+    out.insert(out.end(), p.begin(), p.end());
+  }
+  return out;
+}
+
+/// Every level's errors as the result reports them: a held-out level's from the fold that held it
+/// out, the others' (one split) from the one fold.
+std::vector<LevelError> per_level(const std::vector<FrfFold>& folds, const std::vector<FoldState>& st, std::size_t L) {
+  std::vector<LevelError> out = st.front().levels;
+  for (std::size_t f = 0; f < folds.size(); ++f)
+    for (std::size_t l : folds[f].held_out) {
+      out[l] = st[f].levels[l];
+      out[l].held_out = true;
+    }
+  out.resize(L);
+  return out;
+}
+
+EffectSet with_effect(EffectSet e, const std::string& name) {
+  if (name == "added_mass") e.added_mass = true;
+  if (name == "viscous") e.viscous = true;
+  if (name == "loss_floor") e.loss_floor = true;
+  return e;
+}
+
+}  // namespace
+
 }  // namespace wri::calibration::frf
 
 namespace wri::calibration {
 
-// ------------------------------------------------------------------------------------ the loop
 SystemResult calibrate(const frf::FrfData& data, const System& declared, const CalibrationOptions& all_options,
                        const Progress& progress) {
   using namespace frf;
@@ -328,55 +426,68 @@ SystemResult calibrate(const frf::FrfData& data, const System& declared, const C
   declared.validate();
   SystemResult res;
   res.band_fraction = options.fit.band_fraction;
+  res.kind = data.kind;
   const std::size_t L = data.levels.size();
   if (L == 0) throw InputError("no level in the frequency response data");
   for (const FrfLevel& lv : data.levels) res.estimates.push_back(estimate_resonance(lv, data.kind, declared));
 
-  res.held_out = options.held_out.empty() ? default_held_out(L) : options.held_out;
-  for (std::size_t h : res.held_out)
-    if (h >= L) throw std::invalid_argument(fmt::format("held-out level index {} out of range ({} levels)", h, L));
-  for (std::size_t l = 0; l < L; ++l)
-    if (std::find(res.held_out.begin(), res.held_out.end(), l) == res.held_out.end()) res.fit_levels.push_back(l);
-  if (res.fit_levels.empty()) throw std::invalid_argument("every level is held out: nothing left to fit");
-  const std::vector<std::size_t>& scored = res.held_out.empty() ? res.fit_levels : res.held_out;
+  std::vector<FrfFold> folds = make_folds(L, options.held_out, res.fold_scheme);
+  const bool loo = res.fold_scheme == "leave-one-level-out";
+  const std::size_t F = folds.size();
+  std::size_t deciding = F;
+  if (loo)
+    for (FrfFold& f : folds) {
+      double z_fit = 0.0;
+      for (std::size_t l : f.fitted) z_fit = std::max(z_fit, res.estimates[l].z_m);
+      f.extrapolated = res.estimates[f.held_out.front()].z_m > z_fit;
+      deciding -= f.extrapolated;
+    }
+  const auto level_list = [&](const std::vector<std::size_t>& idx) {
+    std::string s;
+    for (std::size_t l : idx) s += fmt::format("{}{:.4g}", s.empty() ? "" : ", ", data.levels[l].level);
+    return s;
+  };
 
-  std::vector<ResonanceEstimate> fit_estimates;
-  for (std::size_t l : res.fit_levels) fit_estimates.push_back(res.estimates[l]);
-  res.seed = seed_model(fit_estimates, options.fit.elements, &res.seed_note);
-
-  say("fitting the Masing baseline");
-  res.baseline = fit(data, declared, res.fit_levels, res.seed, {}, options.fit);
-  {
-    // A second start, the same slip displacements with equal element stiffnesses (the seed's
-    // stuck stiffness shared out): the fit has many parameters for few levels, so of two local
-    // minima the better in-sample one is kept.
-    FrfModel alt = res.seed;
-    const double total = std::accumulate(alt.element_k.begin(), alt.element_k.end(), 0.0);
-    for (double& k : alt.element_k) k = total / alt.element_k.size();
-    const FitResult second = fit(data, declared, res.fit_levels, alt, {}, options.fit);
-    if (second.error < res.baseline.error) res.baseline = second;
+  // Baselines: one per fold; with leave-one-level-out also one on every level (the delivered
+  // baseline.json, the noise's residual, the diagnosis of the candidates).
+  std::vector<FoldState> st(F);
+  for (std::size_t f = 0; f < F; ++f) {
+    if (F > 1)
+      say(fmt::format("fold {}/{}: fitting the Masing baseline on levels {}, predicting {}", f + 1, F,
+                      level_list(folds[f].fitted), level_list(folds[f].held_out)));
+    else
+      say("fitting the Masing baseline");
+    st[f].fit = baseline_fit(data, declared, folds[f].fitted, res.estimates, options.fit, &st[f].seed,
+                             F == 1 ? &res.seed_note : nullptr);
+    if (F == 1) res.seed = st[f].seed;
+    st[f].levels = level_errors(data, st[f].fit.model.system(declared), options.fit.band_fraction, folds[f].held_out);
   }
-  res.baseline_levels =
-      level_errors(data, res.baseline.model.system(declared), options.fit.band_fraction, res.held_out);
-  res.baseline_error = rms_error(select(res.baseline_levels, scored));
-  // Noise: the roughness of the curves (an upper bound: their curvature counts too), or the
-  // baseline's own in-sample residual corrected for the parameters fitted, whichever is smaller.
-  {
-    std::size_t n_points = 0;
-    for (std::size_t l : res.fit_levels) n_points += band_points(data.levels[l], options.fit.band_fraction).size();
-    const double p = 2.0 * res.seed.element_k.size() + 1.0;
-    const double residual = n_points > p + 1 ? res.baseline.error * std::sqrt(n_points / (n_points - p))
-                                             : std::numeric_limits<double>::infinity();
-    res.noise = std::min(estimate_noise(data), residual);
+  std::vector<std::size_t> all(L);
+  std::iota(all.begin(), all.end(), 0);
+  if (loo) {
+    say("fitting the Masing baseline on every level");
+    res.baseline = baseline_fit(data, declared, all, res.estimates, options.fit, &res.seed, &res.seed_note);
+    res.fit_levels = all;
+    res.held_out = all;
+  } else {
+    res.baseline = st.front().fit;
+    res.fit_levels = folds.front().fitted;
+    res.held_out = folds.front().held_out;
   }
-  say(fmt::format("baseline: held-out RMS relative error {:.3g} %", 100.0 * res.baseline_error));
+  res.baseline_levels = per_level(folds, st, L);
+  res.baseline_error = pooled_error(folds, st);
+  res.decision_baseline_error = pooled_error(folds, st, true);
+  for (std::size_t f = 0; f < F; ++f) folds[f].baseline_error = fold_error(folds[f], st[f]);
+  // Noise: measured from the curves' roughness (estimate_noise), never from the model's misfit.
+  res.noise = estimate_noise(data);
+  say(fmt::format("baseline: held-out RMS relative error {:.3g} % ({})", 100.0 * res.baseline_error, res.fold_scheme));
 
-  FitResult current = res.baseline;
-  std::vector<LevelError> current_levels = res.baseline_levels;
-  double current_error = res.baseline_error;
+  FitResult current_all = res.baseline;  // with leave-one-level-out: the fit on every level
+  double current_error = res.decision_baseline_error;
   EffectSet active;
   std::vector<std::string> remaining = effect_names(FrontEnd::System);
   const double threshold = std::max(options.rules.noise_margin * res.noise, options.error_floor);
+  const double margin = options.fold_margin * std::max(res.noise, options.error_floor);
   while (!remaining.empty()) {
     if (res.effects.size() >= static_cast<std::size_t>(std::max(options.rules.max_effects, 0))) {
       for (const std::string& name : remaining)
@@ -384,56 +495,133 @@ SystemResult calibrate(const frf::FrfData& data, const System& declared, const C
             {name, fmt::format("max_effects ({}) was reached", options.rules.max_effects), RejectionKind::Superseded});
       break;
     }
-    const Diagnosis diag = diagnose(data, current.model.system(declared));
+    const Diagnosis diag = diagnose(data, (loo ? current_all : st.front().fit).model.system(declared));
     struct Trial {
       std::string name;
-      FitResult fit;
-      std::vector<LevelError> levels;
-      double error = 0.0, t = 0.0;
+      std::vector<FoldState> st;
+      std::vector<double> fold_error;
+      double error = 0.0, t = 0.0, drop = 0.0;
+      std::size_t improved = 0;
     };
     std::vector<Trial> trials;
     for (const std::string& name : remaining) {
-      EffectSet e = active;
-      if (name == "added_mass") e.added_mass = true;
-      if (name == "viscous") e.viscous = true;
-      if (name == "loss_floor") e.loss_floor = true;
+      const EffectSet e = with_effect(active, name);
       say("trying effect " + name);
       Trial t;
       t.name = name;
-      t.fit = fit(data, declared, res.fit_levels, current.model, e, options.fit);
-      t.levels = level_errors(data, t.fit.model.system(declared), options.fit.band_fraction, res.held_out);
-      t.error = rms_error(select(t.levels, scored));
-      t.t = paired_t_of(point_squares(current_levels, scored), point_squares(t.levels, scored));
+      t.st.resize(F);
+      for (std::size_t f = 0; f < F; ++f) {
+        // Two starts, the better in-sample kept: the fold's current model (the effect from zero)
+        // and its seed; a mass the current model has absorbed into stiffer elements can hold the
+        // first at zero.
+        t.st[f].fit = fit(data, declared, folds[f].fitted, st[f].fit.model, e, options.fit);
+        t.st[f].seed = st[f].seed;
+        FrfModel from_seed = st[f].seed;
+        const FrfModel& cur = st[f].fit.model;
+        from_seed.added_mass_kg = cur.added_mass_kg, from_seed.viscous_Ns_per_m = cur.viscous_Ns_per_m;
+        from_seed.loss_floor_N_per_m = cur.loss_floor_N_per_m;
+        const FitResult second = fit(data, declared, folds[f].fitted, from_seed, e, options.fit);
+        if (second.error < t.st[f].fit.error) t.st[f].fit = second;
+        t.st[f].levels =
+            level_errors(data, t.st[f].fit.model.system(declared), options.fit.band_fraction, folds[f].held_out);
+        t.fold_error.push_back(fold_error(folds[f], t.st[f]));
+      }
       trials.push_back(std::move(t));
     }
-    const auto best = std::min_element(trials.begin(), trials.end(),
-                                       [](const Trial& a, const Trial& b) { return a.error < b.error; });
+    const auto score = [&](Trial& t) {
+      t.improved = 0;
+      for (std::size_t f = 0; f < F; ++f)
+        if (!folds[f].extrapolated && t.fold_error[f] < fold_error(folds[f], st[f])) ++t.improved;
+      t.error = pooled_error(folds, t.st, true);
+      t.drop = current_error - t.error;
+      t.t = paired_t_of(pooled_squares(folds, st), pooled_squares(folds, t.st));
+    };
+    for (Trial& t : trials) score(t);
+    auto best = std::min_element(trials.begin(), trials.end(),
+                                 [](const Trial& a, const Trial& b) { return a.error < b.error; });
+    {
+      // A control: the model without the new effect refitted from the best candidate's isolator.
+      // A candidate's other start may only have led the optimiser out of a poor local minimum of
+      // the fold; where the control fits the fold's levels better than the current model, it
+      // becomes the current model (a better fit without the effect), and the candidates are scored
+      // again against it.
+      bool changed = false;
+      for (std::size_t f = 0; f < F; ++f) {
+        FrfModel start = best->st[f].fit.model;
+        const EffectSet before = active;
+        if (!before.added_mass) start.added_mass_kg = 0.0;
+        if (!before.viscous) start.viscous_Ns_per_m = 0.0;
+        if (!before.loss_floor) start.loss_floor_N_per_m = 0.0;
+        const FitResult control = fit(data, declared, folds[f].fitted, start, active, options.fit);
+        if (control.error < st[f].fit.error) {
+          st[f].fit = control;
+          st[f].levels =
+              level_errors(data, control.model.system(declared), options.fit.band_fraction, folds[f].held_out);
+          changed = true;
+        }
+      }
+      if (changed) {
+        current_error = pooled_error(folds, st, true);
+        if (res.effects.empty()) {
+          res.baseline_levels = per_level(folds, st, L);
+          res.baseline_error = pooled_error(folds, st);
+          res.decision_baseline_error = current_error;
+          for (std::size_t f = 0; f < F; ++f) folds[f].baseline_error = fold_error(folds[f], st[f]);
+        }
+        for (Trial& t : trials) score(t);
+        best = std::min_element(trials.begin(), trials.end(),
+                                [](const Trial& a, const Trial& b) { return a.error < b.error; });
+      }
+    }
     const double gain = relative_gain(current_error, best->error);
     const bool above_noise = current_error > threshold;
-    if (above_noise && gain >= options.rules.min_relative_gain && best->t >= options.rules.t_threshold) {
+    const auto significant = [&](const Trial& t) {
+      return loo ? t.improved == deciding && t.drop >= margin : t.t >= options.rules.t_threshold;
+    };
+    const auto statistic = [&](const Trial& t) {
+      return loo ? t.drop / std::max(res.noise, options.error_floor) : t.t;
+    };
+    const auto fold_text = [&](const Trial& t) {
+      std::string s;
+      for (std::size_t f = 0; f < F; ++f)
+        s += fmt::format("{}{:.3g}%->{:.3g}%{}", s.empty() ? "" : ", ", 100.0 * fold_error(folds[f], st[f]),
+                         100.0 * t.fold_error[f], folds[f].extrapolated ? " (extrapolated, not counted)" : "");
+      return s;
+    };
+    if (above_noise && gain >= options.rules.min_relative_gain && significant(*best)) {
       Effect eff;
       eff.name = best->name;
       eff.evidence =
-          evidence_of(best->name, diag) + fmt::format("; held-out RMS error {:.3g}% -> {:.3g}% (paired t = {:.1f})",
-                                                      100.0 * current_error, 100.0 * best->error, best->t);
-      const FrfModel& m = best->fit.model;
-      if (best->name == "added_mass") {
+          evidence_of(best->name, diag) +
+          (loo ? fmt::format(
+                     "; held-out RMS error {:.3g}% -> {:.3g}% over {} deciding folds, falling in every one ({}), "
+                     "by {:.3g}% >= {} x max(noise, floor) = {:.3g}%",
+                     100.0 * current_error, 100.0 * best->error, deciding, fold_text(*best), 100.0 * best->drop,
+                     options.fold_margin, 100.0 * margin)
+               : fmt::format("; held-out RMS error {:.3g}% -> {:.3g}% (paired t = {:.1f})", 100.0 * current_error,
+                             100.0 * best->error, best->t));
+      active = with_effect(active, best->name);
+      const FrfModel& m = best->st.front().fit.model;
+      if (best->name == "added_mass")
         eff.parameters["mass_kg"] = m.added_mass_kg;
-        active.added_mass = true;
-      } else if (best->name == "viscous") {
+      else if (best->name == "viscous")
         eff.parameters["viscous_Ns_per_m"] = m.viscous_Ns_per_m;
-        active.viscous = true;
-      } else {
-        // what model.json carries: the structural loss of one isolator (isolator.structural_loss_N_per_m)
+      else  // what model.json carries: the structural loss of one isolator (isolator.structural_loss_N_per_m)
         eff.parameters["structural_loss_N_per_m"] = m.loss_floor_N_per_m;
-        active.loss_floor = true;
+      if (loo) {
+        // the parameters of the fit on every level (the folds' differ by what each level adds)
+        say("refitting " + best->name + " on every level");
+        current_all = fit(data, declared, all, current_all.model, active, options.fit);
+        const FrfModel& a = current_all.model;
+        if (best->name == "added_mass") eff.parameters["mass_kg"] = a.added_mass_kg;
+        if (best->name == "viscous") eff.parameters["viscous_Ns_per_m"] = a.viscous_Ns_per_m;
+        if (best->name == "loss_floor") eff.parameters["structural_loss_N_per_m"] = a.loss_floor_N_per_m;
       }
       eff.error_after = best->error;
-      eff.statistic = best->t;
+      eff.statistic = statistic(*best);
       res.effects.push_back(std::move(eff));
       say(fmt::format("added {}: held-out error {:.3g} %", best->name, 100.0 * best->error));
-      current = best->fit;
-      current_levels = best->levels;
+      st = best->st;
       current_error = best->error;
       remaining.erase(std::find(remaining.begin(), remaining.end(), best->name));
       continue;
@@ -442,7 +630,7 @@ SystemResult calibrate(const frf::FrfData& data, const System& declared, const C
       Rejected r;
       r.name = t.name;
       r.error_after = t.error;
-      r.statistic = t.t;
+      r.statistic = statistic(t);
       const double g = relative_gain(current_error, t.error);
       if (!above_noise) {
         r.kind = RejectionKind::WithinNoise;
@@ -450,16 +638,24 @@ SystemResult calibrate(const frf::FrfData& data, const System& declared, const C
             "the held-out error {:.3g}% is already within what noise ({:.3g}% x {}) and the "
             "first-harmonic description ({:.3g}%) explain",
             100.0 * current_error, 100.0 * res.noise, options.rules.noise_margin, 100.0 * options.error_floor);
-      } else if (g < options.rules.min_relative_gain)
+      } else if (g < options.rules.min_relative_gain) {
         r.reason =
             fmt::format("held-out error {:.3g}% -> {:.3g}%: a gain of {:.1f}% < the {:.0f}% required",
                         100.0 * current_error, 100.0 * t.error, 100.0 * g, 100.0 * options.rules.min_relative_gain);
-      else if (t.t < options.rules.t_threshold)
+      } else if (loo && t.improved < deciding) {
+        r.reason = fmt::format("held-out error {:.3g}% -> {:.3g}%, but it falls in only {} of {} deciding folds ({})",
+                               100.0 * current_error, 100.0 * t.error, t.improved, deciding, fold_text(t));
+      } else if (loo && t.drop < margin) {
+        r.reason = fmt::format(
+            "held-out error {:.3g}% -> {:.3g}% in every fold, but the drop {:.3g}% is less than {} x max(noise, "
+            "floor) = {:.3g}%",
+            100.0 * current_error, 100.0 * t.error, 100.0 * t.drop, options.fold_margin, 100.0 * margin);
+      } else if (!loo && t.t < options.rules.t_threshold) {
         r.reason = fmt::format(
             "held-out error {:.3g}% -> {:.3g}%, but the paired t = {:.2f} < {} (noise could "
             "explain it)",
             100.0 * current_error, 100.0 * t.error, t.t, options.rules.t_threshold);
-      else {
+      } else {
         r.kind = RejectionKind::Superseded;
         r.reason =
             fmt::format("another effect ({}) explained the residual better; then none improved enough", best->name);
@@ -468,20 +664,26 @@ SystemResult calibrate(const frf::FrfData& data, const System& declared, const C
     }
     break;
   }
-  res.final_split = current;
-  res.final_levels = current_levels;
-  res.final_error = current_error;
+  res.final_levels = per_level(folds, st, L);
+  res.final_error = pooled_error(folds, st);
+  res.decision_final_error = current_error;
+  for (std::size_t f = 0; f < F; ++f) folds[f].final_error = fold_error(folds[f], st[f]);
 
   // The model delivered: the accepted effects refitted on every level.
-  if (res.held_out.empty()) {
-    res.final_model = current.model;
+  if (loo) {
+    res.final_split = current_all;
+    res.final_model = current_all.model;
   } else {
-    say("refitting on every level");
-    std::vector<std::size_t> all(L);
-    std::iota(all.begin(), all.end(), 0);
-    const FitResult full = fit(data, declared, all, current.model, active, options.fit);
-    res.final_model = full.model;
+    res.final_split = st.front().fit;
+    if (res.held_out.empty()) {
+      res.final_model = res.final_split.model;
+    } else {
+      say("refitting on every level");
+      res.final_model = fit(data, declared, all, res.final_split.model, active, options.fit).model;
+    }
   }
+  res.folds = std::move(folds);
+  res.explained = res.decision_final_error <= res.explained_factor * res.noise;
   return res;
 }
 
@@ -493,16 +695,48 @@ nlohmann::json SystemResult::summary_json() const {
   j["final_error"] = final_error;
   j["effects"] = effects_json(effects);
   j["rejected"] = rejected_json(rejected);
-  j["error_definition"] = fmt::format(
-      "RMS relative error of the response over the resonance band (measured value >= {} x the level's peak) of "
-      "the levels held out of the fit",
-      band_fraction);
+  j["error_definition"] =
+      fmt::format("RMS relative error of the {} over {}, of the levels held out of the fit ({}), pooled over the folds",
+                  frf::to_string(kind), frf::error_band_text(kind, band_fraction), fold_scheme);
+  j["error_band"] = frf::error_band_text(kind, band_fraction);
   j["noise"] = noise;
-  json fitted = json::array(), held = json::array();
-  for (std::size_t l : fit_levels) fitted.push_back(estimates[l].level);
-  for (std::size_t l : held_out) held.push_back(estimates[l].level);
-  j["fit_levels"] = fitted;
-  j["held_out_levels"] = held;
+  j["explained"] = explained;
+  j["explained_rule"] = fmt::format("decision_final_error <= {} x noise", explained_factor);
+  j["decision_baseline_error"] = decision_baseline_error;
+  j["decision_final_error"] = decision_final_error;
+  j["fold_scheme"] = fold_scheme;
+  j["acceptance_rule"] =
+      fold_scheme == "leave-one-level-out"
+          ? "an effect is added when the held-out error of the deciding folds (all but the one extrapolated above the "
+            "others' amplitudes) exceeds max(noise_margin x noise, error_floor), falls by at least min_relative_gain, "
+            "falls in every deciding fold, and falls by at least fold_margin x max(noise, error_floor) pooled; "
+            "statistic = that fall / max(noise, error_floor)"
+          : "an effect is added when the held-out error exceeds max(noise_margin x noise, error_floor), falls by at "
+            "least min_relative_gain, and the paired t of the per-point squared errors reaches t_threshold; "
+            "statistic = that t";
+  const auto level_values = [&](const std::vector<std::size_t>& idx) {
+    json a = json::array();
+    for (std::size_t l : idx) a.push_back(estimates[l].level);
+    return a;
+  };
+  json fj = json::array();
+  for (const FrfFold& f : folds)
+    fj.push_back({{"fitted", level_values(f.fitted)},
+                  {"held_out", level_values(f.held_out)},
+                  {"baseline_error", f.baseline_error},
+                  {"final_error", f.final_error},
+                  {"extrapolated", f.extrapolated}});
+  j["folds"] = fj;
+  json lj = json::array();
+  for (std::size_t l = 0; l < baseline_levels.size() && l < final_levels.size(); ++l)
+    lj.push_back({{"level", baseline_levels[l].level},
+                  {"held_out", baseline_levels[l].held_out},
+                  {"points", baseline_levels[l].relative_error.size()},
+                  {"baseline_error", baseline_levels[l].rms},
+                  {"final_error", final_levels[l].rms}});
+  j["level_errors"] = lj;
+  j["fit_levels"] = level_values(fit_levels);
+  j["held_out_levels"] = level_values(held_out);
   json est = json::array();
   for (const ResonanceEstimate& e : estimates)
     est.push_back({{"level", e.level},

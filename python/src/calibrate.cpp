@@ -210,12 +210,15 @@ struct PyFrfCalibration {
   validation::FrfHbmCheck check;
 };
 
-PyFrfCalibration run_frf(const std::vector<std::string>& files, const System& declared, py::object fn) {
+/// `make_data` reads the files or checks the arrays (frf::make_frf, the one path of both).
+template <class MakeData>
+PyFrfCalibration run_frf(const MakeData& make_data, const std::vector<std::string>& files, const System& declared,
+                         py::object fn) {
   TextProgress progress(std::move(fn));
   PyFrfCalibration out;
   try {
     py::gil_scoped_release release;
-    const frf::FrfData data = frf::read_frf(files);
+    const frf::FrfData data = make_data();
     const SystemResult r = calibrate(data, declared, {}, progress.callback());
     const validation::FrfSummary s = validation::frf_summary(data, declared, r);
     out.kind = data.kind;
@@ -376,6 +379,26 @@ void register_calibrate(py::module_& m) {
       .def_property_readonly("rejected", [](const PyFrfCalibration& c) { return c.r->rejected; })
       .def_property_readonly("baseline_error", [](const PyFrfCalibration& c) { return c.r->baseline_error; })
       .def_property_readonly("final_error", [](const PyFrfCalibration& c) { return c.r->final_error; })
+      .def_property_readonly("decision_baseline_error",
+                             [](const PyFrfCalibration& c) { return c.r->decision_baseline_error; })
+      .def_property_readonly("decision_final_error",
+                             [](const PyFrfCalibration& c) { return c.r->decision_final_error; })
+      .def_property_readonly("explained", [](const PyFrfCalibration& c) { return c.r->explained; })
+      .def_property_readonly("fold_scheme", [](const PyFrfCalibration& c) { return c.r->fold_scheme; })
+      .def_property_readonly("folds",
+                             [](const PyFrfCalibration& c) {
+                               py::list out;
+                               for (const FrfFold& f : c.r->folds) {
+                                 py::dict d;
+                                 d["fitted"] = python::array_of(levels_of(*c.r, f.fitted));
+                                 d["held_out"] = python::array_of(levels_of(*c.r, f.held_out));
+                                 d["baseline_error"] = f.baseline_error;
+                                 d["final_error"] = f.final_error;
+                                 d["extrapolated"] = f.extrapolated;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
       .def_property_readonly("final_model_in_sample_error", [](const PyFrfCalibration& c) { return c.in_sample_error; })
       .def_property_readonly("noise", [](const PyFrfCalibration& c) { return c.r->noise; })
       .def_property_readonly("band_fraction", [](const PyFrfCalibration& c) { return c.r->band_fraction; })
@@ -417,7 +440,32 @@ void register_calibrate(py::module_& m) {
   m.def(
       "_calibrate_frf_files",
       [](const std::vector<std::string>& files, const python::PySystem& declared, py::object progress) {
-        return run_frf(files, declared.system, std::move(progress));
+        return run_frf([&] { return frf::read_frf(files); }, files, declared.system, std::move(progress));
       },
       py::arg("files"), py::arg("system"), py::arg("progress"));
+  m.def(
+      "_calibrate_frf_arrays",
+      [](const std::string& kind, const std::vector<double>& levels, const std::vector<std::vector<double>>& frequency,
+         const std::vector<std::vector<double>>& magnitude, bool base_acceleration, const std::string& name,
+         const python::PySystem& declared, py::object progress) {
+        if (kind != "transmissibility" && kind != "accelerance")
+          throw std::invalid_argument(
+              fmt::format("{}: kind must be 'transmissibility' or 'accelerance', got '{}'", name, kind));
+        if (frequency.size() != levels.size() || magnitude.size() != levels.size())
+          throw std::invalid_argument(fmt::format("{}: {} levels, {} frequency arrays and {} responses", name,
+                                                  levels.size(), frequency.size(), magnitude.size()));
+        std::vector<frf::FrfLevel> lv(levels.size());
+        for (std::size_t i = 0; i < levels.size(); ++i) {
+          lv[i].level = levels[i];
+          lv[i].base_acceleration = base_acceleration;
+          lv[i].frequency_hz = frequency[i];
+          lv[i].value = magnitude[i];
+          lv[i].file = fmt::format("{}[level {}]", name, i);
+        }
+        const frf::FrfKind k = kind == "accelerance" ? frf::FrfKind::Accelerance : frf::FrfKind::Transmissibility;
+        const std::vector<std::string> sources{name};
+        return run_frf([&] { return frf::make_frf(k, lv, sources); }, sources, declared.system, std::move(progress));
+      },
+      py::arg("kind"), py::arg("levels"), py::arg("frequency"), py::arg("magnitude"), py::arg("base_acceleration"),
+      py::arg("name"), py::arg("system"), py::arg("progress"));
 }

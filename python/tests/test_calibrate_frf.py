@@ -89,5 +89,72 @@ def test_frf_bad_input_raises_the_cli_message(tmp_path):
         wri.calibrate(str(DATA), system=str(SYSTEM), max_effects=2)
     with pytest.raises(ValueError, match="is an isolator"):
         wri.calibrate(str(DATA), system={"model": "bilinear", "k_inf": 5000, "k": 55000, "slip_force": 1})
-    with pytest.raises(TypeError, match="frequency response files' paths"):
+    with pytest.raises(ValueError, match="^<data>: missing 'kind'"):
         wri.calibrate({"frequency": [1.0]}, system=str(SYSTEM))
+    with pytest.raises(TypeError, match="frequency response files' paths or one dict of arrays"):
+        wri.calibrate([str(DATA), 3], system=str(SYSTEM))
+
+
+def _levels_of(path):
+    """The shipped example as per-level arrays in SI (level in m)."""
+    rows = np.loadtxt(path, delimiter=",", skiprows=1)
+    levels = np.unique(rows[:, 1])
+    return ([lv * 1e-3 for lv in levels], [rows[rows[:, 1] == lv, 0] for lv in levels],
+            [rows[rows[:, 1] == lv, 2] for lv in levels])
+
+
+@pytest.fixture(scope="module")
+def si_file(tmp_path_factory):
+    levels, freq, mag = _levels_of(DATA)
+    path = tmp_path_factory.mktemp("frf_si") / "si.csv"
+    with open(path, "w") as out:
+        out.write("frequency_hz,level,transmissibility\n")
+        for lv, f, m in zip(levels, freq, mag):
+            for x, y in zip(f, m):
+                out.write("{!r},{!r},{!r}\n".format(float(x), float(lv), float(y)))
+    return path, levels, freq, mag
+
+
+def test_frf_arrays_equal_the_file(si_file):
+    path, levels, freq, mag = si_file
+    from_file = wri.calibrate(str(path), system=str(SYSTEM))
+    from_arrays = wri.calibrate({"kind": "transmissibility", "level": levels, "frequency": freq, "magnitude": mag,
+                                 "phase_deg": [np.zeros_like(m) for m in mag]}, system=str(SYSTEM))
+    assert from_arrays.summary_json() == from_file.summary_json()
+    assert from_arrays.model_json() == from_file.model_json()
+    assert from_arrays.baseline_json() == from_file.baseline_json()
+    assert from_arrays.sources == ["<data>"]
+    r = from_arrays
+    assert r.fold_scheme == "leave-one-level-out" and len(r.folds) == len(levels)
+    assert [f["held_out"].tolist() for f in r.folds] == [[lv] for lv in r.estimates["level"].tolist()]
+    assert sum(f["extrapolated"] for f in r.folds) == 1 and r.folds[-1]["extrapolated"]
+    s = json.loads(r.summary_json())
+    assert s["fold_scheme"] == "leave-one-level-out" and s["explained"] == r.explained
+    assert s["decision_final_error"] == r.decision_final_error
+    assert "resonance band" in s["error_band"]
+
+
+def test_frf_complex_response_and_errors(si_file):
+    path, levels, freq, mag = si_file
+    # a complex response per level: its magnitude is fitted. Phases of 0, -90 and -180 degrees keep
+    # |response| exactly the magnitude, so the result is the file's to the last digit (the fit, a
+    # local optimisation over 11 parameters, is not smooth in the last bits of the data).
+    phase = [np.where(np.arange(m.size) < m.size // 3, 1.0, np.where(np.arange(m.size) < 2 * m.size // 3, -1j, -1.0))
+             for m in mag]
+    response = [m * p for m, p in zip(mag, phase)]
+    r = wri.calibrate({"kind": "transmissibility", "level": levels, "frequency": freq, "response": response},
+                      system=str(SYSTEM))
+    ref = wri.calibrate(str(path), system=str(SYSTEM))
+    assert r.summary_json() == ref.summary_json()
+    bad = [f.copy() for f in freq]
+    bad[0][3] = bad[0][1]
+    with pytest.raises(ValueError, match=r"^frf\[level 0\]:4: frequencies must increase strictly"):
+        wri.calibrate({"kind": "transmissibility", "level": levels, "frequency": bad, "magnitude": mag,
+                       "name": "frf"}, system=str(SYSTEM))
+    with pytest.raises(ValueError, match=r"^<data>: kind must be 'transmissibility' or 'accelerance'"):
+        wri.calibrate({"kind": "mobility", "level": levels, "frequency": freq, "magnitude": mag}, system=str(SYSTEM))
+    with pytest.raises(ValueError, match="either 'response'"):
+        wri.calibrate({"kind": "accelerance", "level": levels, "frequency": freq}, system=str(SYSTEM))
+    with pytest.raises(ValueError, match="unknown key 'force'"):
+        wri.calibrate({"kind": "accelerance", "level": levels, "frequency": freq, "magnitude": mag, "force": 1},
+                      system=str(SYSTEM))

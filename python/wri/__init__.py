@@ -292,7 +292,13 @@ def calibrate(data, max_effects=5, min_cycles=3, progress=None, system=None):
 
     ``system`` (a path, dict or System with ``mass_kg`` and ``isolators``; its isolator is a
     placeholder) makes ``data`` frequency response files (``frequency_hz,level,transmissibility``
-    or ``frequency_hz,force_N,accelerance`` per level); ``max_effects`` and ``min_cycles`` do not
+    or ``frequency_hz,force_N,accelerance`` per level), or one dict of arrays:
+    ``{"kind": "transmissibility" | "accelerance", "level": [Y in m, or A in m/s^2 with
+    "base_acceleration": True, or F in N], "frequency": [Hz] (one array for every level, or one per
+    level), "response": complex T or A/F per level (2-D levels x points, or a list of arrays), or
+    "magnitude": |T| or |A/F| per level with optional "phase_deg"}`` (optionally ``"name"``, which
+    messages name as ``NAME[level i]:ROW``). Arrays and files go through the same checks and the same
+    calibration: equal data give equal results. ``max_effects`` and ``min_cycles`` do not
     apply to them. ``progress(text)`` then gets each line ``wri calibrate --system`` prints after
     ``wri calibrate: ``.
     """
@@ -326,13 +332,78 @@ def _calibrate_frf(items, system, max_effects, min_cycles, progress):
         if value != default:
             raise ValueError("{}: applies to material data (tables, sine tests), not to frequency responses "
                              "(system=...)".format(key))
+    if len(items) == 1 and isinstance(items[0], dict):
+        declared = _as_system(system)
+        _wri._check_solver_system(declared)
+        return _calibrate_frf_arrays(items[0], declared, progress)
     for x in items:
         if not isinstance(x, (str, bytes, _os.PathLike)):
-            raise TypeError("data: with system=..., expected frequency response files' paths, got {}".format(
-                type(x).__name__))
+            raise TypeError("data: with system=..., expected frequency response files' paths or one dict of arrays, "
+                            "got {}".format(type(x).__name__))
     declared = _as_system(system)
     _wri._check_solver_system(declared)
     return _wri._calibrate_frf_files([_os.fspath(x) for x in items], declared, progress)
+
+
+_FRF_KEYS = frozenset(("kind", "level", "frequency", "response", "magnitude", "phase_deg", "base_acceleration",
+                       "name"))
+
+
+def _per_level(name, key, value, count):
+    """One 1-D array per level from a 2-D array (levels x points), a list of arrays, or (frequency only)
+    one 1-D array shared by every level."""
+    if isinstance(value, (list, tuple)) and len(value) == count and all(_np.ndim(v) == 1 for v in value):
+        return [_np.asarray(v) for v in value]
+    a = _np.asarray(value)
+    if a.ndim == 1 and key == "frequency":
+        return [a] * count
+    if a.ndim == 2 and a.shape[0] == count:
+        return list(a)
+    raise ValueError("{}: '{}' must be {} per level ({} levels): a 2-D array (levels x points) or a list of 1-D "
+                     "arrays{}".format(name, key, "one 1-D array", count, ", or one 1-D array for every level"
+                                       if key == "frequency" else ""))
+
+
+def _calibrate_frf_arrays(d, declared, progress):
+    """The FRF calibration on in-memory arrays (calibrate's docstring)."""
+    name = str(d.get("name", "<data>"))
+    unknown = sorted(set(d) - _FRF_KEYS)
+    if unknown:
+        raise ValueError("{}: unknown key{} {} (a frequency response has {})".format(
+            name, "s" if len(unknown) > 1 else "", ", ".join(map(repr, unknown)), ", ".join(sorted(_FRF_KEYS))))
+    for key in ("kind", "level", "frequency"):
+        if key not in d:
+            raise ValueError("{}: missing '{}'".format(name, key))
+    if ("response" in d) == ("magnitude" in d):
+        raise ValueError("{}: give either 'response' (complex) or 'magnitude' (with optional 'phase_deg')".format(name))
+    if "phase_deg" in d and "magnitude" not in d:
+        raise ValueError("{}: 'phase_deg' goes with 'magnitude'".format(name))
+    levels = _np.atleast_1d(_np.asarray(d["level"], dtype=float))
+    if levels.ndim != 1:
+        raise ValueError("{}: 'level' must be one value per level".format(name))
+    count = len(levels)
+    frequency = [_np.asarray(f, dtype=float) for f in _per_level(name, "frequency", d["frequency"], count)]
+    if "response" in d:
+        magnitude = [_np.abs(_np.asarray(r)).astype(float) for r in _per_level(name, "response", d["response"], count)]
+    else:
+        magnitude = [_np.asarray(m, dtype=float) for m in _per_level(name, "magnitude", d["magnitude"], count)]
+        if "phase_deg" in d:
+            for i, p in enumerate(_per_level(name, "phase_deg", d["phase_deg"], count)):
+                p = _np.asarray(p, dtype=float)
+                if p.shape != magnitude[i].shape:
+                    raise ValueError("{}[level {}]: 'phase_deg' has {} values for {} magnitudes".format(
+                        name, i, p.size, magnitude[i].size))
+                bad = _np.flatnonzero(~_np.isfinite(p))
+                if bad.size:
+                    raise ValueError("{}[level {}]:{}: phase_deg must be finite, got {}".format(
+                        name, i, bad[0] + 1, p[bad[0]]))
+    for i in range(count):
+        if frequency[i].shape != magnitude[i].shape:
+            raise ValueError("{}[level {}]: {} frequencies for {} response values".format(
+                name, i, frequency[i].size, magnitude[i].size))
+    return _wri._calibrate_frf_arrays(str(d["kind"]), levels.tolist(), [f.tolist() for f in frequency],
+                                      [m.tolist() for m in magnitude], bool(d.get("base_acceleration", False)),
+                                      name, declared, progress)
 
 
 def _calibration_model(self):

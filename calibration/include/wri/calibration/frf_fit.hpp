@@ -75,6 +75,14 @@ struct FrfData {
 /// be of one kind. Throws InputError naming FILE:LINE:COLUMN (or FILE:LINE for a level).
 FrfData read_frf(const std::vector<std::string>& files, int min_points = 5);
 
+/// The checks every frequency response passes, from files (read_frf) or from arrays: `levels`
+/// (each with `file` naming its source and `lines` one 1-based line or row per point; empty
+/// `lines` are numbered 1..n) are checked - level > 0 (a base displacement <= 1 m), frequencies > 0
+/// and strictly increasing, values finite and > 0, each level at least `min_points` points with
+/// its peak inside the band, no level given twice - and sorted by level. `files` lists the sources.
+/// Throws InputError naming FILE:LINE (a level's file and the point's line).
+FrfData make_frf(FrfKind kind, std::vector<FrfLevel> levels, std::vector<std::string> files, int min_points = 5);
+
 /// Excitation of one level: base displacement Y or force F by the kind; `excitation_of(kind,
 /// level)` also gives a base acceleration when the level was measured at one.
 iterative::Excitation excitation_of(FrfKind kind, double level) noexcept;
@@ -121,6 +129,13 @@ std::vector<double> predict_level(const System& system, FrfKind kind, const FrfL
 /// Points of a level inside its resonance band: measured value >= band_fraction * peak.
 std::vector<std::size_t> band_points(const FrfLevel& level, double band_fraction);
 
+/// The points every error and fit is taken over: the resonance band (band_points) and, for force
+/// tests (accelerance), also every point above the resonance peak - the mass line |A/F| -> 1/m,
+/// where an added mass shows and the resonance band alone hardly tells it from a stiffer isolator.
+std::vector<std::size_t> error_band(const FrfLevel& level, FrfKind kind, double band_fraction);
+/// One sentence naming error_band's points for `kind` (reports, summary.json).
+std::string error_band_text(FrfKind kind, double band_fraction);
+
 // FitOptions: options.hpp.
 
 /// Which effects a fit may use; parameters are fitted only for these.
@@ -159,34 +174,65 @@ double rms_error(const std::vector<LevelError>& levels);
 std::vector<LevelError> level_errors(const FrfData& data, const System& system, double band_fraction,
                                      const std::vector<std::size_t>& held_out);
 
-/// Relative noise of the measured curves: RMS over interior points of the second difference of
-/// ln value in ln f (non-uniform grids allowed), divided by sqrt(3/2) (its value for white noise).
-/// Curvature of the curve itself counts as noise, so this errs on the high side.
+/// Relative noise of the measured curves, model-free: at each point with two neighbours on each
+/// side, ln value minus the cubic (in ln f, non-uniform grids allowed) through those four, over
+/// sqrt(1 + sum of the cubic's squared weights) (its scatter for white noise); the median of its
+/// magnitude over the points of every level, over 0.6745 (Gaussian). A smooth curve's own shape
+/// enters only through its fourth derivative, and the few points of a sharp peak where that is
+/// large do not move the median (a second difference would count the resonance's curvature).
 double estimate_noise(const FrfData& data);
 
 }  // namespace wri::calibration::frf
 
 namespace wri::calibration {
 
+/// One split of the levels: a fit on `fitted`, errors on `held_out`.
+struct FrfFold {
+  std::vector<std::size_t> fitted, held_out;
+  double baseline_error = 0.0, final_error = 0.0;  ///< RMS relative error over this fold's held-out points
+  /// Leave-one-level-out only: the held-out level reaches a larger resonance amplitude (eq. 6.5
+  /// Z_r) than every fitted one, so its prediction extrapolates the isolator above the amplitudes
+  /// the fit saw (elements that slip only there are not identified). Predicted and reported, but
+  /// not evidence for or against an effect (SystemResult::decision_*).
+  bool extrapolated = false;
+};
+
 /// The result of the system front end (frf_fit.hpp).
 struct SystemResult {
   std::vector<frf::ResonanceEstimate> estimates;  ///< eq. 6.5, every level
   frf::FrfModel seed;
   std::string seed_note;
-  frf::FitResult baseline;     ///< Masing only, fitted on the fit levels
-  frf::FitResult final_split;  ///< with the accepted effects, fitted on the fit levels
+  /// Masing only: fitted on the fit levels of the one split, or on every level with
+  /// leave-one-level-out (then baseline.json's model; the held-out errors come from the folds).
+  frf::FitResult baseline;
+  frf::FitResult final_split;  ///< with the accepted effects, fitted like `baseline`
   frf::FrfModel final_model;   ///< the accepted effects refitted on every level
+  /// Levels fitted and held out: of the one split; with leave-one-level-out every level is both
+  /// (fitted in the other folds, held out in its own).
   std::vector<std::size_t> fit_levels, held_out;
-  double baseline_error = 0.0;  ///< held-out RMS relative error (in-sample if none held out)
+  /// "leave-one-level-out" (three or more levels, no split given), "one direction" (two levels: fit
+  /// on the lower, predict the higher), "given split" (SystemOptions::held_out), "in-sample" (one level).
+  std::string fold_scheme;
+  std::vector<FrfFold> folds;
+  double baseline_error = 0.0;  ///< held-out RMS relative error pooled over the folds (in-sample if none held out)
   double final_error = 0.0;
-  std::vector<frf::LevelError> baseline_levels, final_levels;  ///< every level, held_out marked
+  /// The same over the folds that decide (every fold but an extrapolated one): the effect rules
+  /// and `explained` use these.
+  double decision_baseline_error = 0.0, decision_final_error = 0.0;
+  /// Every level, held_out marked: a held-out level's errors are those of the fold that held it out.
+  std::vector<frf::LevelError> baseline_levels, final_levels;
   std::vector<Effect> effects;
   std::vector<Rejected> rejected;  ///< every effect of effect_names(FrontEnd::System) not added
   double noise = 0.0;              ///< relative noise estimated from the curves' roughness
   double band_fraction = 0.7;
+  frf::FrfKind kind = frf::FrfKind::Transmissibility;
+  /// decision_final_error <= explained_factor x noise (the measured noise; 1.5).
+  bool explained = false;
+  double explained_factor = 1.5;
 
   /// {"baseline_error","final_error","effects": effects_json, "rejected": rejected_json (engine.hpp),
-  ///  plus noise, levels held out and fitted}.
+  ///  plus noise, explained, the fold scheme and folds, the error band, per-level held-out errors
+  ///  before and after, levels held out and fitted}.
   nlohmann::json summary_json() const;
 };
 

@@ -53,10 +53,16 @@ struct SystemOptions {
   /// on such curves is of order 1 %): residuals below it are not evidence of a missing effect.
   SelectionRules rules = {5, 3.0, 0.2, 1.5};
   double error_floor = 0.01;
+  /// With leave-one-level-out (three or more levels) the paired t over the points of a few folds
+  /// has the wrong power (a few correlated curves, not independent points); an effect is added when,
+  /// besides rules.min_relative_gain and rules.noise_margin, its held-out error falls in EVERY fold
+  /// and the pooled held-out error falls by at least fold_margin x max(noise, error_floor)
+  /// (docs/calibration.md §FRF effects: the study that set it). rules.t_threshold decides with one split.
+  double fold_margin = 1.0;
   frf::FitOptions fit;
-  /// Levels held out of the fit (indices into FrfData::levels). Empty: the interior levels when
-  /// there are at most four (fit on the lowest and the highest), else every second interior one;
-  /// with two levels the higher is held out.
+  /// Levels held out of the fit (indices into FrfData::levels): one split. Empty: with three or
+  /// more levels leave-one-level-out (each level predicted once from a fit on the others); with two
+  /// the higher is predicted from the lower (one direction); one level is scored in-sample.
   std::vector<std::size_t> held_out;
 };
 
