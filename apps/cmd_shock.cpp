@@ -41,11 +41,8 @@ struct ShockOptions {
 };
 
 Pulse load_pulse(const std::string& spec) {
-  std::error_code ec;
-  const bool is_file = spec.size() > 4 && (spec.substr(spec.size() - 4) == ".csv" || fs::is_regular_file(spec, ec));
-  if (is_file) return read_pulse_csv(spec);
   try {
-    return parse_pulse(spec);
+    return pulse_from_spec(spec);
   } catch (const std::invalid_argument& e) {
     throw InputError(fmt::format("--pulse: {}", e.what()));
   }

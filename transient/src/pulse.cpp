@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <stdexcept>
 
 #include <fmt/core.h>
@@ -195,6 +196,13 @@ Pulse read_pulse_csv(const std::string& path) {
   } catch (const std::invalid_argument& e) {
     throw InputError(fmt::format("{}: {}", path, e.what()));
   }
+}
+
+Pulse pulse_from_spec(const std::string& spec) {
+  std::error_code ec;
+  const bool is_file =
+      spec.size() > 4 && (spec.substr(spec.size() - 4) == ".csv" || std::filesystem::is_regular_file(spec, ec));
+  return is_file ? read_pulse_csv(spec) : parse_pulse(spec);
 }
 
 }  // namespace wri::transient

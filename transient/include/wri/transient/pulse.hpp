@@ -62,4 +62,9 @@ Pulse parse_pulse(std::string_view spec);
 /// and the reason.
 Pulse read_pulse_csv(const std::string& path);
 
+/// The pulse of `wri shock --pulse` and wri.shock: a measured record when `spec` names a CSV file
+/// (it ends in .csv or is an existing file: read_pulse_csv, wri::InputError), else the spec string
+/// (parse_pulse, std::invalid_argument).
+Pulse pulse_from_spec(const std::string& spec);
+
 }  // namespace wri::transient
