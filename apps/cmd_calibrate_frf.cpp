@@ -141,8 +141,9 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
   const System declared = sweep::read_payload_system(system_file, "--system");
   const FrfData data = read_frf(data_files);
 
+  const CalibrationOptions options;
   const SystemResult r =
-      calibrate(data, declared, {}, [](const std::string& s) { fmt::print(stderr, "wri calibrate: {}\n", s); });
+      calibrate(data, declared, options, [](const std::string& s) { fmt::print(stderr, "wri calibrate: {}\n", s); });
   const System base_system = r.baseline.model.system(declared);
   const System final_system = r.final_model.system(declared);
   // summary.json and the HBM cross-check of the final model (wri/validation/frf_check.hpp).
@@ -230,6 +231,12 @@ int run_calibrate_frf(const std::vector<std::string>& data_files, const std::str
         percent(r.final_error), percent(r.baseline_error), r.explained ? "**explained**" : "**not explained**",
         percent(r.decision_final_error), r.explained ? "within" : "above", r.explained_factor, percent(r.noise),
         percent(fs_summary.final_model_in_sample_error));
+    if (!r.explained && r.decision_final_error <= options.system.error_floor)
+      md += fmt::format(
+          "The remainder is below the {} by which the first-harmonic description itself may differ from the "
+          "isolator's periodic response (the harmonic-balance check below), so it is not evidence of a missing "
+          "effect and no effect was added for it; the data's noise alone does not explain it.\n\n",
+          percent(options.system.error_floor));
     md += fmt::format(
         "Check with harmonic balance (H = {}): RMS relative difference from the iterative solver over the "
         "bands {}{}{}.\n\n",

@@ -565,6 +565,10 @@ SystemResult calibrate(const frf::FrfData& data, const System& declared, const C
         if (res.effects.empty()) {
           res.baseline_levels = per_level(folds, st, L);
           res.baseline_error = pooled_error(folds, st);
+          say(
+              fmt::format("baseline refitted from the candidates' starts (a better fit of its own levels): held-out "
+                          "error {:.3g} %",
+                          100.0 * res.baseline_error));
           res.decision_baseline_error = current_error;
           for (std::size_t f = 0; f < F; ++f) folds[f].baseline_error = fold_error(folds[f], st[f]);
         }
