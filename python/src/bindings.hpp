@@ -17,6 +17,8 @@
 
 #include "wri/core/body_system.hpp"
 #include "wri/core/system.hpp"
+#include "wri/structure/reduction.hpp"
+#include "wri/structure/system.hpp"
 #include "wri/study/sweep.hpp"
 
 namespace wri::python {
@@ -108,6 +110,14 @@ struct PyBody {
   std::vector<std::string> warnings;
 };
 
+/// A structure system as Python holds it: the file, its Craig-Bampton reduction (computed once)
+/// and where it came from (a path or the name given with a dict).
+struct PyStructure {
+  structure::StructureSystemFile file;
+  structure::CraigBampton reduced;
+  std::string source;
+};
+
 /// A base direction from Python (three finite numbers, not all zero), as given (not normalised);
 /// ValueError naming base_direction otherwise.
 Vec3 direction_arg(const std::vector<double>& v);
@@ -125,6 +135,15 @@ inline std::vector<double> to_vector(const py::array_t<double, py::array::c_styl
   if (a.ndim() > 1) throw std::invalid_argument(fmt::format("{}: expected a 1-D array of numbers", what));
   return std::vector<double>(a.data(), a.data() + a.size());
 }
+
+/// The sweep dict of a system with many outputs (a rigid body, a structure): sweep_result_dict's,
+/// with each row's output label, peak_accel_m_per_s2 and, when `keep_csv`, the CSV's bytes.
+py::dict many_output_sweep_dict(const std::vector<study::SweepRow>& rows, const study::SweepResult& res,
+                                bool harmonic_columns, bool keep_csv);
+/// Harmonic balance's settings from Python (harmonics, samples, direction = up, down or both), or
+/// ValueError naming the first of them given when `solver` is not "hbm".
+study::HbmSettings hbm_settings_arg(const std::string& solver, std::optional<int> harmonics, std::optional<int> samples,
+                                    const std::optional<std::string>& direction);
 
 /// The excitation kind of a Python name (base_displacement, base_acceleration, force).
 study::ExcitationKind parse_kind(const std::string& kind);

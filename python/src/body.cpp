@@ -107,6 +107,54 @@ Vec3 direction_arg(const std::vector<double>& v) {
   return {v[0], v[1], v[2]};
 }
 
+study::HbmSettings hbm_settings_arg(const std::string& solver, std::optional<int> harmonics, std::optional<int> samples,
+                                    const std::optional<std::string>& direction) {
+  study::HbmSettings h;
+  if (solver != "hbm") {
+    const char* given = direction ? "direction" : harmonics ? "harmonics" : samples ? "samples" : nullptr;
+    if (given)
+      throw std::invalid_argument(
+          fmt::format("{}: applies to solver='hbm' (harmonic balance), not to solver='{}'", given, solver));
+    return h;
+  }
+  if (harmonics) h.harmonics = *harmonics;
+  if (samples) h.samples = *samples;
+  if (direction) {
+    const std::string& t = *direction;
+    if (t == "up")
+      h.up = true, h.down = false;
+    else if (t == "down")
+      h.up = false, h.down = true;
+    else if (t == "both")
+      h.up = h.down = true;
+    else
+      throw std::invalid_argument(fmt::format("direction: '{}' is not up, down or both", t));
+  }
+  study::check_hbm_settings(h);
+  return h;
+}
+
+py::dict many_output_sweep_dict(const std::vector<study::SweepRow>& rows, const study::SweepResult& res,
+                                bool harmonic_columns, bool keep_csv) {
+  py::dict d = sweep_result_dict(rows, res, harmonic_columns);
+  py::list labels;
+  for (const study::SweepRow& r : rows) labels.append(r.output);
+  d["output"] = labels;
+  py::array_t<double> a(static_cast<py::ssize_t>(rows.size()));
+  double* p = a.mutable_data();
+  for (std::size_t i = 0; i < rows.size(); ++i) p[i] = study::peak_accel_m_per_s2(rows[i]);
+  d["peak_accel_m_per_s2"] = a;
+  if (keep_csv) {
+    std::string csv;
+    {
+      py::gil_scoped_release release;
+      csv = study::to_csv(rows, harmonic_columns);
+    }
+    d["csv"] = csv;
+  }
+  return d;
+}
+
 std::string system_file_kind_name(const std::string& path) {
   if (structure::is_structure_file(io::read_json_file(path))) return "structure";
   switch (io::system_file_kind(path)) {
@@ -191,27 +239,7 @@ void register_body(py::module_& m) {
                           "(ruzicka where the body reduces to one axis)",
                           solver));
         const bool hbm = s.solver == study::BodySolverKind::Hbm;
-        if (!hbm) {
-          const char* given = direction ? "direction" : harmonics ? "harmonics" : samples ? "samples" : nullptr;
-          if (given)
-            throw std::invalid_argument(
-                fmt::format("{}: applies to solver='hbm' (harmonic balance), not to solver='{}'", given, solver));
-        } else {
-          if (harmonics) s.hbm.harmonics = *harmonics;
-          if (samples) s.hbm.samples = *samples;
-          if (direction) {
-            const std::string& t = *direction;
-            if (t == "up")
-              s.hbm.up = true, s.hbm.down = false;
-            else if (t == "down")
-              s.hbm.up = false, s.hbm.down = true;
-            else if (t == "both")
-              s.hbm.up = s.hbm.down = true;
-            else
-              throw std::invalid_argument(fmt::format("direction: '{}' is not up, down or both", t));
-          }
-          study::check_hbm_settings(s.hbm);
-        }
+        s.hbm = hbm_settings_arg(solver, harmonics, samples, direction);
         s.definition = parse_definition_arg(definition);
         if (residual_tolerance) s.options.tolerance = *residual_tolerance;
         if (max_iterations) s.options.max_iterations = *max_iterations;
@@ -233,25 +261,7 @@ void register_body(py::module_& m) {
                     : study::sweep_body(b.system, spec, grid, s, sink, counted);
         });
         progress.finish(total);
-        py::dict d = sweep_result_dict(sink.rows, res, hbm);
-        py::list labels;
-        for (const study::SweepRow& r : sink.rows) labels.append(r.output);
-        d["output"] = labels;
-        d["peak_accel_m_per_s2"] = [&] {
-          py::array_t<double> a(static_cast<py::ssize_t>(sink.rows.size()));
-          double* p = a.mutable_data();
-          for (std::size_t i = 0; i < sink.rows.size(); ++i) p[i] = study::peak_accel_m_per_s2(sink.rows[i]);
-          return a;
-        }();
-        if (keep_csv) {
-          std::string csv;
-          {
-            py::gil_scoped_release release;
-            csv = study::to_csv(sink.rows, hbm);
-          }
-          d["csv"] = csv;
-        }
-        return d;
+        return many_output_sweep_dict(sink.rows, res, hbm, keep_csv);
       },
       py::arg("body"), py::arg("levels"), py::arg("freq"), py::arg("kind"), py::arg("solver"), py::arg("outputs"),
       py::arg("base_direction"), py::arg("definition"), py::arg("harmonics"), py::arg("samples"), py::arg("direction"),

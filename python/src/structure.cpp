@@ -2,14 +2,18 @@
 // its Craig-Bampton reduction at the attachment DOFs, the modes of the reduced system on its
 // isolators at the stuck or slipping stiffness, as `wri modes STRUCTURE.json` computes them, and
 // the linear steady-state response (structure/linear.hpp) in the reduced coordinates or on the full
-// model. Bad input raises ValueError with the message of `wri modes`; the GIL is released in the
-// reduction and the solves.
+// model, and the nonlinear sweeps `wri sweep STRUCTURE.json` runs (study/sweep_structure.hpp: the
+// iterative method or harmonic balance on the reduction, the same rows, CSV and summary). Bad input
+// raises ValueError with the message of the command line; the GIL is released in the reduction and
+// the solves.
 #include <pybind11/complex.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,16 +24,10 @@
 #include "wri/core/input_error.hpp"
 #include "wri/structure/linear.hpp"
 #include "wri/structure/system.hpp"
+#include "wri/study/sweep_structure.hpp"
 
 namespace wri::python {
 namespace {
-
-/// A structure system as Python holds it: the file, its reduction (computed once) and its name.
-struct PyStructure {
-  structure::StructureSystemFile file;
-  structure::CraigBampton reduced;
-  std::string source;
-};
 
 std::shared_ptr<PyStructure> structure_of(structure::StructureSystemFile f, const std::string& source) {
   auto out = std::make_shared<PyStructure>();
@@ -289,6 +287,90 @@ void register_structure(py::module_& m) {
       },
       py::arg("structure"), py::arg("freq"), py::arg("axis_stiffness"), py::arg("base_input"),
       py::arg("base_amplitude"), py::arg("base_direction"), py::arg("loads"), py::arg("full"));
+
+  m.def(
+      "_sweep_structure",
+      [](const PyStructure& p, const py::array_t<double, py::array::c_style | py::array::forcecast>& levels_in,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& freq_in, const std::string& kind,
+         const std::string& solver, const std::optional<std::vector<std::string>>& outputs,
+         const std::vector<double>& base_direction, const std::string& definition, std::optional<int> harmonics,
+         std::optional<int> samples, std::optional<std::string> direction, std::optional<double> residual_tolerance,
+         std::optional<int> max_iterations, bool keep_csv, py::object progress_fn, double progress_interval) {
+        // The checks of `wri sweep STRUCTURE.json`, in its order, naming the arguments.
+        PyProgress progress(std::move(progress_fn), progress_interval);
+        const Vec3 dir = direction_arg(base_direction);
+        if (solver == "ruzicka" || solver == "all")
+          throw std::invalid_argument(fmt::format(
+              "solver: '{}' on a flexible structure: {}; use solver='iterative' (the default) or 'hbm'", solver,
+              solver == "ruzicka" ? "Ruzicka's closed form is for one mass on one isolator axis"
+                                  : "the solvers run one at a time on a structure"));
+        if (solver != "iterative" && solver != "hbm")
+          throw std::invalid_argument(
+              fmt::format("solver: '{}' on a flexible structure: use solver='iterative' or 'hbm'", solver));
+        const bool hbm = solver == "hbm";
+        study::StructureSweepSettings s;
+        s.base_direction = dir;
+        s.hbm = hbm_settings_arg(solver, harmonics, samples, direction);
+        if (hbm) {
+          s.solver = study::StructureSolverKind::Hbm;
+          const char* iterative_only = definition != "auto" ? "definition"
+                                       : residual_tolerance ? "residual_tolerance"
+                                       : max_iterations     ? "max_iterations"
+                                                            : nullptr;
+          if (iterative_only)
+            throw std::invalid_argument(
+                fmt::format("{0}: steers the iterative method on a structure; harmonic balance integrates the "
+                            "isolators' force laws over the period with its own Newton settings: drop {0} or use "
+                            "solver='iterative'",
+                            iterative_only));
+        }
+        const study::ExcitationKind k = parse_kind(kind);
+        if (k == study::ExcitationKind::Force)
+          throw std::invalid_argument(
+              "kind: a force on a flexible structure needs the DOF it acts at, which kind='force' does not name; use "
+              "base_displacement or base_acceleration");
+        const structure::StructureSystem& system = p.file.system;
+        if (outputs)
+          for (const std::string& label : *outputs) {
+            try {
+              (void)study::parse_structure_output(label, system);
+            } catch (const std::invalid_argument& e) {
+              throw std::invalid_argument(fmt::format("outputs: {}", e.what()));
+            }
+            s.outputs.push_back(label);
+          }
+        s.definition = parse_definition_arg(definition);
+        if (residual_tolerance) s.options.tolerance = *residual_tolerance;
+        if (max_iterations) s.options.max_iterations = *max_iterations;
+        const std::vector<double> levels = to_vector(levels_in, "levels"), grid = to_vector(freq_in, "freq");
+        check_levels(levels);
+        check_grid(grid);
+        const study::ExcitationSpec spec{k, levels};
+        study::RowCollector sink;
+        study::SweepResult res;
+        std::atomic<std::size_t> total{levels.size() * grid.size()};
+        run_with_progress(progress, [&](const study::ProgressFn& fn) {
+          study::StructureCarrier carrier;
+          try {
+            carrier = study::reduced_carrier(system, p.reduced);
+          } catch (const std::invalid_argument& e) {
+            throw InputError(fmt::format("{}: {}", p.source, e.what()));
+          }
+          study::ProgressFn counted;
+          if (fn)
+            counted = [&](std::size_t done, std::size_t of) {
+              total = of;
+              fn(done, of);
+            };
+          res = study::sweep_structure(system, carrier, spec, grid, s, sink, counted);
+        });
+        progress.finish(total);
+        return many_output_sweep_dict(sink.rows, res, hbm, keep_csv);
+      },
+      py::arg("structure"), py::arg("levels"), py::arg("freq"), py::arg("kind"), py::arg("solver"), py::arg("outputs"),
+      py::arg("base_direction"), py::arg("definition"), py::arg("harmonics"), py::arg("samples"), py::arg("direction"),
+      py::arg("residual_tolerance"), py::arg("max_iterations"), py::arg("csv"), py::arg("progress"),
+      py::arg("progress_interval"));
 }
 
 }  // namespace wri::python

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import wri
-from conftest import run_wri
+from conftest import CASES, SOURCE, run_wri
+from test_body import check_arrays_equal_csv
 
 NODES = 6  # a chain of point masses along x, three translations each
 BILINEAR = {"model": "bilinear", "k_inf": 1e4, "k": 2e4, "slip_force": 1.0}
@@ -184,3 +185,103 @@ def test_bad_structure_response_input_raises_value_error(tmp_path):
         wri.structure_response(s, [10.0], base_input="velocity")
     with pytest.raises(ValueError, match="freq: frequencies must be finite and > 0"):
         wri.structure_response(s, [0.0])
+
+
+# --- the nonlinear sweeps and the shock of `wri sweep` / `wri shock` on a structure file ---
+
+FRAME = SOURCE / "apps" / "examples" / "structure-frame"
+FRAME_GRID = "5:40:8"
+
+
+@pytest.mark.parametrize("solver,extra", [("iterative", {}), ("hbm", {"harmonics": 3})])
+def test_sweep_structure_equals_the_cli_csv_and_summary(tmp_path, solver, extra):
+    frame = str(FRAME / "frame.json")
+    outputs = ["dof:mid_z", "mount:A1.tc"]
+    out = tmp_path / "frame.csv"
+    args = ["sweep", frame, "--base-accel", 3, "--freq", FRAME_GRID, "--solver", solver, "--base-direction", "1,0,1",
+            "--output", outputs[0], "--output", outputs[1], "--out", out, "--summary", "--quiet"]
+    if "harmonics" in extra:
+        args += ["--harmonics", extra["harmonics"]]
+    p = run_wri(*args)
+    s = wri.structure(frame)
+    r = wri.sweep_structure(s, [3.0], wri.grid(5, 40, 8), kind="base_acceleration", solver=solver, outputs=outputs,
+                            base_direction=[1, 0, 1], csv=True, **extra)
+    text = out.read_text()
+    assert r.csv == text
+    assert r.summary == p.stdout
+    check_arrays_equal_csv(r, text)  # the arrays are what the CSV prints
+    assert set(r.output) == set(outputs) and r.converged_count > 0
+
+
+def test_sweep_structure_from_the_file_a_dict_and_the_default_outputs(tmp_path):
+    path, spec = write_structure(tmp_path)
+    a = wri.sweep_structure(path, [1e-3], [20.0, 40.0], csv=True)
+    b = wri.sweep_structure(wri.structure(spec, base_dir=tmp_path), [1e-3], [20.0, 40.0], csv=True)
+    assert a.csv == b.csv
+    # every named DOF (in the structure's order), then every mount's three axes, per grid point
+    labels = ["dof:" + n for n in wri.structure(path).outputs] + ["mount:{}.{}".format(m, x) for m in "AB" for x in ("tc", "shear", "roll")]
+    assert a.output[:len(labels)] == labels
+
+
+def test_bad_sweep_structure_input_raises_the_cli_message(tmp_path):
+    path, _ = write_structure(tmp_path)
+    s = wri.structure(path)
+    with pytest.raises(ValueError, match=r"harmonics: applies to solver='hbm' \(harmonic balance\), not to "
+                                         r"solver='iterative'"):
+        wri.sweep_structure(s, [1e-3], [20.0], harmonics=3)
+    with pytest.raises(ValueError, match="max_iterations: steers the iterative method on a structure"):
+        wri.sweep_structure(s, [1e-3], [20.0], solver="hbm", max_iterations=10)
+    with pytest.raises(ValueError, match="outputs: output 'dof:tip'"):
+        wri.sweep_structure(s, [1e-3], [20.0], outputs=["dof:tip"])
+    with pytest.raises(ValueError, match="solver: 'ruzicka' on a flexible structure"):
+        wri.sweep_structure(s, [1e-3], [20.0], solver="ruzicka")
+    with pytest.raises(ValueError, match="kind: a force on a flexible structure needs the DOF it acts at"):
+        wri.sweep_structure(s, [1.0], [20.0], kind="force")
+    with pytest.raises(ValueError, match="base_direction: a direction of zero length"):
+        wri.sweep_structure(s, [1e-3], [20.0], base_direction=[0, 0, 0])
+
+
+SHOCK_ARGS = dict(duration=0.03, srs_max=500.0, srs_per_octave=3)
+
+
+@pytest.mark.parametrize("model", ["reduced", "full"])
+def test_structure_shock_equals_the_cli_files(tmp_path, model):
+    frame = str(FRAME / "frame-shock.json")
+    out = tmp_path / "shock"
+    run_wri("shock", frame, "--pulse", "half-sine:20g:11ms", "--duration", SHOCK_ARGS["duration"], "--srs-max",
+            SHOCK_ARGS["srs_max"], "--srs-per-octave", SHOCK_ARGS["srs_per_octave"], "--base-direction", "1,0,2",
+            "--outputs", "dof:mid_z,mount:A1.tc", "--model", model, "--out", out)
+    r = wri.shock(frame, "half-sine:20g:11ms", base_direction=[1, 0, 2], outputs=["dof:mid_z", "mount:A1.tc"],
+                  model=model, **SHOCK_ARGS)
+    assert isinstance(r, wri.StructureShockResult) and r.ok
+    assert r.time_csv() == (out / "time.csv").read_text()
+    assert r.srs_csv() == (out / "srs.csv").read_text()
+    assert r.summary_json() == (out / "summary.json").read_text()
+    assert r.outputs == ["dof:mid_z", "mount:A1.tc"]
+    assert r.summary["energy"]["elastic_J"] == r.energy["elastic_J"]
+    assert set(r.srs) == {"input", "dof:mid_z"}
+
+
+def test_structure_shock_from_a_structure_and_by_default_outputs():
+    s = wri.structure(FRAME / "frame-shock.json")
+    r = wri.shock(s, "half-sine:20g:11ms", **SHOCK_ARGS)
+    assert r.outputs == ["dof:" + n for n in s.outputs] + [
+        "mount:A{}.{}".format(i, x) for i in range(1, 5) for x in ("tc", "shear", "roll")]
+    # the energy balance closes (input = kinetic + elastic + viscous + mount work)
+    assert r.energy["balance_relative_error"] < 1e-6
+
+
+def test_bad_structure_shock_input_raises_the_cli_message(tmp_path):
+    frame = str(FRAME / "frame.json")  # a structural loss factor of 0.02: no time-domain law
+    with pytest.raises(ValueError) as e:
+        wri.shock(frame, "half-sine:20g:11ms", **SHOCK_ARGS)
+    p = run_wri("shock", frame, "--pulse", "half-sine:20g:11ms", "--duration", SHOCK_ARGS["duration"], "--srs-max",
+                SHOCK_ARGS["srs_max"], "--out", tmp_path / "x", check=False)
+    assert p.returncode != 0 and str(e.value) in p.stderr
+    with pytest.raises(ValueError, match="model coarse: expected reduced or full"):
+        wri.shock(FRAME / "frame-shock.json", "half-sine:20g:11ms", model="coarse", **SHOCK_ARGS)
+    with pytest.raises(ValueError, match=r"frame-shock.json: .*'dof:tip'"):
+        wri.shock(FRAME / "frame-shock.json", "half-sine:20g:11ms", outputs=["dof:tip"], **SHOCK_ARGS)
+    body = CASES / "canister.json"
+    with pytest.raises(ValueError, match="model full: applies to a flexible structure only; .* is not one"):
+        wri.shock(body, "half-sine:20g:11ms", model="full", **SHOCK_ARGS)

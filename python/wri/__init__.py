@@ -22,8 +22,8 @@ import numpy as _np
 from ._wri import (BodyRandomResult, BodySystem, CalibrationResult, CountOutcome, DesignEvaluation, DesignResult,
                    DesignSpec, DesignStatus, Effect, FitFailure, FrfCalibrationResult, LinearisationStatus, Modes,
                    MonteCarloStatus, PointStatus, Psd, Pulse, RandomResult, Rejected, RejectionKind, ShockResult,
-                   SolutionStatus, Structure, StructureModes, System, TransientStatus, grid, point_status_name,
-                   solution_status_name)
+                   SolutionStatus, Structure, StructureModes, StructureShockResult, System, TransientStatus, grid,
+                   point_status_name, solution_status_name)
 from . import _wri
 
 __all__ = ["System", "load", "system", "describe", "sweep", "SweepResult", "RowStatus", "Solver",
@@ -635,7 +635,7 @@ def pulse(spec=None, peak_m_per_s2=None, duration_s=None, time_s=None, accel_m_p
 
 
 def shock(system, pulse, base_direction=(0.0, 0.0, 1.0), outputs=None, duration=0.0, sample_interval=0.0,
-          rtol=1e-9, srs_damping=0.05, srs_min=10.0, srs_max=2000.0, srs_per_octave=12):
+          rtol=1e-9, srs_damping=0.05, srs_min=10.0, srs_max=2000.0, srs_per_octave=12, model="reduced"):
     """The transient of a rigid body (or a single-axis system) under a base acceleration pulse, as
     ``wri shock`` computes it (docs/shock.md): the same samples, peaks, deflections, energy balance
     and shock response spectra.
@@ -648,15 +648,38 @@ def shock(system, pulse, base_direction=(0.0, 0.0, 1.0), outputs=None, duration=
     the pulse duration / 200), ``rtol``, and the SRS's ``srs_damping``, ``srs_min``, ``srs_max``,
     ``srs_per_octave``: the options of ``wri shock``.
 
+    A flexible structure (a Structure from ``wri.structure``, a structure system file or a dict with
+    its ``"structure"`` key; docs/structure.md §Shock) moves on its Craig-Bampton reduction
+    (``model='reduced'``) or on the dense full model (``model='full'``, the reduction's reference),
+    as ``wri shock STRUCTURE.json --model``; its ``outputs`` are ``dof:NAME`` (the DOF's absolute
+    acceleration) and ``mount:NAME.tc|shear|roll`` (default: every named DOF, then every mount axis),
+    and it returns a StructureShockResult with the members of a ShockResult (``energy`` has
+    ``elastic_J``, the structure's own elastic energy). ``model`` on a body or a single-axis system
+    raises ValueError, as does a structure with a loss factor (no time-domain law).
+
     Returns a ShockResult: ``status`` (TransientStatus; an integration that stopped is a status with
     ``message``, and then ``srs`` and ``summary_json()`` are None), ``time_s``,
     ``base_accel_m_per_s2``, ``values`` (label -> array, unit in ``units``), ``peak`` (label -> largest
     |value|), ``largest_deflections`` (mount axis -> (max_m, min_m)), ``energy``, ``integrator``,
     ``srs_frequency_hz`` and ``srs`` ("input" and every translational output -> maximax [m/s^2]),
     ``summary`` (summary.json as a dict) and ``summary_json()`` (its text, naming ``source``). The GIL is
-    released during the integration.
+    released during the integration. ``time_csv()`` and ``srs_csv()`` give the bytes of time.csv and
+    srs.csv (None when the integration stopped).
     """
     p = globals()["pulse"](pulse)
+    if model not in ("reduced", "full"):
+        raise ValueError("model {}: expected reduced or full".format(model))
+    if (isinstance(system, Structure) or (isinstance(system, dict) and "structure" in system)
+            or (isinstance(system, str) and system.lstrip().startswith("{") and '"structure"' in system)
+            or (isinstance(system, (str, _os.PathLike)) and _is_file(system)
+                and _wri._system_file_kind(_os.fspath(system)) == "structure")):
+        return _wri._shock_structure(structure(system), p, _direction(base_direction), _labels(outputs),
+                                     float(duration), float(sample_interval), float(rtol), float(srs_damping),
+                                     float(srs_min), float(srs_max), int(srs_per_octave), model)
+    if model != "reduced":
+        source = system.source if isinstance(system, (System, BodySystem)) else (
+            "<dict>" if isinstance(system, dict) else _os.fspath(system))
+        raise ValueError("model {}: applies to a flexible structure only; {} is not one".format(model, source))
     if isinstance(system, (System, BodySystem)):
         s = system
     elif isinstance(system, dict):
@@ -673,6 +696,7 @@ def shock(system, pulse, base_direction=(0.0, 0.0, 1.0), outputs=None, duration=
 
 ShockResult.summary = property(lambda self: None if self.summary_json() is None else _json.loads(self.summary_json()),
                                doc="summary.json of wri shock as a dict (None when the integration stopped)")
+StructureShockResult.summary = ShockResult.summary
 BodyRandomResult.summary = property(
     lambda self: None if self.summary_json() is None else _json.loads(self.summary_json()),
     doc="summary.json of wri random as a dict (None without a solution)")
@@ -745,6 +769,35 @@ def structure_response(system, freq, state="stuck", axis_stiffness=None, base_in
             "attachment_dofs": s.attachment_dofs, "attachments": r["attachments"]}
 
 
+def sweep_structure(system, levels, freq, kind="base_displacement", solver="iterative", outputs=None,
+                    base_direction=(0.0, 0.0, 1.0), definition="auto", harmonics=None, samples=None, direction=None,
+                    residual_tolerance=None, max_iterations=None, csv=False, progress=None, progress_interval=0.1):
+    """The nonlinear sweep of a flexible structure on its isolators, as ``wri sweep STRUCTURE.json``
+    runs it (docs/structure.md §Nonlinear response): the Craig-Bampton reduction (computed once by
+    ``wri.structure``) swept by the iterative method or by harmonic balance. Returns a
+    BodySweepResult with the same rows, numbers and summary (``csv=True`` keeps the CSV's bytes).
+
+    ``system``: a Structure (``wri.structure``), a structure system file's path or a dict with its
+    keys. ``levels``, ``freq``: as ``sweep``; ``kind``: 'base_displacement' or 'base_acceleration'
+    (the base moves along ``base_direction``, any length; a force needs the DOF it acts at, which is
+    refused). ``solver``: 'iterative' (Newton on every mount axis's amplitude, continued both ways;
+    ``definition``, ``residual_tolerance``, ``max_iterations``) or 'hbm' (harmonic balance with
+    arclength continuation; ``harmonics``, ``samples``, ``direction`` = 'up', 'down' or 'both').
+    ``outputs``: labels ``dof:NAME`` (a named output DOF's absolute motion) and
+    ``mount:NAME.tc|shear|roll`` (a mount axis's deflection); default every named DOF, then every
+    mount axis. Settings of the other solver raise ValueError, as an unknown output does.
+    ``progress(done, total)`` as in ``sweep``; the GIL is released during the sweep.
+    """
+    s = structure(system)
+    r = _wri._sweep_structure(s, _np.atleast_1d(_np.asarray(levels, dtype=float)),
+                              _np.atleast_1d(_np.asarray(freq, dtype=float)), kind, solver, _labels(outputs),
+                              _direction(base_direction), definition, harmonics, samples, direction,
+                              None if residual_tolerance is None else float(residual_tolerance),
+                              None if max_iterations is None else int(max_iterations), bool(csv), progress,
+                              float(progress_interval))
+    return BodySweepResult(r)
+
+
 __all__ += ["body", "BodySystem", "BodySolver", "sweep_body", "BodySweepResult", "random_body", "BodyRandomResult", "pulse", "Pulse",
             "shock", "ShockResult", "TransientStatus", "structure", "Structure", "structure_modes", "StructureModes",
-            "structure_response"]
+            "structure_response", "sweep_structure", "StructureShockResult"]
