@@ -31,7 +31,7 @@ def sections(text, names):
 
 def test_docs_body_shock_and_structure_examples_run(capsys):
     text = (SOURCE / "docs" / "python.md").read_text()
-    names = ("Rigid bodies", "Shock", "Flexible structures")
+    names = ("Rigid bodies", "Shock", "Flexible structures", "Structure sweeps and shock")
     blocks = sections(text, names)
     assert len(blocks) == len(names)
     old = os.getcwd()

@@ -6,7 +6,7 @@ import threading
 import pytest
 
 import wri
-from conftest import CASES
+from conftest import CASES, SOURCE
 
 F = wri.grid(5, 100, 120, log=True)
 LEVELS = [0.035e-3, 0.075e-3]
@@ -101,3 +101,23 @@ def test_random_body_progress_finishes_and_stops():
 
     with pytest.raises(Stop):
         wri.random_body(body, "10:0.002,100:0.002", progress=stop, progress_interval=0)
+
+
+@pytest.mark.parametrize("solver", ["iterative", "hbm"])
+def test_structure_sweep_progress_finishes_and_stops(solver):
+    frame = wri.structure(SOURCE / "apps" / "examples" / "structure-frame" / "frame.json")
+    f = wri.grid(5, 40, 8) if solver == "iterative" else wri.grid(10, 30, 3)
+    args = dict(kind="base_acceleration", solver=solver, outputs=["dof:mid_z"], csv=True)
+    if solver == "hbm":
+        args.update(harmonics=3, direction="both")
+    calls = []
+    r = wri.sweep_structure(frame, [3.0], f, progress=lambda d, t: calls.append((d, t)), progress_interval=0, **args)
+    assert len(calls) >= 2 and calls[-1][0] == calls[-1][1] and all(0 <= d <= t for d, t in calls)
+    assert r.csv == wri.sweep_structure(frame, [3.0], f, **args).csv
+
+    def stop(done, total):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        wri.sweep_structure(frame, [3.0, 6.0], f, progress=stop, progress_interval=0, **args)
+    assert wri.sweep_structure(frame, [3.0], f, **args).csv == r.csv  # works normally afterwards

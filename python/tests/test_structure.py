@@ -241,7 +241,7 @@ def test_bad_sweep_structure_input_raises_the_cli_message(tmp_path):
         wri.sweep_structure(s, [1e-3], [20.0], base_direction=[0, 0, 0])
 
 
-SHOCK_ARGS = dict(duration=0.03, srs_max=500.0, srs_per_octave=3)
+SHOCK_ARGS = dict(duration=0.015, srs_max=500.0, srs_per_octave=3)  # just past the 11 ms pulse
 
 
 @pytest.mark.parametrize("model", ["reduced", "full"])
@@ -285,3 +285,12 @@ def test_bad_structure_shock_input_raises_the_cli_message(tmp_path):
     body = CASES / "canister.json"
     with pytest.raises(ValueError, match="model full: applies to a flexible structure only; .* is not one"):
         wri.shock(body, "half-sine:20g:11ms", model="full", **SHOCK_ARGS)
+
+
+def test_structure_sweep_and_shock_release_the_gil():
+    from conftest import ran_during
+    frame = wri.structure(FRAME / "frame.json")
+    assert len(ran_during(lambda: wri.sweep_structure(frame, [1.0, 3.0], wri.grid(5, 40, 30),
+                                                      kind="base_acceleration"))) > 0
+    shock = wri.structure(FRAME / "frame-shock.json")
+    assert len(ran_during(lambda: wri.shock(shock, "half-sine:20g:11ms", duration=0.2, srs_max=500.0))) > 0

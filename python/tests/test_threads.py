@@ -5,7 +5,7 @@ import concurrent.futures as cf
 import numpy as np
 
 import wri
-from conftest import CASES
+from conftest import CASES, SOURCE
 
 F = wri.grid(5, 100, 200, log=True)
 LEVELS = [0.035e-3, 0.075e-3, 0.3e-3]
@@ -70,3 +70,22 @@ def test_python_threads_give_identical_shocks_and_random_responses():
     with cf.ThreadPoolExecutor(max_workers=2) as ex:
         parallel = list(ex.map(lambda p: wri.random_body(body, p).psd_csv(), psds))
     assert serial == parallel
+
+
+def test_python_threads_give_identical_structure_sweeps_and_shocks():
+    frame = wri.structure(SOURCE / "apps" / "examples" / "structure-frame" / "frame.json")  # one reduction, shared
+    f = wri.grid(5, 40, 6)
+    levels = [1.0, 3.0]
+    args = dict(kind="base_acceleration", outputs=["dof:mid_z", "mount:A1.tc"], csv=True)
+    serial = [wri.sweep_structure(frame, [a], f, **args) for a in levels * 2]
+    with cf.ThreadPoolExecutor(max_workers=4) as ex:
+        parallel = list(ex.map(lambda a: wri.sweep_structure(frame, [a], f, **args), levels * 2))
+    for a, b in zip(serial, parallel):
+        same(a, b)
+        assert a.output == b.output
+    shock = wri.structure(SOURCE / "apps" / "examples" / "structure-frame" / "frame-shock.json")
+    pulses = ["half-sine:10g:11ms", "haversine:20g:6ms"]
+    run = lambda p: wri.shock(shock, p, duration=0.03, srs_max=500.0, srs_per_octave=3).summary_json()  # noqa: E731
+    serial = [run(p) for p in pulses]
+    with cf.ThreadPoolExecutor(max_workers=2) as ex:
+        assert list(ex.map(run, pulses)) == serial
