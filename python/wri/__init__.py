@@ -7,7 +7,8 @@ frequency at a time for optimisation loops; ``calibrate`` fits a model to measur
 tests, or with ``system=`` to system frequency responses, as ``wri calibrate`` does; ``modes`` and
 ``mac`` are the linear modes of ``wri modes``; ``body``, ``sweep_body``, ``random_body`` and ``shock``
 are a rigid body on many isolators as ``wri sweep``, ``wri random`` and ``wri shock`` run it, and
-``structure_modes`` the modes of a flexible structure on isolators. Bad input raises ValueError
+``structure``, ``structure_modes``, ``structure_response``, ``sweep_structure`` and ``shock`` a
+flexible structure on isolators as ``wri modes``, ``wri sweep`` and ``wri shock`` run it. Bad input raises ValueError
 with the message the command line prints; a point that did not converge is a status, never a
 silent NaN. The solves release the GIL, so threads (concurrent.futures) run them in parallel. See
 docs/python.md.
