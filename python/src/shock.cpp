@@ -8,7 +8,6 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
-#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -30,17 +29,13 @@
 namespace wri::python {
 namespace {
 
-namespace fs = std::filesystem;
 using namespace wri::transient;
 
 /// The pulse of `wri shock --pulse`: SHAPE:PEAK:DURATION, or a CSV file of the measured record
 /// (a name ending in .csv, or an existing file). A bad spec raises ValueError("pulse: ...").
 Pulse pulse_of(const std::string& spec) {
-  std::error_code ec;
-  const bool is_file = spec.size() > 4 && (spec.substr(spec.size() - 4) == ".csv" || fs::is_regular_file(spec, ec));
-  if (is_file) return read_pulse_csv(spec);
   try {
-    return parse_pulse(spec);
+    return pulse_from_spec(spec);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(fmt::format("pulse: {}", e.what()));
   }
