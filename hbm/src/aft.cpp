@@ -477,6 +477,8 @@ class MasingAft final : public AftLaw {
     if (m_has_never) m_sum[k++] = 1.0;
     for (int a = 0; a < npre; ++a) m_hist(a, k++) = 1.0;
     const auto rows = static_cast<std::size_t>(npre + m_n + 1);
+    m_need_dd.assign(static_cast<std::size_t>(m_n), 0);
+    for (int a : m_pre) m_need_dd[static_cast<std::size_t>((a - m_tstart + m_n) % m_n)] = 1;
     m_kacc.assign(rows, 0.0);
     m_cnt.assign(rows, 0);
     m_active.clear();
@@ -495,6 +497,9 @@ class MasingAft final : public AftLaw {
 
   double tangent_start(const RowIn& dd0, RowOut rho) override {
     m_hist.row(static_cast<Eigen::Index>(m_pre.size())) = dd0;
+    // S_s - K_never dd_s stays S_0 - K_never dd_0 over the march (S advances with dd): the sparse
+    // march's constant part of rho.
+    m_sum0 = m_sum - m_k_never * dd0;
     rho = m_sum;
     return m_model.spring_slope(m_tu[m_tstart]) + stuck_part(rho);
   }
@@ -510,6 +515,32 @@ class MasingAft final : public AftLaw {
     m_hist.row(static_cast<Eigen::Index>(m_pre.size()) + s + 1) = dd_next;
     m_sum += m_k_never * (dd_next - dd);
   }
+
+  // The sparse march: rho = S_0 - K_never dd_0 - sum_a K_a X_a changes only when an element joins
+  // or leaves a clamp group; dd is needed at the samples that stuck elements hang from (joins: the
+  // current sample) and at the pre-start anchors' samples (tangent_end()).
+  bool tangent_sparse() const noexcept override { return true; }
+  int tangent_events(int s) override {
+    const int j = (m_tstart + s) % m_n, jn = (j + 1) % m_n;
+    m_joined = m_left = false;
+    march_clamps(jn, m_tu[jn] - m_tu[j], static_cast<int>(m_pre.size()) + s + 1, true);
+    int flags = 0;
+    if (m_joined || m_need_dd[static_cast<std::size_t>(s)]) flags |= kTangentNeedsDd;
+    if (m_joined || m_left || s == 0) flags |= kTangentRhoChanged;
+    return flags;
+  }
+  void tangent_anchor(int s, const RowIn& dd) override {
+    m_hist.row(static_cast<Eigen::Index>(m_pre.size()) + s) = dd;
+  }
+  void tangent_rho(RowOut rho) override {
+    rho = m_sum0;
+    m_k_stuck = stuck_part(rho);
+  }
+  double tangent_kt(int s) override {
+    const int jn = (m_tstart + s + 1) % m_n;
+    return m_model.spring_slope(m_tu[jn]) + m_k_never + m_k_stuck;
+  }
+  void tangent_close(const RowIn& dd_n) override { m_sum = m_sum0 + m_k_never * dd_n; }
 
   void tangent_end(Eigen::MatrixXd& mono, Eigen::Index row) const override {
     if (m_has_never) mono.row(row++) = m_sum;
@@ -547,11 +578,13 @@ class MasingAft final : public AftLaw {
     }
   }
   void join(std::size_t i, double k) {
+    m_joined = true;
     const auto a = static_cast<std::size_t>(m_last_clamp[i]);
     if (m_cnt[a]++ == 0) m_active.push_back(static_cast<int>(a));
     m_kacc[a] += k;
   }
   void leave(std::size_t i, double k) {
+    m_left = true;
     const auto a = static_cast<std::size_t>(m_last_clamp[i]);
     m_kacc[a] -= k;
     if (--m_cnt[a] == 0) {
@@ -599,6 +632,11 @@ class MasingAft final : public AftLaw {
   bool m_has_never = false;
   std::vector<int> m_pre;  // clamp samples before the start that stuck elements hang from
   RowVec m_sum;            // S
+  // sparse march
+  RowVec m_sum0;                // S_0 - K_never dd_0
+  double m_k_stuck = 0.0;       // sum_a K_a of the current step
+  bool m_joined = false, m_left = false;
+  std::vector<char> m_need_dd;  // steps whose dd a pre-start anchor's final state reads
 };
 
 // ---------------------------------------------------------------------------------------------

@@ -80,7 +80,29 @@ class AftLaw {
   virtual void tangent_advance(int /*s*/, const RowIn& /*dd*/, const RowIn& /*dd_next*/) {}
   /// The m internal states after the period into rows row .. row + m - 1 of mono.
   virtual void tangent_end(Eigen::MatrixXd& /*mono*/, Eigen::Index /*row*/) const {}
+
+  /// The sparse form of the march (Jenkins elements): rho changes only where an element sticks or
+  /// slips, and the law needs dd at a few samples only (its clamp samples). A law that has it may
+  /// be marched, instead of tangent_predict() and tangent_advance(), by: for s = 0 .. N - 1:
+  ///   f = tangent_events(s); if (f & kTangentNeedsDd) tangent_anchor(s, dd_s);
+  ///   if (f & kTangentRhoChanged) tangent_rho(rho) (else rho is the previous step's); kt = tangent_kt(s);
+  /// then tangent_close(dd_N) before tangent_end(). The same map as the dense calls up to rounding.
+  virtual bool tangent_sparse() const noexcept { return false; }
+  /// Step s's clamp events (to sample start + s + 1): kTangentNeedsDd, kTangentRhoChanged or'ed.
+  virtual int tangent_events(int /*s*/) { return 0; }
+  /// dd_s, when tangent_events(s) asked for it.
+  virtual void tangent_anchor(int /*s*/, const RowIn& /*dd*/) {}
+  /// rho over the current step (after tangent_anchor()).
+  virtual void tangent_rho(RowOut /*rho*/) {}
+  /// kt over the current step (after tangent_rho() when rho changed).
+  virtual double tangent_kt(int /*s*/) { return 0.0; }
+  /// dd_N at the end of the period.
+  virtual void tangent_close(const RowIn& /*dd_n*/) {}
 };
+
+/// Flags of AftLaw::tangent_events().
+inline constexpr int kTangentNeedsDd = 1;
+inline constexpr int kTangentRhoChanged = 2;
 
 /// A Floquet multiplier counts as on the unit circle up to this (neutral memory modes: the offset
 /// of a Jenkins element that never slips is kept exactly, |mu| = 1).

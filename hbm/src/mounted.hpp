@@ -538,17 +538,26 @@ struct MountedBalance {
     const double dt = 2.0 * kMountedPi / (w * n);
     const double c1 = 4.0 / (dt * dt), c2 = 4.0 / dt, c3 = 2.0 / dt;
     const MatN c_eff = damping + loss_all / w;
-    // The moving axes as the columns of B (n x n_e): their deflections B^T dq and forces B rho in
-    // one product each per step.
+    // The moving axes as the columns of B (n x n_e) and their nonzeros (B_e is sparse on a carrier).
     std::vector<std::size_t> live;
     for (std::size_t a = 0; a < axes.size(); ++a)
       if (moves[a]) live.push_back(a);
     const auto ne = static_cast<Eigen::Index>(live.size());
     Eigen::Matrix<double, N, Eigen::Dynamic> bm(nc, ne);
-    for (Eigen::Index e = 0; e < ne; ++e) bm.col(e) = axes[live[static_cast<std::size_t>(e)]].b;
-    Eigen::Matrix<double, N, Eigen::Dynamic> dq = Eigen::MatrixXd::Zero(nc, d), dv = Eigen::MatrixXd::Zero(nc, d),
-                                             acc(nc, d), rhs(nc, d), dq_new(nc, d);
-    detail::RowMat dd(ne, d), dd_new(ne, d), rho(ne, d);
+    std::vector<std::vector<std::pair<int, double>>> nz(live.size());
+    std::vector<char> sparse(live.size(), 0);
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const Axis& ax = axes[live[static_cast<std::size_t>(e)]];
+      bm.col(e) = ax.b;
+      for (int k = 0; k < nc; ++k)
+        if (ax.b[k] != 0.0) nz[static_cast<std::size_t>(e)].emplace_back(k, ax.b[k]);
+      sparse[static_cast<std::size_t>(e)] = ax.law->tangent_sparse() ? 1 : 0;
+    }
+    using Block = Eigen::Matrix<double, N, Eigen::Dynamic>;
+    Block dq = Block::Zero(nc, d), dv = Block::Zero(nc, d), acc(nc, d), acc_new(nc, d), rhs(nc, d), dq_new(nc, d),
+          x(nc, d), y(nc, d), force = Block::Zero(nc, d);
+    detail::RowMat dd(ne, d), rho(ne, d);
+    Eigen::RowVectorXd row_dd(d), row_rho(d), delta(d);
     Eigen::VectorXd kt(ne);
     dq.leftCols(nc).setIdentity();
     dv.middleCols(nc, nc).setIdentity();
@@ -561,29 +570,77 @@ struct MountedBalance {
     rhs.noalias() -= bm * rho;
     if (has_stiffness) rhs.noalias() -= stiffness * dq;
     acc.noalias() = mass_inv * rhs;
-    MatN k_t(nc, nc);
+    // The march keeps force = B rho and updates it by the axes whose rho changed (a Jenkins axis's
+    // only where an element sticks or slips); the sparse laws get dd only where they ask for it, and
+    // the step matrix is factorised again only when some kt changed.
+    rho.setZero();
+    const auto axis_dd = [&](std::size_t e, const Block& q, Eigen::RowVectorXd& out) {
+      out.setZero();
+      for (const auto& [k, bk] : nz[e]) out.noalias() += bk * q.row(k);
+    };
+    const auto add_force = [&](std::size_t e) {
+      delta = row_rho - rho.row(static_cast<Eigen::Index>(e));
+      for (const auto& [k, bk] : nz[e]) force.row(k).noalias() += bk * delta;
+      rho.row(static_cast<Eigen::Index>(e)) = row_rho;
+    };
+    MatN k_base(nc, nc), k_t(nc, nc);
+    k_base.noalias() = c1 * mass + c3 * c_eff;
+    if (has_stiffness) k_base += stiffness;
     Eigen::PartialPivLU<MatN> lu(nc);
     for (int s = 0; s < n; ++s) {
-      for (Eigen::Index e = 0; e < ne; ++e)
-        kt[e] = axes[live[static_cast<std::size_t>(e)]].law->tangent_predict(s, dd.row(e), rho.row(e));
-      k_t.noalias() = c1 * mass + c3 * c_eff;
-      if (has_stiffness) k_t += stiffness;
-      k_t.noalias() += bm * kt.asDiagonal() * bm.transpose();
-      dq_new = c1 * dq + c2 * dv + acc;
-      rhs.noalias() = mass * dq_new;
-      dq_new = c3 * dq + dv;
-      rhs.noalias() += c_eff * dq_new;
-      rhs.noalias() -= bm * rho;
-      lu.compute(k_t);
+      bool k_changed = s == 0;
+      for (Eigen::Index e = 0; e < ne; ++e) {
+        const auto se = static_cast<std::size_t>(e);
+        detail::AftLaw& law = *axes[live[se]].law;
+        double kte = 0.0;
+        if (sparse[se]) {
+          const int flags = law.tangent_events(s);
+          if (flags & kTangentNeedsDd) {
+            axis_dd(se, dq, row_dd);
+            law.tangent_anchor(s, row_dd);
+          }
+          if (flags & kTangentRhoChanged) {
+            law.tangent_rho(row_rho);
+            add_force(se);
+          }
+          kte = law.tangent_kt(s);
+        } else {
+          kte = law.tangent_predict(s, dd.row(e), row_rho);
+          add_force(se);
+        }
+        if (kte != kt[e]) {
+          kt[e] = kte;
+          k_changed = true;
+        }
+      }
+      if (k_changed) {
+        k_t.noalias() = k_base;
+        k_t.noalias() += bm * kt.asDiagonal() * bm.transpose();
+        lu.compute(k_t);
+      }
+      x.noalias() = c1 * dq + c2 * dv + acc;
+      y.noalias() = c3 * dq + dv;
+      rhs.noalias() = mass.lazyProduct(x);
+      rhs.noalias() += c_eff.lazyProduct(y);
+      rhs -= force;
       dq_new.noalias() = lu.solve(rhs);
-      rhs = c1 * (dq_new - dq) - c2 * dv - acc;  // the new acceleration
-      dv += 0.5 * dt * (acc + rhs);
-      acc = rhs;
-      dq = dq_new;
-      dd_new.noalias() = bm.transpose() * dq;
-      for (Eigen::Index e = 0; e < ne; ++e)
-        axes[live[static_cast<std::size_t>(e)]].law->tangent_advance(s, dd.row(e), dd_new.row(e));
-      dd.swap(dd_new);
+      acc_new.noalias() = c1 * (dq_new - dq) - c2 * dv - acc;  // the new acceleration
+      dv.noalias() += (0.5 * dt) * (acc + acc_new);
+      acc.swap(acc_new);
+      dq.swap(dq_new);
+      for (Eigen::Index e = 0; e < ne; ++e) {
+        const auto se = static_cast<std::size_t>(e);
+        if (sparse[se]) continue;
+        axis_dd(se, dq, row_dd);
+        axes[live[se]].law->tangent_advance(s, dd.row(e), row_dd);
+        dd.row(e) = row_dd;
+      }
+    }
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const auto se = static_cast<std::size_t>(e);
+      if (!sparse[se]) continue;
+      axis_dd(se, dq, row_dd);
+      axes[live[se]].law->tangent_close(row_dd);
     }
     Eigen::MatrixXd mono(d, d);
     mono.topRows(nc) = dq;
