@@ -583,10 +583,10 @@ struct MountedBalance {
       for (const auto& [k, bk] : nz[e]) force.row(k).noalias() += bk * delta;
       rho.row(static_cast<Eigen::Index>(e)) = row_rho;
     };
-    MatN k_base(nc, nc), k_t(nc, nc);
+    MatN k_base(nc, nc), k_t(nc, nc), k_inv(nc, nc);
     k_base.noalias() = c1 * mass + c3 * c_eff;
     if (has_stiffness) k_base += stiffness;
-    Eigen::PartialPivLU<MatN> lu(nc);
+    Block bk(nc, ne);  // B diag(kt)
     for (int s = 0; s < n; ++s) {
       bool k_changed = s == 0;
       for (Eigen::Index e = 0; e < ne; ++e) {
@@ -614,16 +614,19 @@ struct MountedBalance {
         }
       }
       if (k_changed) {
-        k_t.noalias() = k_base;
-        k_t.noalias() += bm * kt.asDiagonal() * bm.transpose();
-        lu.compute(k_t);
+        // The step matrix's inverse: 6 x 6 products with the 65 columns are cheaper than the
+        // triangular solves.
+        for (Eigen::Index e = 0; e < ne; ++e) bk.col(e) = kt[e] * bm.col(e);
+        k_t = k_base;
+        k_t.noalias() += bk.lazyProduct(bm.transpose());
+        k_inv = k_t.partialPivLu().inverse();
       }
       x.noalias() = c1 * dq + c2 * dv + acc;
       y.noalias() = c3 * dq + dv;
       rhs.noalias() = mass.lazyProduct(x);
       rhs.noalias() += c_eff.lazyProduct(y);
       rhs -= force;
-      dq_new.noalias() = lu.solve(rhs);
+      dq_new.noalias() = k_inv.lazyProduct(rhs);
       acc_new.noalias() = c1 * (dq_new - dq) - c2 * dv - acc;  // the new acceleration
       dv.noalias() += (0.5 * dt) * (acc + acc_new);
       acc.swap(acc_new);
