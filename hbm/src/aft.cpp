@@ -79,7 +79,7 @@ class MasingAft final : public AftLaw {
     // Four independent partial sums (the sums' latency, not the arithmetic, bounds a sample).
     double f0 = 0.0, f1 = 0.0, f2 = 0.0, f3 = 0.0, s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
     int flips = 0;
-    auto one = [&](std::size_t q, double& fs, double& ss) {
+    auto one = [&](std::size_t q, double& fs, double& ss) __attribute__((always_inline)) {
       const double h = hs[q] + ks[q] * du;
       const bool c = h >= ys[q] || h <= -ys[q];
       const double z = h >= ys[q] ? ys[q] : (h <= -ys[q] ? -ys[q] : h);
