@@ -1,9 +1,9 @@
 // Speed of harmonic balance on the rigid body (wri/hbm/body.hpp): one pseudo-arclength curve with
 // stability at every point (Hill's method, or the Floquet map for laws with memory).
 // - canister (validation/cases/canister.json: 10 isolators x 3 axes, 23 Jenkins elements per axis),
-//   H = 7, 5-200 Hz, base displacement 0.2 mm along (0.3, 0.5, 1). Goal: under 1 s (met without
-//   stability, canister_no_stability; the Floquet verdict of its Jenkins elements adds ~10 ms of
-//   CPU per point, canister_stability_point; bench/README.md has the before/after of the march).
+//   H = 7, 5-200 Hz, base displacement 0.2 mm along (0.3, 0.5, 1). Goal: under 1 s with stability
+//   (the Floquet verdict of its Jenkins elements adds ~5.5 ms of CPU per point,
+//   canister_stability_point; bench/README.md has the before/after of the march and the map).
 // - six mounts, one Jenkins element per axis (18 in all, each axis k_inf 5 kN/m + k 55 kN/m,
 //   slip 0.75 N), a 10 kg box, H = 7, 5-40 Hz, base displacement 0.1 mm along (0.3, 0.5, 1): the
 //   size of NLvib's rigid-body anchor (545 s on the reference machine).

@@ -529,9 +529,7 @@ class MasingAft final : public AftLaw {
     if (m_joined || m_left || s == 0) flags |= kTangentRhoChanged;
     return flags;
   }
-  void tangent_anchor(int s, const RowIn& dd) override {
-    m_hist.row(static_cast<Eigen::Index>(m_pre.size()) + s) = dd;
-  }
+  void tangent_anchor(int s, const RowIn& dd) override { m_hist.row(static_cast<Eigen::Index>(m_pre.size()) + s) = dd; }
   void tangent_rho(RowOut rho) override {
     rho = m_sum0;
     m_k_stuck = stuck_part(rho);
@@ -633,8 +631,8 @@ class MasingAft final : public AftLaw {
   std::vector<int> m_pre;  // clamp samples before the start that stuck elements hang from
   RowVec m_sum;            // S
   // sparse march
-  RowVec m_sum0;                // S_0 - K_never dd_0
-  double m_k_stuck = 0.0;       // sum_a K_a of the current step
+  RowVec m_sum0;           // S_0 - K_never dd_0
+  double m_k_stuck = 0.0;  // sum_a K_a of the current step
   bool m_joined = false, m_left = false;
   std::vector<char> m_need_dd;  // steps whose dd a pre-start anchor's final state reads
 };
